@@ -1,0 +1,127 @@
+//! Forward kinematics of one finger chain and its analytic Jacobian columns.
+//!
+//! For a finger whose distal link `D` hangs off the root `H` through joints
+//! `j_1 .. j_k`, and a wrist pose `X_WH`,
+//!
+//! ```text
+//! X_WD(q) = X_WH * Π_i ( X_{P_i J_i} * M_i(q_{j_i}) ),   q_{j} = m_j * q_{dof(j)} + o_j
+//! ```
+//!
+//! with `M_i` a rotation about (revolute) or translation along (prismatic) the
+//! joint axis. For a point `p_W` fixed to the distal link and a direction `d_W`
+//! fixed to it, joint `j` with world axis `a_W` through the world point `o_W`
+//! contributes, per unit of its DOF,
+//!
+//! ```text
+//! revolute:   ∂p/∂q = m_j a × (p − o),   ∂d/∂q = m_j a × d
+//! prismatic:  ∂p/∂q = m_j a,             ∂d/∂q = 0
+//! ```
+//!
+//! and a DOF moving several joints of the chain (mimics) sums them. The wrist is
+//! perturbed on the left, `X_WH ← (exp(δω) R, t + δt)`, so
+//! `∂p/∂δt = I`, `∂p/∂δω = −[p − t]×` and `∂d/∂δω = −[d]×`.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use crate::hand::{Finger, Hand};
+
+/// One movable joint of a chain, in the world frame, for Jacobian columns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct JointColumn {
+    /// Position of the DOF within the finger's sorted DOF list.
+    pub(crate) local: usize,
+    /// `∂q_joint / ∂q_dof`.
+    pub(crate) multiplier: f64,
+    /// Revolute or continuous (else prismatic).
+    pub(crate) rotational: bool,
+    /// Unit axis, world frame.
+    pub(crate) axis_w: Vector3<f64>,
+    /// A point on the axis, world frame (m).
+    pub(crate) origin_w: Vector3<f64>,
+}
+
+/// World pose of a finger's distal link and the joint columns of its chain.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct FingerState {
+    /// `X_WD`, the distal link in the world.
+    pub(crate) pose: Isometry3<f64>,
+    /// Movable joints of the chain, root first.
+    pub(crate) columns: Vec<JointColumn>,
+}
+
+/// Fills `out` for finger `finger` at wrist pose `X_WH` and DOF values `q` (rad or m).
+pub(crate) fn finger_state(
+    hand: &Hand,
+    finger: &Finger,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+    out: &mut FingerState,
+) {
+    out.columns.clear();
+    let mut pose = *x_wh;
+    for &j in &finger.chain {
+        let joint = &hand.joints[j];
+        pose *= joint.origin;
+        if let Some(c) = joint.coupling {
+            let axis_w = pose.rotation * joint.axis.into_inner();
+            let local = finger.dofs.binary_search(&c.dof).unwrap_or(0);
+            out.columns.push(JointColumn {
+                local,
+                multiplier: c.multiplier,
+                rotational: joint.is_rotational(),
+                axis_w,
+                origin_w: pose.translation.vector,
+            });
+            pose *= joint.motion(c.multiplier * q[c.dof] + c.offset);
+        }
+    }
+    out.pose = pose;
+}
+
+impl FingerState {
+    /// Adds `∂p/∂q_dof` for a world point `p_W` on the distal link into `out`
+    /// (one `Vector3` per finger DOF, in the finger's DOF order), after zeroing it.
+    pub(crate) fn point_columns(&self, p_w: &Vector3<f64>, out: &mut [Vector3<f64>]) {
+        out.iter_mut().for_each(|v| *v = Vector3::zeros());
+        for c in &self.columns {
+            let d = if c.rotational {
+                c.axis_w.cross(&(p_w - c.origin_w))
+            } else {
+                c.axis_w
+            };
+            out[c.local] += d * c.multiplier;
+        }
+    }
+
+    /// Adds `∂d/∂q_dof` for a world direction `d_W` fixed to the distal link.
+    pub(crate) fn direction_columns(&self, d_w: &Vector3<f64>, out: &mut [Vector3<f64>]) {
+        out.iter_mut().for_each(|v| *v = Vector3::zeros());
+        for c in self.columns.iter().filter(|c| c.rotational) {
+            out[c.local] += c.axis_w.cross(d_w) * c.multiplier;
+        }
+    }
+
+    /// A point given in the distal link frame, in the world (m).
+    pub(crate) fn point(&self, p_d: &Vector3<f64>) -> Vector3<f64> {
+        (self.pose * Point3::from(*p_d)).coords
+    }
+
+    /// A direction given in the distal link frame, in the world.
+    pub(crate) fn direction(&self, d_d: &Vector3<f64>) -> Vector3<f64> {
+        self.pose.rotation * d_d
+    }
+}
+
+/// `X_WD` of a finger's distal link by plain composition (no Jacobian): the
+/// independent path used by verification.
+pub(crate) fn distal_pose(
+    hand: &Hand,
+    finger: &Finger,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+) -> Isometry3<f64> {
+    finger.chain.iter().fold(*x_wh, |pose, &j| {
+        let joint = &hand.joints[j];
+        pose * joint.origin * joint.motion(hand.joint_value_of(joint, q))
+    })
+}

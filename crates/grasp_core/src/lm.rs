@@ -1,0 +1,235 @@
+//! Levenberg-Marquardt on the penalty objective of one continuation stage.
+//!
+//! Each iteration solves `(JᵀJ + λ D) δ = −Jᵀr` with Marquardt's scaling
+//! `D = diag(JᵀJ)` (floored), by an in-place Cholesky factorisation of a
+//! preallocated buffer, and updates `λ` by the gain ratio
+//! `ρ = (F(x) − F(x ⊞ δ)) / (½ δᵀ(λ D δ − Jᵀr))` (Nielsen's rule). No memory is
+//! allocated inside the loop.
+
+use crate::hand::Hand;
+use crate::options::SolveOptions;
+use crate::problem::GraspProblem;
+use crate::residuals::{Evaluator, Layout, NormalEquations, State, Weights};
+
+/// Floor of the damping diagonal, so that unused unknowns stay put.
+const DIAGONAL_FLOOR: f64 = 1e-9;
+/// Damping past which a stage counts as stalled.
+const LAMBDA_MAX: f64 = 1e12;
+/// Relative cost decrease below which a stage has converged.
+const RELATIVE_DECREASE: f64 = 1e-10;
+
+/// How a stage ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum StageEnd {
+    /// The caller's check accepted the current point.
+    Accepted,
+    /// Converged, stalled or out of iterations: go to the next stage.
+    Done,
+}
+
+/// Buffers of one LM run, reused across stages and starts.
+#[derive(Debug)]
+pub(crate) struct LmWorkspace {
+    pub(crate) current: NormalEquations,
+    candidate: NormalEquations,
+    factor: Vec<f64>,
+    step: Vec<f64>,
+    pub(crate) trial: State,
+    pub(crate) evaluator: Evaluator,
+}
+
+impl LmWorkspace {
+    pub(crate) fn new(hand: &Hand, layout: &Layout, state: &State) -> Self {
+        let n = layout.n_vars;
+        Self {
+            current: NormalEquations::new(n),
+            candidate: NormalEquations::new(n),
+            factor: vec![0.0; n * n],
+            step: vec![0.0; n],
+            trial: state.clone(),
+            evaluator: Evaluator::new(hand),
+        }
+    }
+}
+
+/// The fixed context of a solve.
+pub(crate) struct Context<'a> {
+    pub(crate) hand: &'a Hand,
+    pub(crate) problem: &'a GraspProblem,
+    pub(crate) options: &'a SolveOptions,
+    pub(crate) layout: &'a Layout,
+}
+
+impl Context<'_> {
+    pub(crate) fn evaluate(
+        &self,
+        ws: &mut Evaluator,
+        x: &State,
+        w: Weights,
+        out: &mut NormalEquations,
+    ) {
+        ws.evaluate(
+            self.hand,
+            self.problem,
+            self.options,
+            self.layout,
+            x,
+            w,
+            out,
+        );
+    }
+}
+
+/// Runs one stage from `x` (whose normal equations are in `ws.current`),
+/// at most `max_iters` iterations. `accept` is called after every accepted
+/// step that looks near feasible; returning true ends the stage.
+/// Returns how it ended and the iterations used.
+pub(crate) fn run_stage(
+    ctx: &Context<'_>,
+    ws: &mut LmWorkspace,
+    x: &mut State,
+    weights: Weights,
+    lambda: &mut f64,
+    max_iters: usize,
+    accept: &mut dyn FnMut(&State) -> bool,
+) -> (StageEnd, usize) {
+    let n = ctx.layout.n_vars;
+    let mut nu = 2.0;
+    for iter in 1..=max_iters {
+        let solved = damped_solve(&ws.current, *lambda, n, &mut ws.factor, &mut ws.step);
+        if !solved {
+            *lambda *= nu;
+            nu *= 2.0;
+            if *lambda > LAMBDA_MAX {
+                return (StageEnd::Done, iter);
+            }
+            continue;
+        }
+        x.retract(&ws.step, ctx.layout, &mut ws.trial);
+        ctx.evaluate(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
+        let predicted = predicted_decrease(&ws.current, &ws.step, *lambda, n);
+        let actual = ws.current.cost - ws.candidate.cost;
+        let rho = if predicted > 0.0 {
+            actual / predicted
+        } else {
+            -1.0
+        };
+        if ws.candidate.cost.is_finite() && rho > 1e-4 {
+            std::mem::swap(x, &mut ws.trial);
+            std::mem::swap(&mut ws.current, &mut ws.candidate);
+            *lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
+            *lambda = lambda.max(1e-12);
+            nu = 2.0;
+            if ws.current.near_feasible && accept(x) {
+                return (StageEnd::Accepted, iter);
+            }
+            if actual <= RELATIVE_DECREASE * ws.current.cost.max(f64::MIN_POSITIVE) {
+                return (StageEnd::Done, iter);
+            }
+        } else {
+            *lambda *= nu;
+            nu *= 2.0;
+            if *lambda > LAMBDA_MAX {
+                return (StageEnd::Done, iter);
+            }
+        }
+    }
+    (StageEnd::Done, max_iters)
+}
+
+/// `½ δᵀ(λ D δ − Jᵀr)`: the decrease the damped linear model predicts.
+fn predicted_decrease(eq: &NormalEquations, step: &[f64], lambda: f64, n: usize) -> f64 {
+    let mut s = 0.0;
+    for i in 0..n {
+        let d = eq.jtj[i * n + i].max(DIAGONAL_FLOOR);
+        s += step[i] * (lambda * d * step[i] - eq.jtr[i]);
+    }
+    0.5 * s
+}
+
+/// Solves `(JᵀJ + λD) δ = −Jᵀr` by Cholesky in `factor`; false when not positive definite.
+fn damped_solve(
+    eq: &NormalEquations,
+    lambda: f64,
+    n: usize,
+    factor: &mut [f64],
+    step: &mut [f64],
+) -> bool {
+    for i in 0..n {
+        for j in 0..=i {
+            factor[i * n + j] = eq.jtj[i * n + j];
+        }
+        let d = eq.jtj[i * n + i];
+        factor[i * n + i] = d + lambda * d.max(DIAGONAL_FLOOR);
+    }
+    // L Lᵀ in the lower triangle.
+    for j in 0..n {
+        let mut d = factor[j * n + j];
+        for k in 0..j {
+            d -= factor[j * n + k] * factor[j * n + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        factor[j * n + j] = d;
+        for i in (j + 1)..n {
+            let mut s = factor[i * n + j];
+            for k in 0..j {
+                s -= factor[i * n + k] * factor[j * n + k];
+            }
+            factor[i * n + j] = s / d;
+        }
+    }
+    // Forward: L y = −Jᵀr.
+    for i in 0..n {
+        let mut s = -eq.jtr[i];
+        for k in 0..i {
+            s -= factor[i * n + k] * step[k];
+        }
+        step[i] = s / factor[i * n + i];
+    }
+    // Backward: Lᵀ δ = y.
+    for i in (0..n).rev() {
+        let mut s = step[i];
+        for k in (i + 1)..n {
+            s -= factor[k * n + i] * step[k];
+        }
+        step[i] = s / factor[i * n + i];
+    }
+    step.iter().all(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cholesky_solves_a_known_system() {
+        // JᵀJ = [[4, 2], [2, 3]] (lower triangle), Jᵀr = [-2, -1]; λ = 0 → δ solves JᵀJ δ = [2, 1].
+        let eq = NormalEquations {
+            jtj: vec![4.0, 0.0, 2.0, 3.0],
+            jtr: vec![-2.0, -1.0],
+            cost: 0.0,
+            near_feasible: false,
+        };
+        let mut f = vec![0.0; 4];
+        let mut s = vec![0.0; 2];
+        assert!(damped_solve(&eq, 0.0, 2, &mut f, &mut s));
+        assert!((4.0 * s[0] + 2.0 * s[1] - 2.0).abs() < 1e-12);
+        assert!((2.0 * s[0] + 3.0 * s[1] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cholesky_refuses_an_indefinite_matrix() {
+        let eq = NormalEquations {
+            jtj: vec![1.0, 0.0, 3.0, 1.0],
+            jtr: vec![1.0, 1.0],
+            cost: 0.0,
+            near_feasible: false,
+        };
+        let mut f = vec![0.0; 4];
+        let mut s = vec![0.0; 2];
+        assert!(!damped_solve(&eq, 0.0, 2, &mut f, &mut s));
+    }
+}

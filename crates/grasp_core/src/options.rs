@@ -1,0 +1,157 @@
+//! Solver settings, with documented defaults.
+
+use std::time::Duration;
+
+use crate::error::{Error, Result};
+
+/// Settings of the penalty Levenberg-Marquardt solve and its verification.
+///
+/// Residuals are made dimensionless by the tolerances, so a residual of 1 is
+/// an error equal to its tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveOptions {
+    /// Largest accepted distance between an offset contact and where the finger
+    /// puts it (m). Default 1e-3. Smaller is stricter and slower.
+    pub position_tolerance: f64,
+    /// Pinch: largest accepted `|axis · n|` (cosine of the angle between the
+    /// distal segment and the contact plane). Default 0.02.
+    pub orientation_tolerance: f64,
+    /// Precision: largest accepted `axis · n` (0: the tip approaches from
+    /// the outside of the tangent plane). Default 0.0.
+    pub precision_max_axis_dot: f64,
+    /// Pinch: `pad · n` must be below this for the pad to face the object. Default 0.0.
+    pub pad_max_dot: f64,
+    /// Margin that the pad and axis penalties aim inside their bounds. Default 0.3.
+    pub direction_margin: f64,
+    /// Restarts after the first start when it does not verify. Default 16.
+    pub max_restarts: usize,
+    /// LM iterations per start, all penalty stages together. Default 300.
+    pub max_iterations: usize,
+    /// LM iterations in one penalty stage before the penalties grow. Default 40.
+    pub stage_iterations: usize,
+    /// Penalty stages per start. Default 8.
+    pub max_stages: usize,
+    /// Initial weight of the equality penalties (paper's `p^e`). Default 1.
+    pub penalty_initial: f64,
+    /// Factor by which `p^e` grows per stage. Default 10.
+    pub penalty_growth: f64,
+    /// Initial sharpness of the exponential bound penalties (paper's `p^b`,
+    /// per unit of normalised violation). Default 20.
+    pub sharpness_initial: f64,
+    /// Factor by which `p^b` grows per stage. Default 3.
+    pub sharpness_growth: f64,
+    /// Cap on a bound penalty's exponent; past it the residual grows linearly,
+    /// so a far-out joint cannot overflow. Default 30.
+    pub exponent_cap: f64,
+    /// Initial LM damping, relative to the diagonal. Default 1e-3.
+    pub lambda_initial: f64,
+    /// Wall-clock budget for the whole solve; `None` for none. A budget makes
+    /// the result depend on machine speed. Default `None`.
+    pub time_budget: Option<Duration>,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        Self {
+            position_tolerance: 1e-3,
+            orientation_tolerance: 0.02,
+            precision_max_axis_dot: 0.0,
+            pad_max_dot: 0.0,
+            direction_margin: 0.3,
+            max_restarts: 16,
+            max_iterations: 300,
+            stage_iterations: 40,
+            max_stages: 8,
+            penalty_initial: 1.0,
+            penalty_growth: 10.0,
+            sharpness_initial: 20.0,
+            sharpness_growth: 3.0,
+            exponent_cap: 30.0,
+            lambda_initial: 1e-3,
+            time_budget: None,
+        }
+    }
+}
+
+impl SolveOptions {
+    /// Sets [`SolveOptions::position_tolerance`].
+    ///
+    /// # Panics
+    /// When `tol` is not finite and positive.
+    #[must_use]
+    pub fn with_position_tolerance(mut self, tol: f64) -> Self {
+        assert!(
+            tol.is_finite() && tol > 0.0,
+            "position tolerance must be > 0"
+        );
+        self.position_tolerance = tol;
+        self
+    }
+
+    /// Sets [`SolveOptions::max_restarts`].
+    #[must_use]
+    pub fn with_max_restarts(mut self, n: usize) -> Self {
+        self.max_restarts = n;
+        self
+    }
+
+    /// Sets [`SolveOptions::time_budget`].
+    #[must_use]
+    pub fn with_time_budget(mut self, budget: Option<Duration>) -> Self {
+        self.time_budget = budget;
+        self
+    }
+
+    /// Checks every field, for options built field by field (as from Python).
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming the first bad field.
+    pub fn validate(&self) -> Result<()> {
+        let positive = [
+            ("position_tolerance", self.position_tolerance),
+            ("orientation_tolerance", self.orientation_tolerance),
+            ("penalty_initial", self.penalty_initial),
+            ("sharpness_initial", self.sharpness_initial),
+            ("exponent_cap", self.exponent_cap),
+            ("lambda_initial", self.lambda_initial),
+        ];
+        for (option, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::InvalidOption {
+                    option,
+                    message: format!("must be finite and > 0, got {v}"),
+                });
+            }
+        }
+        for (option, v) in [
+            ("penalty_growth", self.penalty_growth),
+            ("sharpness_growth", self.sharpness_growth),
+        ] {
+            if !(v.is_finite() && v >= 1.0) {
+                return Err(Error::InvalidOption {
+                    option,
+                    message: format!("must be finite and >= 1, got {v}"),
+                });
+            }
+        }
+        for (option, v) in [
+            ("precision_max_axis_dot", self.precision_max_axis_dot),
+            ("pad_max_dot", self.pad_max_dot),
+            ("direction_margin", self.direction_margin),
+        ] {
+            if !(v.is_finite() && (-1.0..=1.0).contains(&v)) {
+                return Err(Error::InvalidOption {
+                    option,
+                    message: format!("must be in [-1, 1], got {v}"),
+                });
+            }
+        }
+        if self.max_iterations == 0 || self.stage_iterations == 0 || self.max_stages == 0 {
+            return Err(Error::InvalidOption {
+                option: "max_iterations",
+                message: "iteration and stage counts must be >= 1".into(),
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,193 @@
+//! A grasp problem: contacts on an object, the finger and grasp type of each.
+//!
+//! Contact `i` is a surface point `p_i` (world frame, metres) with outward unit
+//! normal `n_i`. The solver works with the *offset contact*
+//! `c_i = p_i + r_f n_i` (paper section 3.1), where `r_f` is the radius of the
+//! finger's tip: for a pinch it must lie on the distal segment, for a precision
+//! grasp at its end (the fingertip sphere centre).
+
+use nalgebra::{Isometry3, Unit, Vector3};
+
+use crate::error::{Error, Result};
+use crate::hand::Hand;
+
+/// How a finger touches its contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GraspType {
+    /// The pad of the distal link lies on the surface (paper eq. 3-6, 13).
+    Pinch,
+    /// The fingertip sphere touches the surface (paper eq. 14-16).
+    Precision,
+}
+
+impl GraspType {
+    /// "pinch" or "precision".
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Pinch => "pinch",
+            Self::Precision => "precision",
+        }
+    }
+}
+
+impl std::str::FromStr for GraspType {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "pinch" => Ok(Self::Pinch),
+            "precision" => Ok(Self::Precision),
+            other => Err(Error::UnknownName {
+                kind: "grasp type",
+                name: other.to_owned(),
+                known: "pinch, precision".to_owned(),
+            }),
+        }
+    }
+}
+
+/// One contact, validated against a hand.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    /// Finger index in the hand.
+    pub finger: usize,
+    /// Surface point, world frame (m).
+    pub point: Vector3<f64>,
+    /// Outward unit normal, world frame.
+    pub normal: Unit<Vector3<f64>>,
+    /// Grasp type.
+    pub grasp: GraspType,
+    /// The offset contact `p + r n` (m), where the segment must reach.
+    pub target: Vector3<f64>,
+}
+
+/// A validated grasp problem for one hand.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspProblem {
+    pub(crate) contacts: Vec<Contact>,
+    pub(crate) fixed_wrist: Option<Isometry3<f64>>,
+}
+
+/// Tolerance on the length of a given normal before it is refused (it is
+/// renormalised within it).
+pub const NORMAL_LENGTH_TOLERANCE: f64 = 1e-3;
+
+impl GraspProblem {
+    /// Validates contacts against `hand`.
+    ///
+    /// # Arguments
+    /// * `points`, `normals` — shape `(n, 3)`, world frame; points in metres.
+    /// * `fingers` — one finger name per contact, no repeats.
+    /// * `grasp` — one grasp type per contact, or a single one for all.
+    ///
+    /// # Errors
+    /// [`Error::ShapeMismatch`], [`Error::NonFinite`], [`Error::InvalidNormal`],
+    /// [`Error::UnknownName`] or [`Error::RepeatedFinger`].
+    pub fn new(
+        hand: &Hand,
+        points: &[[f64; 3]],
+        normals: &[[f64; 3]],
+        fingers: &[&str],
+        grasp: &[GraspType],
+    ) -> Result<Self> {
+        let n = points.len();
+        let shape = |what: &str, expected: String, got: String| Error::ShapeMismatch {
+            what: what.to_owned(),
+            expected,
+            got,
+        };
+        if n == 0 {
+            return Err(shape(
+                "points",
+                "(n, 3) with n >= 1".into(),
+                "(0, 3)".into(),
+            ));
+        }
+        if normals.len() != n {
+            return Err(shape(
+                "normals",
+                format!("({n}, 3)"),
+                format!("({}, 3)", normals.len()),
+            ));
+        }
+        if fingers.len() != n {
+            return Err(shape(
+                "fingers",
+                format!("{n} names"),
+                format!("{} names", fingers.len()),
+            ));
+        }
+        if grasp.len() != n && grasp.len() != 1 {
+            return Err(shape(
+                "grasp",
+                format!("1 or {n} grasp types"),
+                format!("{}", grasp.len()),
+            ));
+        }
+        if points.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "points".into(),
+            });
+        }
+        if normals.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "normals".into(),
+            });
+        }
+        let mut contacts = Vec::with_capacity(n);
+        for i in 0..n {
+            let finger = hand.finger_index(fingers[i])?;
+            if contacts.iter().any(|c: &Contact| c.finger == finger) {
+                return Err(Error::RepeatedFinger {
+                    finger: fingers[i].to_owned(),
+                });
+            }
+            let normal = Vector3::from(normals[i]);
+            let norm = normal.norm();
+            if (norm - 1.0).abs() > NORMAL_LENGTH_TOLERANCE {
+                return Err(Error::InvalidNormal { index: i, norm });
+            }
+            let normal = Unit::new_normalize(normal);
+            let point = Vector3::from(points[i]);
+            let radius = hand.fingers[finger].spec.radius;
+            contacts.push(Contact {
+                finger,
+                point,
+                normal,
+                grasp: grasp[if grasp.len() == 1 { 0 } else { i }],
+                target: point + normal.into_inner() * radius,
+            });
+        }
+        Ok(Self {
+            contacts,
+            fixed_wrist: None,
+        })
+    }
+
+    /// Holds the wrist at `X_WH` (only the finger joints move).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a pose with NaN or infinite entries.
+    pub fn with_fixed_wrist(mut self, x_wh: Isometry3<f64>) -> Result<Self> {
+        if !x_wh.to_homogeneous().iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "fixed wrist pose".into(),
+            });
+        }
+        self.fixed_wrist = Some(x_wh);
+        Ok(self)
+    }
+
+    /// The contacts.
+    #[must_use]
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// The fixed wrist pose, if any.
+    #[must_use]
+    pub fn fixed_wrist(&self) -> Option<&Isometry3<f64>> {
+        self.fixed_wrist.as_ref()
+    }
+}

@@ -1,0 +1,178 @@
+//! What a solve returns: a verified configuration, or the best one found and
+//! exactly why it fails.
+
+use std::fmt::Write as _;
+
+use nalgebra::Isometry3;
+
+use crate::problem::GraspType;
+
+/// Why the solve stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Termination {
+    /// A configuration verified (see [`Solution::feasible`]).
+    Verified,
+    /// Every start ran to its iteration or stage limit without verifying.
+    RestartsExhausted,
+    /// The wall-clock budget ran out.
+    TimeBudget,
+}
+
+impl Termination {
+    /// True for [`Termination::Verified`].
+    #[must_use]
+    pub fn was_successful(self) -> bool {
+        self == Self::Verified
+    }
+
+    /// A stable lower-case name ("verified", "restarts_exhausted", "time_budget").
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Verified => "verified",
+            Self::RestartsExhausted => "restarts_exhausted",
+            Self::TimeBudget => "time_budget",
+        }
+    }
+}
+
+/// The verification figures of one contact, from the clamped configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactReport {
+    /// Finger index in the hand.
+    pub finger: usize,
+    /// Grasp type of the contact.
+    pub grasp: GraspType,
+    /// Distance from the offset contact to the segment point (pinch) or the
+    /// tip-sphere centre (precision), metres.
+    pub position_error: f64,
+    /// `axis · n`: distal segment direction against the contact normal.
+    pub axis_dot: f64,
+    /// `pad · n` (pinch: must be below `pad_max_dot`).
+    pub pad_dot: f64,
+    /// Distance along the segment from its start to the contact (m), pinch only.
+    pub slide: Option<f64>,
+    /// Position within tolerance.
+    pub position_ok: bool,
+    /// Orientation condition holds (pinch: `|axis·n| <= tol`; precision: `axis·n <= max`).
+    pub orientation_ok: bool,
+    /// Pinch: the pad faces the object. Always true for precision.
+    pub pad_ok: bool,
+}
+
+impl ContactReport {
+    /// All conditions hold.
+    #[must_use]
+    pub fn ok(&self) -> bool {
+        self.position_ok && self.orientation_ok && self.pad_ok
+    }
+}
+
+/// A joint whose value (after clamping the DOF) is outside its own limits:
+/// only possible for mimic joints whose limits disagree with their source.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitViolation {
+    /// Joint index in the hand.
+    pub joint: usize,
+    /// Its value (rad or m).
+    pub value: f64,
+    /// Its lower limit.
+    pub lower: f64,
+    /// Its upper limit.
+    pub upper: f64,
+}
+
+/// The result of a solve. An infeasible result still carries the best
+/// configuration found and its errors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// True only when every contact report is ok and every joint is within its
+    /// limits (DOF clamped, mimic joints checked), by [`crate::verify`].
+    pub feasible: bool,
+    /// Why the solve stopped.
+    pub termination: Termination,
+    /// Wrist pose `X_WH`: the URDF root link in the world.
+    pub wrist: Isometry3<f64>,
+    /// DOF values (rad or m), shape `(n_dofs,)`, within limits.
+    pub dofs: Vec<f64>,
+    /// Every movable joint's value, in [`crate::Hand::joint_names`] order.
+    pub joints: Vec<f64>,
+    /// One report per contact, in input order.
+    pub contacts: Vec<ContactReport>,
+    /// Joints outside their limits (mimic joints only; empty when feasible).
+    pub limit_violations: Vec<LimitViolation>,
+    /// LM iterations over all starts.
+    pub iterations: usize,
+    /// Starts after the first one.
+    pub restarts: usize,
+    /// Final penalty weight `p^e` of the start that produced this answer.
+    pub penalty: f64,
+}
+
+impl Solution {
+    /// Largest contact position error (m).
+    #[must_use]
+    pub fn max_position_error(&self) -> f64 {
+        self.contacts
+            .iter()
+            .map(|c| c.position_error)
+            .fold(0.0, f64::max)
+    }
+
+    /// "verified", or which contacts and joints fail and by how much.
+    #[must_use]
+    pub fn reason(&self, hand: &crate::Hand, tol: &crate::SolveOptions) -> String {
+        if self.feasible {
+            return "verified".to_owned();
+        }
+        let finger_names = hand.finger_names();
+        let mut out = String::new();
+        for (i, c) in self.contacts.iter().enumerate() {
+            let name = finger_names.get(c.finger).copied().unwrap_or("?");
+            if !c.position_ok {
+                let _ = write!(
+                    out,
+                    "contact {i} ({name}): position error {:.2} mm > {:.2} mm; ",
+                    c.position_error * 1e3,
+                    tol.position_tolerance * 1e3
+                );
+            }
+            if !c.orientation_ok {
+                match c.grasp {
+                    GraspType::Pinch => {
+                        let _ = write!(
+                            out,
+                            "contact {i} ({name}): |axis.n| = {:.3} > {:.3}; ",
+                            c.axis_dot.abs(),
+                            tol.orientation_tolerance
+                        );
+                    }
+                    GraspType::Precision => {
+                        let _ = write!(
+                            out,
+                            "contact {i} ({name}): axis.n = {:.3} > {:.3}; ",
+                            c.axis_dot, tol.precision_max_axis_dot
+                        );
+                    }
+                }
+            }
+            if !c.pad_ok {
+                let _ = write!(
+                    out,
+                    "contact {i} ({name}): pad.n = {:.3} >= {:.3} (back of the finger); ",
+                    c.pad_dot, tol.pad_max_dot
+                );
+            }
+        }
+        for v in &self.limit_violations {
+            let name = hand.joints().get(v.joint).map_or("?", |j| j.name.as_str());
+            let _ = write!(
+                out,
+                "joint {name} = {:.4} outside [{:.4}, {:.4}]; ",
+                v.value, v.lower, v.upper
+            );
+        }
+        let _ = write!(out, "stopped: {}", self.termination.as_str());
+        out
+    }
+}

@@ -1,0 +1,259 @@
+//! The solve: penalty continuation (`pᵉ, pᵇ → ∞`, paper section 3.3) around
+//! Levenberg-Marquardt, from a rigid-fit or given start, with seeded restarts,
+//! stopping as soon as a configuration verifies.
+
+use std::time::Instant;
+
+use nalgebra::Isometry3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::{Error, Result};
+use crate::hand::Hand;
+use crate::initial::{random_configuration, rigid_fit, unit};
+use crate::lm::{run_stage, Context, LmWorkspace, StageEnd};
+use crate::options::SolveOptions;
+use crate::problem::GraspProblem;
+use crate::residuals::{Layout, State, Weights};
+use crate::solution::{Solution, Termination};
+use crate::verify::{verify, Verification};
+
+/// A start given by the caller (as when a grasp is tracked or refined online).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Initial {
+    /// Wrist pose `X_WH`; `None`: placed by the rigid fit.
+    pub wrist: Option<Isometry3<f64>>,
+    /// DOF values (rad or m), shape `(n_dofs,)`; `None`: mid range.
+    pub dofs: Option<Vec<f64>>,
+}
+
+/// The best answer of one start.
+struct Candidate {
+    verification: Verification,
+    wrist: Isometry3<f64>,
+    penalty: f64,
+    violation: f64,
+}
+
+/// Finds a wrist pose and joint values realising `problem`, or the best
+/// configuration found with the reason it fails.
+///
+/// Deterministic: the same inputs and `seed` give bit-identical results
+/// (unless `options.time_budget` stops the solve).
+///
+/// # Errors
+/// [`Error::InvalidOption`] for bad options, [`Error::ShapeMismatch`] or
+/// [`Error::NonFinite`] for a bad `initial`. Not finding a grasp is not an error.
+///
+/// # Example
+/// ```
+/// use grasp_core::{solve, GraspProblem, GraspType, Hand, Initial, SolveOptions};
+/// let hand = Hand::dlr_hand2();
+/// // Read a reachable contact off the index finger at mid range.
+/// let q = hand.mid_configuration();
+/// let finger = &hand.fingers()[hand.finger_index("index").unwrap()];
+/// let poses = hand.link_poses(&q).unwrap();
+/// let tip = poses[finger.link] * nalgebra::Point3::from(finger.spec.segment_end);
+/// let normal = (poses[finger.link].rotation * finger.spec.pad).normalize();
+/// let point = tip.coords + normal * finger.spec.radius; // the surface, beyond the pad
+/// let problem = GraspProblem::new(&hand, &[point.into()], &[(-normal).into()], &["index"],
+///     &[GraspType::Precision]).unwrap();
+/// let sol = solve(&hand, &problem, &SolveOptions::default(), &Initial::default(), 0).unwrap();
+/// assert!(sol.feasible, "{}", sol.reason(&hand, &SolveOptions::default()));
+/// ```
+pub fn solve(
+    hand: &Hand,
+    problem: &GraspProblem,
+    options: &SolveOptions,
+    initial: &Initial,
+    seed: u64,
+) -> Result<Solution> {
+    options.validate()?;
+    if let Some(q) = &initial.dofs {
+        hand.check_dofs(q).map_err(|e| match e {
+            Error::ShapeMismatch { expected, got, .. } => Error::ShapeMismatch {
+                what: "initial DOF values".into(),
+                expected,
+                got,
+            },
+            other => other,
+        })?;
+    }
+    if let Some(w) = &initial.wrist {
+        if !w.to_homogeneous().iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "initial wrist pose".into(),
+            });
+        }
+    }
+    let started = Instant::now();
+    let layout = Layout::new(hand, problem);
+    let ctx = Context {
+        hand,
+        problem,
+        options,
+        layout: &layout,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut best: Option<Candidate> = None;
+    let mut iterations = 0;
+    let mut workspace: Option<LmWorkspace> = None;
+    for start in 0..=options.max_restarts {
+        let mut x = start_state(hand, problem, initial, start, &layout, &mut rng);
+        let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
+        let (found, used) = run_start(&ctx, ws, &mut x);
+        iterations += used;
+        let is_better = best.as_ref().is_none_or(|b| found.violation < b.violation);
+        let verified = found.verification.feasible();
+        if is_better {
+            best = Some(found);
+        }
+        let out_of_time = options
+            .time_budget
+            .is_some_and(|budget| started.elapsed() >= budget);
+        if verified || out_of_time || start == options.max_restarts {
+            let termination = if verified {
+                Termination::Verified
+            } else if out_of_time {
+                Termination::TimeBudget
+            } else {
+                Termination::RestartsExhausted
+            };
+            if let Some(b) = best.take() {
+                return Ok(finish(hand, b, termination, iterations, start));
+            }
+        }
+    }
+    Err(Error::InvalidOption {
+        option: "max_restarts",
+        message: "no start was run".into(),
+    })
+}
+
+fn finish(
+    hand: &Hand,
+    c: Candidate,
+    termination: Termination,
+    iterations: usize,
+    restarts: usize,
+) -> Solution {
+    let feasible = c.verification.feasible();
+    let joints = hand
+        .movable_joints()
+        .map(|j| hand.joint_value(j, &c.verification.dofs))
+        .collect();
+    Solution {
+        feasible,
+        termination: if feasible {
+            Termination::Verified
+        } else {
+            termination
+        },
+        wrist: c.wrist,
+        joints,
+        dofs: c.verification.dofs,
+        contacts: c.verification.contacts,
+        limit_violations: c.verification.limit_violations,
+        iterations,
+        restarts,
+        penalty: c.penalty,
+    }
+}
+
+/// The state of start number `start`: the caller's or mid-range for the first,
+/// random joints for the others; the wrist fixed, given, or rigidly fitted.
+fn start_state(
+    hand: &Hand,
+    problem: &GraspProblem,
+    initial: &Initial,
+    start: usize,
+    layout: &Layout,
+    rng: &mut ChaCha8Rng,
+) -> State {
+    let mut q = if start == 0 {
+        initial
+            .dofs
+            .clone()
+            .unwrap_or_else(|| hand.mid_configuration())
+    } else {
+        random_configuration(hand, rng)
+    };
+    for (v, (d, frozen)) in q.iter_mut().zip(hand.dofs.iter().zip(&layout.frozen)) {
+        if *frozen {
+            *v = d.lower;
+        }
+    }
+    let weight = if start == 0 {
+        1.0
+    } else {
+        0.3 + 2.7 * unit(rng)
+    };
+    let wrist = match (problem.fixed_wrist, initial.wrist, start) {
+        (Some(w), _, _) | (None, Some(w), 0) => w,
+        _ => rigid_fit(hand, problem, &q, weight),
+    };
+    let slides = problem
+        .contacts
+        .iter()
+        .map(|c| 0.5 * hand.fingers[c.finger].geometry.length)
+        .collect();
+    State { wrist, q, slides }
+}
+
+/// Penalty continuation from `x`; returns the best verification of this start.
+fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candidate, usize) {
+    let options = ctx.options;
+    let mut weights = Weights {
+        equality: options.penalty_initial,
+        sharpness: options.sharpness_initial,
+    };
+    let mut lambda = options.lambda_initial;
+    let mut used = 0;
+    let mut accepted: Option<(Verification, Isometry3<f64>)> = None;
+    ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
+    if ws.current.near_feasible {
+        let v = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options);
+        if v.feasible() {
+            accepted = Some((v, x.wrist));
+        }
+    }
+    for _stage in 0..options.max_stages {
+        if accepted.is_some() || used >= options.max_iterations {
+            break;
+        }
+        let budget = options.stage_iterations.min(options.max_iterations - used);
+        let mut check = |s: &State| {
+            let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
+            let ok = v.feasible();
+            if ok {
+                accepted = Some((v, s.wrist));
+            }
+            ok
+        };
+        let (end, iters) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut check);
+        used += iters;
+        if end == StageEnd::Accepted {
+            break;
+        }
+        weights.equality *= options.penalty_growth;
+        weights.sharpness *= options.sharpness_growth;
+        lambda = lambda.max(options.lambda_initial);
+        ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
+    }
+    let (verification, wrist) = accepted.unwrap_or_else(|| {
+        (
+            verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options),
+            x.wrist,
+        )
+    });
+    let violation = verification.violation(options);
+    (
+        Candidate {
+            verification,
+            wrist,
+            penalty: weights.equality,
+            violation,
+        },
+        used,
+    )
+}

@@ -1,0 +1,153 @@
+//! Verification, independent of the penalty value.
+//!
+//! The configuration is first made admissible: every DOF is clamped into its
+//! limits. Then, by plain forward kinematics (not the Jacobian code path), each
+//! contact is checked:
+//!
+//! * pinch: the slide `l* = clamp((c − A)·u, 0, L)` is recomputed by projecting
+//!   the offset contact `c` onto the segment `A + l u`; the position error is
+//!   `|A + l* u − c|`; the orientation condition `|u·n| <= tol`; the pad side
+//!   `pad·n < pad_max_dot`.
+//! * precision: the error is `|B − c|` for the segment end `B`, and
+//!   `u·n <= precision_max_axis_dot`.
+//!
+//! Mimic joints are recomputed from their DOF and checked against their own limits.
+
+use nalgebra::Isometry3;
+
+use crate::hand::Hand;
+use crate::kinematics::distal_pose;
+use crate::options::SolveOptions;
+use crate::problem::{GraspProblem, GraspType};
+use crate::solution::{ContactReport, LimitViolation};
+
+/// The verification of one configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verification {
+    /// DOF values after clamping (rad or m).
+    pub dofs: Vec<f64>,
+    /// One report per contact.
+    pub contacts: Vec<ContactReport>,
+    /// Mimic joints outside their limits.
+    pub limit_violations: Vec<LimitViolation>,
+}
+
+impl Verification {
+    /// Every condition holds.
+    #[must_use]
+    pub fn feasible(&self) -> bool {
+        self.limit_violations.is_empty() && self.contacts.iter().all(ContactReport::ok)
+    }
+
+    /// How far from feasible, in units of the tolerances (0 when feasible):
+    /// used to rank infeasible answers.
+    #[must_use]
+    pub fn violation(&self, options: &SolveOptions) -> f64 {
+        let mut worst: f64 = 0.0;
+        for c in &self.contacts {
+            worst = worst.max(c.position_error / options.position_tolerance - 1.0);
+            let orientation = match c.grasp {
+                GraspType::Pinch => c.axis_dot.abs() - options.orientation_tolerance,
+                GraspType::Precision => c.axis_dot - options.precision_max_axis_dot,
+            };
+            worst = worst.max(orientation / options.orientation_tolerance);
+            if c.grasp == GraspType::Pinch {
+                worst =
+                    worst.max((c.pad_dot - options.pad_max_dot) / options.orientation_tolerance);
+            }
+        }
+        for v in &self.limit_violations {
+            worst = worst.max(((v.value - v.upper).max(v.lower - v.value)) / 1e-3);
+        }
+        worst.max(0.0)
+    }
+}
+
+/// Tolerance on mimic joint limits for rounding in `m q + o` (rad or m).
+const MIMIC_LIMIT_SLACK: f64 = 1e-9;
+
+/// Verifies wrist pose `x_wh` and DOF values `q` for `problem`.
+#[must_use]
+pub fn verify(
+    hand: &Hand,
+    problem: &GraspProblem,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+    options: &SolveOptions,
+) -> Verification {
+    let dofs: Vec<f64> = q
+        .iter()
+        .zip(&hand.dofs)
+        .map(|(&v, d)| v.clamp(d.lower, d.upper))
+        .collect();
+    let limit_violations = hand
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(_, j)| j.is_mimic && j.coupling.is_some())
+        .filter_map(|(i, j)| {
+            let value = hand.joint_value_of(j, &dofs);
+            let outside =
+                value < j.lower - MIMIC_LIMIT_SLACK || value > j.upper + MIMIC_LIMIT_SLACK;
+            outside.then_some(LimitViolation {
+                joint: i,
+                value,
+                lower: j.lower,
+                upper: j.upper,
+            })
+        })
+        .collect();
+    let contacts = problem
+        .contacts
+        .iter()
+        .map(|contact| {
+            let finger = &hand.fingers[contact.finger];
+            let pose = distal_pose(hand, finger, x_wh, &dofs);
+            let start = pose * nalgebra::Point3::from(finger.spec.segment_start);
+            let axis = pose.rotation * finger.geometry.axis.into_inner();
+            let pad = pose.rotation * finger.geometry.pad.into_inner();
+            let n = contact.normal.into_inner();
+            let axis_dot = axis.dot(&n);
+            let pad_dot = pad.dot(&n);
+            match contact.grasp {
+                GraspType::Pinch => {
+                    let slide = (contact.target - start.coords)
+                        .dot(&axis)
+                        .clamp(0.0, finger.geometry.length);
+                    let error = (start.coords + axis * slide - contact.target).norm();
+                    ContactReport {
+                        finger: contact.finger,
+                        grasp: contact.grasp,
+                        position_error: error,
+                        axis_dot,
+                        pad_dot,
+                        slide: Some(slide),
+                        position_ok: error <= options.position_tolerance,
+                        orientation_ok: axis_dot.abs() <= options.orientation_tolerance,
+                        pad_ok: pad_dot < options.pad_max_dot,
+                    }
+                }
+                GraspType::Precision => {
+                    let end = pose * nalgebra::Point3::from(finger.spec.segment_end);
+                    let error = (end.coords - contact.target).norm();
+                    ContactReport {
+                        finger: contact.finger,
+                        grasp: contact.grasp,
+                        position_error: error,
+                        axis_dot,
+                        pad_dot,
+                        slide: None,
+                        position_ok: error <= options.position_tolerance,
+                        orientation_ok: axis_dot <= options.precision_max_axis_dot,
+                        pad_ok: true,
+                    }
+                }
+            }
+        })
+        .collect();
+    Verification {
+        dofs,
+        contacts,
+        limit_violations,
+    }
+}
