@@ -24,9 +24,41 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map_or(Ok(hand.fingers().len()), |s| s.parse())?;
     let fingers: Vec<usize> = (0..k).collect();
     let names: Vec<&str> = fingers.iter().map(|&f| hand.finger_names()[f]).collect();
-    let options = SolveOptions::default();
+    let mut options = SolveOptions::default();
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    if let Some(v) = env("PE0") {
+        options.penalty_initial = v;
+    }
+    if let Some(v) = env("PB0") {
+        options.sharpness_initial = v;
+    }
+    if let Some(v) = env("GE") {
+        options.penalty_growth = v;
+    }
+    if let Some(v) = env("GB") {
+        options.sharpness_growth = v;
+    }
+    if let Some(v) = env("SIT") {
+        options.stage_iterations = v as usize;
+    }
+    if let Some(v) = env("MIT") {
+        options.max_iterations = v as usize;
+    }
+    if let Some(v) = env("MR") {
+        options.max_restarts = v as usize;
+    }
+    if let Some(v) = env("MARGIN") {
+        options.direction_margin = v;
+    }
+    if let Some(v) = env("LAM") {
+        options.lambda_initial = v;
+    }
+    let only_reachable = std::env::var("ONLY_REACHABLE").is_ok();
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     for (label, make) in [("reachable", true), ("unreachable", false)] {
+        if only_reachable && !make {
+            continue;
+        }
         let mut times = Vec::new();
         let (mut ok, mut iters, mut starts) = (0, 0, 0);
         for i in 0..n {
@@ -40,9 +72,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let sol = solve(&hand, &problem, &options, &Initial::default(), i as u64)?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
             ok += usize::from(sol.feasible);
+            if std::env::var("VERBOSE").is_ok() {
+                println!(
+                    "{i} feasible={} restarts={} iters={} t={:.3}ms",
+                    sol.feasible,
+                    sol.restarts,
+                    sol.iterations,
+                    times[times.len() - 1]
+                );
+            }
             iters += sol.iterations;
             starts += sol.restarts + 1;
-            if make && !sol.feasible && n <= 50 {
+            if make && !sol.feasible && (n <= 50 || std::env::var("REASONS").is_ok()) {
                 println!("  fail {i}: {}", sol.reason(&hand, &options));
             }
         }

@@ -96,7 +96,13 @@ pub(crate) fn run_stage(
     let n = ctx.layout.n_vars;
     let mut nu = 2.0;
     for iter in 1..=max_iters {
-        let solved = damped_solve(&ws.current, *lambda, n, &mut ws.factor, &mut ws.step);
+        let solved = damped_solve(
+            &ws.current,
+            &ctx.layout.first,
+            *lambda,
+            &mut ws.factor,
+            &mut ws.step,
+        );
         if !solved {
             *lambda *= nu;
             nu *= 2.0;
@@ -147,55 +153,65 @@ fn predicted_decrease(eq: &NormalEquations, step: &[f64], lambda: f64, n: usize)
     0.5 * s
 }
 
-/// Solves `(JᵀJ + λD) δ = −Jᵀr` by Cholesky in `factor`; false when not positive definite.
+/// Solves `(JᵀJ + λD) δ = −Jᵀr` by an envelope Cholesky factorisation in
+/// `factor`: row `i` of the matrix and of its factor is zero left of
+/// `first[i]` (see `Layout`), so only the envelope is computed. False when the
+/// matrix is not positive definite.
 fn damped_solve(
     eq: &NormalEquations,
+    first: &[usize],
     lambda: f64,
-    n: usize,
     factor: &mut [f64],
     step: &mut [f64],
 ) -> bool {
+    let n = first.len();
     for i in 0..n {
-        for j in 0..=i {
-            factor[i * n + j] = eq.jtj[i * n + j];
-        }
+        let row = &mut factor[i * n..(i + 1) * n];
+        row[first[i]..=i].copy_from_slice(&eq.jtj[i * n + first[i]..=i * n + i]);
         let d = eq.jtj[i * n + i];
-        factor[i * n + i] = d + lambda * d.max(DIAGONAL_FLOOR);
+        row[i] = d + lambda * d.max(DIAGONAL_FLOOR);
     }
-    // L Lᵀ in the lower triangle.
-    for j in 0..n {
-        let mut d = factor[j * n + j];
-        for k in 0..j {
-            d -= factor[j * n + k] * factor[j * n + k];
+    // L Lᵀ in the lower triangle (row-oriented; slices let the compiler drop bounds checks).
+    for i in 0..n {
+        let (above, rest) = factor.split_at_mut(i * n);
+        let row_i = &mut rest[..n];
+        let fi = first[i];
+        for j in fi..i {
+            let row_j = &above[j * n..=j * n + j];
+            let k0 = fi.max(first[j]);
+            let dot: f64 = row_i[k0..j]
+                .iter()
+                .zip(&row_j[k0..j])
+                .map(|(a, b)| a * b)
+                .sum();
+            row_i[j] = (row_i[j] - dot) / row_j[j];
         }
+        let d = row_i[i] - row_i[fi..i].iter().map(|a| a * a).sum::<f64>();
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
-        let d = d.sqrt();
-        factor[j * n + j] = d;
-        for i in (j + 1)..n {
-            let mut s = factor[i * n + j];
-            for k in 0..j {
-                s -= factor[i * n + k] * factor[j * n + k];
-            }
-            factor[i * n + j] = s / d;
-        }
+        row_i[i] = d.sqrt();
     }
     // Forward: L y = −Jᵀr.
     for i in 0..n {
-        let mut s = -eq.jtr[i];
-        for k in 0..i {
-            s -= factor[i * n + k] * step[k];
-        }
-        step[i] = s / factor[i * n + i];
+        let fi = first[i];
+        let row = &factor[i * n..=i * n + i];
+        let dot: f64 = row[fi..i]
+            .iter()
+            .zip(&step[fi..i])
+            .map(|(a, b)| a * b)
+            .sum();
+        step[i] = (-eq.jtr[i] - dot) / row[i];
     }
-    // Backward: Lᵀ δ = y.
+    // Backward: Lᵀ δ = y, column-oriented.
     for i in (0..n).rev() {
-        let mut s = step[i];
-        for k in (i + 1)..n {
-            s -= factor[k * n + i] * step[k];
+        step[i] /= factor[i * n + i];
+        let yi = step[i];
+        let fi = first[i];
+        let row = &factor[i * n + fi..i * n + i];
+        for (s, l) in step[fi..i].iter_mut().zip(row) {
+            *s -= l * yi;
         }
-        step[i] = s / factor[i * n + i];
     }
     step.iter().all(|v| v.is_finite())
 }
@@ -215,7 +231,7 @@ mod tests {
         };
         let mut f = vec![0.0; 4];
         let mut s = vec![0.0; 2];
-        assert!(damped_solve(&eq, 0.0, 2, &mut f, &mut s));
+        assert!(damped_solve(&eq, &[0, 0], 0.0, &mut f, &mut s));
         assert!((4.0 * s[0] + 2.0 * s[1] - 2.0).abs() < 1e-12);
         assert!((2.0 * s[0] + 3.0 * s[1] - 1.0).abs() < 1e-12);
     }
@@ -230,6 +246,6 @@ mod tests {
         };
         let mut f = vec![0.0; 4];
         let mut s = vec![0.0; 2];
-        assert!(!damped_solve(&eq, 0.0, 2, &mut f, &mut s));
+        assert!(!damped_solve(&eq, &[0, 0], 0.0, &mut f, &mut s));
     }
 }

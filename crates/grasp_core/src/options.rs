@@ -23,9 +23,10 @@ pub struct SolveOptions {
     pub pad_max_dot: f64,
     /// Margin that the pad and axis penalties aim inside their bounds. Default 0.3.
     pub direction_margin: f64,
-    /// Restarts after the first start when it does not verify. Default 16.
+    /// Restarts after the first start when it does not verify. Default 40.
     pub max_restarts: usize,
-    /// LM iterations per start, all penalty stages together. Default 300.
+    /// LM iterations per start, all penalty stages together. Default 60: a start
+    /// that has not verified by then rarely does, and a fresh start is cheaper.
     pub max_iterations: usize,
     /// LM iterations in one penalty stage before the penalties grow. Default 40.
     pub stage_iterations: usize,
@@ -58,8 +59,8 @@ impl Default for SolveOptions {
             precision_max_axis_dot: 0.0,
             pad_max_dot: 0.0,
             direction_margin: 0.3,
-            max_restarts: 16,
-            max_iterations: 300,
+            max_restarts: 40,
+            max_iterations: 60,
             stage_iterations: 40,
             max_stages: 8,
             penalty_initial: 1.0,

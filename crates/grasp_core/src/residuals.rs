@@ -38,10 +38,13 @@ use crate::problem::{GraspProblem, GraspType};
 /// Number of wrist unknowns (translation, rotation).
 pub(crate) const WRIST_VARS: usize = 6;
 const MAX_CONTACT_ROWS: usize = 5;
+/// Exponent below which a bound term `exp(pᵇ g)` is treated as zero.
+const NEGLIGIBLE_EXPONENT: f64 = -70.0;
 
 /// A two-sided bound `lower <= m · x[var] + o <= upper`.
 #[derive(Debug, Clone, Copy)]
 struct BoundTerm {
+    dof: usize,
     var: usize,
     multiplier: f64,
     offset: f64,
@@ -50,13 +53,41 @@ struct BoundTerm {
     inv_range: f64,
 }
 
+/// The columns one contact's residual rows touch, ascending.
+#[derive(Debug, Clone)]
+pub(crate) struct ContactColumns {
+    /// Variable indices, ascending.
+    pub(crate) vars: Vec<usize>,
+    /// For each entry of the finger's DOF list, its position in `vars`.
+    pub(crate) dof_slot: Vec<usize>,
+    /// Position of the slide in `vars` (pinch).
+    pub(crate) slide_slot: Option<usize>,
+    /// Position of the first wrist column in `vars` (free wrist).
+    pub(crate) wrist_slot: Option<usize>,
+}
+
 /// Where each unknown lives in `x`.
+///
+/// The order makes the normal matrix an *arrowhead*: first, per contact, the
+/// DOF that move only that contact's finger, and its slide; then DOF that move
+/// no contact; then DOF shared by several contacts' fingers; the six wrist
+/// unknowns last. The Cholesky factor then stays inside the envelope
+/// `first[i] ..= i` of each row (no fill-in outside it), which is the Schur
+/// complement on the wrist done implicitly.
 #[derive(Debug, Clone)]
 pub(crate) struct Layout {
     pub(crate) n_vars: usize,
     pub(crate) wrist_free: bool,
+    /// Variable index of each DOF.
+    pub(crate) dof_var: Vec<usize>,
+    /// Index of the first of the six wrist unknowns (translation, then rotation).
+    pub(crate) wrist_var: usize,
     /// Slide variable of each contact (pinch only).
     pub(crate) slide_var: Vec<Option<usize>>,
+    /// Columns of each contact's rows.
+    pub(crate) contact_cols: Vec<ContactColumns>,
+    /// First structurally non-zero column of each row of the normal matrix.
+    pub(crate) first: Vec<usize>,
     /// DOF with equal limits: held at that value.
     pub(crate) frozen: Vec<bool>,
     joint_bounds: Vec<BoundTerm>,
@@ -68,17 +99,72 @@ const FROZEN_RANGE: f64 = 1e-12;
 impl Layout {
     pub(crate) fn new(hand: &Hand, problem: &GraspProblem) -> Self {
         let n_dofs = hand.n_dofs();
-        let mut next = WRIST_VARS + n_dofs;
-        let slide_var = problem
+        // How many contact fingers each DOF moves.
+        let mut users = vec![0usize; n_dofs];
+        for c in &problem.contacts {
+            for &d in &hand.fingers[c.finger].dofs {
+                users[d] += 1;
+            }
+        }
+        let mut dof_var = vec![usize::MAX; n_dofs];
+        let mut slide_var = vec![None; problem.contacts.len()];
+        let mut next = 0;
+        for (ci, c) in problem.contacts.iter().enumerate() {
+            for &d in &hand.fingers[c.finger].dofs {
+                if users[d] == 1 {
+                    dof_var[d] = next;
+                    next += 1;
+                }
+            }
+            if c.grasp == GraspType::Pinch {
+                slide_var[ci] = Some(next);
+                next += 1;
+            }
+        }
+        for pass_shared in [false, true] {
+            for d in 0..n_dofs {
+                let take = if pass_shared {
+                    users[d] > 1
+                } else {
+                    users[d] == 0
+                };
+                if take {
+                    dof_var[d] = next;
+                    next += 1;
+                }
+            }
+        }
+        let wrist_var = next;
+        let n_vars = next + WRIST_VARS;
+        let wrist_free = problem.fixed_wrist.is_none();
+        let contact_cols: Vec<ContactColumns> = problem
             .contacts
             .iter()
-            .map(|c| {
-                (c.grasp == GraspType::Pinch).then(|| {
-                    next += 1;
-                    next - 1
-                })
+            .enumerate()
+            .map(|(ci, c)| {
+                let finger = &hand.fingers[c.finger];
+                let mut vars: Vec<usize> = finger.dofs.iter().map(|&d| dof_var[d]).collect();
+                vars.extend(slide_var[ci]);
+                if wrist_free {
+                    vars.extend(wrist_var..wrist_var + WRIST_VARS);
+                }
+                vars.sort_unstable();
+                let slot = |v: usize| vars.binary_search(&v).unwrap_or(0);
+                ContactColumns {
+                    dof_slot: finger.dofs.iter().map(|&d| slot(dof_var[d])).collect(),
+                    slide_slot: slide_var[ci].map(slot),
+                    wrist_slot: wrist_free.then(|| slot(wrist_var)),
+                    vars,
+                }
             })
             .collect();
+        let mut first: Vec<usize> = (0..n_vars).collect();
+        for cols in &contact_cols {
+            let lowest = cols.vars.first().copied().unwrap_or(0);
+            for &v in &cols.vars {
+                first[v] = first[v].min(lowest);
+            }
+        }
         let frozen: Vec<bool> = hand
             .dofs
             .iter()
@@ -92,7 +178,8 @@ impl Layout {
                 continue;
             }
             joint_bounds.push(BoundTerm {
-                var: WRIST_VARS + c.dof,
+                dof: c.dof,
+                var: dof_var[c.dof],
                 multiplier: c.multiplier,
                 offset: c.offset,
                 lower: j.lower,
@@ -101,9 +188,13 @@ impl Layout {
             });
         }
         Self {
-            n_vars: next,
-            wrist_free: problem.fixed_wrist.is_none(),
+            n_vars,
+            wrist_free,
+            dof_var,
+            wrist_var,
             slide_var,
+            contact_cols,
+            first,
             frozen,
             joint_bounds,
         }
@@ -122,8 +213,9 @@ impl State {
     /// `out = self ⊞ delta` (left rotation increment on the wrist).
     pub(crate) fn retract(&self, delta: &[f64], layout: &Layout, out: &mut State) {
         let (t, rotation) = if layout.wrist_free {
-            let dt = Vector3::new(delta[0], delta[1], delta[2]);
-            let dw = Vector3::new(delta[3], delta[4], delta[5]);
+            let w = layout.wrist_var;
+            let dt = Vector3::new(delta[w], delta[w + 1], delta[w + 2]);
+            let dw = Vector3::new(delta[w + 3], delta[w + 4], delta[w + 5]);
             (
                 self.wrist.translation.vector + dt,
                 UnitQuaternion::from_scaled_axis(dw) * self.wrist.rotation,
@@ -136,7 +228,7 @@ impl State {
             *o = if layout.frozen[i] {
                 *s
             } else {
-                s + delta[WRIST_VARS + i]
+                s + delta[layout.dof_var[i]]
             };
         }
         for (i, (o, s)) in out.slides.iter_mut().zip(&self.slides).enumerate() {
@@ -182,7 +274,6 @@ pub(crate) struct Evaluator {
     point_cols: Vec<Vector3<f64>>,
     dir_cols: Vec<Vector3<f64>>,
     pad_cols: Vec<Vector3<f64>>,
-    cols: Vec<usize>,
     rows: Vec<f64>,
 }
 
@@ -195,7 +286,6 @@ impl Evaluator {
             point_cols: vec![Vector3::zeros(); max_dofs],
             dir_cols: vec![Vector3::zeros(); max_dofs],
             pad_cols: vec![Vector3::zeros(); max_dofs],
-            cols: Vec::with_capacity(max_cols),
             rows: vec![0.0; MAX_CONTACT_ROWS * max_cols],
         }
     }
@@ -226,18 +316,8 @@ impl Evaluator {
             let finger = &hand.fingers[contact.finger];
             finger_state(hand, finger, &x.wrist, &x.q, &mut self.state);
             let nd = finger.dofs.len();
-            // Column list: wrist, finger DOF, slide.
-            self.cols.clear();
-            if layout.wrist_free {
-                self.cols.extend(0..WRIST_VARS);
-            }
-            let dof0 = self.cols.len();
-            self.cols.extend(finger.dofs.iter().map(|d| WRIST_VARS + d));
-            let slide_col = layout.slide_var[ci].map(|v| {
-                self.cols.push(v);
-                self.cols.len() - 1
-            });
-            let m = self.cols.len();
+            let cc = &layout.contact_cols[ci];
+            let m = cc.vars.len();
             self.rows[..MAX_CONTACT_ROWS * m]
                 .iter_mut()
                 .for_each(|v| *v = 0.0);
@@ -262,16 +342,16 @@ impl Evaluator {
             for k in 0..3 {
                 r[k] = sw_pos * err[k];
                 let row = &mut self.rows[k * m..(k + 1) * m];
-                if layout.wrist_free {
-                    row[k] = sw_pos;
+                if let Some(w) = cc.wrist_slot {
+                    row[w + k] = sw_pos;
                     for a in 0..3 {
-                        row[3 + a] = sw_pos * Vector3::ith(a, 1.0).cross(&(p - t_w))[k];
+                        row[w + 3 + a] = sw_pos * Vector3::ith(a, 1.0).cross(&(p - t_w))[k];
                     }
                 }
-                for d in 0..nd {
-                    row[dof0 + d] = sw_pos * self.point_cols[d][k];
+                for (d, &slot) in cc.dof_slot.iter().enumerate() {
+                    row[slot] = sw_pos * self.point_cols[d][k];
                 }
-                if let Some(s) = slide_col {
+                if let Some(s) = cc.slide_slot {
                     row[s] = sw_pos * axis[k];
                 }
             }
@@ -283,13 +363,13 @@ impl Evaluator {
                     r[3] = sw_ori * axis_dot;
                     near &= axis_dot.abs() <= 1.5 * options.orientation_tolerance;
                     let row = &mut self.rows[3 * m..4 * m];
-                    if layout.wrist_free {
+                    if let Some(w) = cc.wrist_slot {
                         for a in 0..3 {
-                            row[3 + a] = sw_ori * u_cross_n[a];
+                            row[w + 3 + a] = sw_ori * u_cross_n[a];
                         }
                     }
-                    for d in 0..nd {
-                        row[dof0 + d] = sw_ori * self.dir_cols[d].dot(&nrm);
+                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
+                        row[slot] = sw_ori * self.dir_cols[d].dot(&nrm);
                     }
                     // Pad row 4: exp(pᵇ g / 2), g = b·n − pad_max + margin.
                     let pad = self.state.direction(&finger.geometry.pad.into_inner());
@@ -301,13 +381,13 @@ impl Evaluator {
                     r[4] = rv;
                     let b_cross_n = pad.cross(&nrm);
                     let row = &mut self.rows[4 * m..5 * m];
-                    if layout.wrist_free {
+                    if let Some(w) = cc.wrist_slot {
                         for a in 0..3 {
-                            row[3 + a] = dr * b_cross_n[a];
+                            row[w + 3 + a] = dr * b_cross_n[a];
                         }
                     }
-                    for d in 0..nd {
-                        row[dof0 + d] = dr * self.pad_cols[d].dot(&nrm);
+                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
+                        row[slot] = dr * self.pad_cols[d].dot(&nrm);
                     }
                     5
                 }
@@ -317,35 +397,30 @@ impl Evaluator {
                     let (rv, dr) = bound_residual(g, kappa, cap);
                     r[3] = rv;
                     let row = &mut self.rows[3 * m..4 * m];
-                    if layout.wrist_free {
+                    if let Some(w) = cc.wrist_slot {
                         for a in 0..3 {
-                            row[3 + a] = dr * u_cross_n[a];
+                            row[w + 3 + a] = dr * u_cross_n[a];
                         }
                     }
-                    for d in 0..nd {
-                        row[dof0 + d] = dr * self.dir_cols[d].dot(&nrm);
+                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
+                        row[slot] = dr * self.dir_cols[d].dot(&nrm);
                     }
                     4
                 }
             };
-            // Accumulate the block into JᵀJ (lower triangle) and Jᵀr.
-            for a in 0..m {
-                let ca = self.cols[a];
-                let mut gr = 0.0;
-                for k in 0..rows_used {
-                    gr += self.rows[k * m + a] * r[k];
-                }
-                out.jtr[ca] += gr;
-                for b in 0..m {
-                    let cb = self.cols[b];
-                    if cb > ca {
+            // Accumulate the block into JᵀJ (lower triangle; `cols` ascends) and Jᵀr,
+            // one rank-one update per residual row.
+            for k in 0..rows_used {
+                let row = &self.rows[k * m..(k + 1) * m];
+                for (a, (&va, &ca)) in row.iter().zip(&cc.vars).enumerate() {
+                    if va == 0.0 {
                         continue;
                     }
-                    let mut s = 0.0;
-                    for k in 0..rows_used {
-                        s += self.rows[k * m + a] * self.rows[k * m + b];
+                    out.jtr[ca] += va * r[k];
+                    let target = &mut out.jtj[ca * n..ca * n + ca + 1];
+                    for (&vb, &cb) in row[..=a].iter().zip(&cc.vars[..=a]) {
+                        target[cb] += va * vb;
                     }
-                    out.jtj[ca * n + cb] += s;
                 }
             }
             cost += r[..rows_used].iter().map(|v| v * v).sum::<f64>();
@@ -366,7 +441,7 @@ impl Evaluator {
         }
         // Joint bounds (DOF and mimic joints).
         for b in &layout.joint_bounds {
-            let v = b.multiplier * x.q[b.var - WRIST_VARS] + b.offset;
+            let v = b.multiplier * x.q[b.dof] + b.offset;
             let slope = b.multiplier * b.inv_range;
             cost += add_bound(
                 out,
@@ -402,6 +477,10 @@ fn add_bound(
     kappa: f64,
     cap: f64,
 ) -> f64 {
+    // Far inside the bound the term is below 1e-30: skip its exp.
+    if kappa * g < NEGLIGIBLE_EXPONENT {
+        return 0.0;
+    }
     let (r, dr) = bound_residual(g, kappa, cap);
     let j = dr * dg_dx;
     out.jtj[var * n + var] += j * j;
