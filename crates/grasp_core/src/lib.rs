@@ -39,6 +39,9 @@ mod solve;
 pub mod urdf;
 pub mod verify;
 
+#[cfg(test)]
+mod test_jacobian;
+
 pub use builtin::{DLR_HAND2_SIDECAR, DLR_HAND2_URDF};
 pub use error::{Error, Result};
 pub use finger::FingerSpec;

@@ -21,7 +21,8 @@ pub struct SolveOptions {
     pub precision_max_axis_dot: f64,
     /// Pinch: `pad · n` must be below this for the pad to face the object. Default 0.0.
     pub pad_max_dot: f64,
-    /// Margin that the pad and axis penalties aim inside their bounds. Default 0.3.
+    /// Margin that the pad and axis penalties aim inside their bounds in the
+    /// first stage; it shrinks as `1 / pᵇ` in later ones. Default 0.3.
     pub direction_margin: f64,
     /// Restarts after the first start when it does not verify. Default 40.
     pub max_restarts: usize,

@@ -12,17 +12,18 @@
 //! ```text
 //! r_pos = √pᵉ (A + l u − c) / tol_pos            (3 rows, eq. 4)
 //! r_ori = √pᵉ (u · n) / tol_ori                  (eq. 3)
-//! r_pad = exp(pᵇ (b · n − pad_max + margin) / 2)  (pad faces the object)
+//! r_pad = exp(pᵇ (b · n − pad_max + m_k) / 2)     (pad faces the object)
 //! ```
 //!
 //! per precision contact, with tip centre `B`:
 //!
 //! ```text
 //! r_pos  = √pᵉ (B − c) / tol_pos                     (eq. 15)
-//! r_axis = exp(pᵇ (u · n − axis_max + margin) / 2)    (eq. 14)
+//! r_axis = exp(pᵇ (u · n − axis_max + m_k) / 2)       (eq. 14)
 //! ```
 //!
-//! and per bounded DOF, mimic joint and slide the two terms of eq. 11 on the
+//! where `m_k = margin · pᵇ₀ / pᵇ` aims the early stages inside the bound and
+//! vanishes as `pᵇ` grows; and per bounded DOF, mimic joint and slide the two terms of eq. 11 on the
 //! violation normalised by the range (see [`crate::penalty`]). A contact's rows
 //! touch only the wrist, its finger's DOF and its slide, so they are stored as
 //! short dense rows with a column list (the block-arrow structure).
@@ -310,6 +311,9 @@ impl Evaluator {
         let sw_pos = weights.equality.sqrt() / options.position_tolerance;
         let sw_ori = weights.equality.sqrt() / options.orientation_tolerance;
         let (kappa, cap) = (weights.sharpness, options.exponent_cap);
+        // The direction margin shrinks as the bounds sharpen, so that the bound
+        // itself is the limit (isolated solutions on it stay reachable).
+        let margin = options.direction_margin * options.sharpness_initial / kappa;
         let t_w = x.wrist.translation.vector;
 
         for (ci, contact) in problem.contacts.iter().enumerate() {
@@ -376,7 +380,7 @@ impl Evaluator {
                     self.state.direction_columns(&pad, &mut self.pad_cols[..nd]);
                     let pad_dot = pad.dot(&nrm);
                     near &= pad_dot < options.pad_max_dot;
-                    let g = pad_dot - options.pad_max_dot + options.direction_margin;
+                    let g = pad_dot - options.pad_max_dot + margin;
                     let (rv, dr) = bound_residual(g, kappa, cap);
                     r[4] = rv;
                     let b_cross_n = pad.cross(&nrm);
@@ -393,7 +397,7 @@ impl Evaluator {
                 }
                 GraspType::Precision => {
                     near &= axis_dot <= options.precision_max_axis_dot;
-                    let g = axis_dot - options.precision_max_axis_dot + options.direction_margin;
+                    let g = axis_dot - options.precision_max_axis_dot + margin;
                     let (rv, dr) = bound_residual(g, kappa, cap);
                     r[3] = rv;
                     let row = &mut self.rows[3 * m..4 * m];

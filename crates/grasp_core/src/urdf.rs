@@ -419,7 +419,7 @@ mod tests {
         let bad = TWO_LINK.replace("31.5e-3  -1e-3 0", "1 two 3");
         let err = parse_urdf(&bad).unwrap_err();
         assert!(
-            matches!(err, Error::MalformedUrdf { ref message } if message.contains("line 6")),
+            matches!(err, Error::MalformedUrdf { ref message } if message.contains("line 7:")),
             "{err}"
         );
         let nan = TWO_LINK.replace("31.5e-3  -1e-3 0", "NaN 0 0");

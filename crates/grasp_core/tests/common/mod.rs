@@ -1,0 +1,89 @@
+//! Shared helpers of the integration tests.
+#![allow(dead_code, unreachable_pub)]
+
+use std::path::PathBuf;
+
+use grasp_core::{ContactReport, GraspType, Hand, Solution};
+use nalgebra::{Point3, Vector3};
+
+/// The project's shared assets: `$PINCHGRASP_SHARED` or `<repo>/../shared`.
+pub fn shared_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("PINCHGRASP_SHARED").map_or_else(
+        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"),
+        PathBuf::from,
+    );
+    dir.join("assets").is_dir().then_some(dir)
+}
+
+/// The five third-party hands: (sidecar stem, URDF path under assets/hands).
+pub const THIRD_PARTY: [(&str, &str); 5] = [
+    ("allegro", "allegro_hand/urdf/allegro_hand_right.urdf"),
+    ("leap", "leap_hand/urdf/leap_hand_right.urdf"),
+    ("ability", "ability_hand/urdf/ability_hand_right_large.urdf"),
+    ("shadow", "shadow_hand/urdf/shadow_hand_right.urdf"),
+    ("barrett", "barrett_hand/urdf/bhand_model.urdf"),
+];
+
+/// Loads a third-party hand with its test sidecar, or `None` without the assets.
+pub fn third_party(stem: &str) -> Option<Hand> {
+    let shared = shared_dir()?;
+    let (_, urdf) = THIRD_PARTY.iter().find(|(s, _)| *s == stem)?;
+    let sidecar = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data/hands")
+        .join(format!("{stem}.hand.toml"));
+    let urdf = shared.join("assets/hands").join(urdf);
+    Some(Hand::from_sidecar_file(&sidecar, Some(&urdf)).expect("third-party hand loads"))
+}
+
+/// Re-checks a feasible solution from scratch with `link_poses`, not the solver's
+/// code: each contact within `tol` of its finger's segment (pinch) or tip
+/// (precision), the orientation and pad conditions, every DOF within limits.
+pub fn independent_check(
+    hand: &Hand,
+    sol: &Solution,
+    points: &[[f64; 3]],
+    normals: &[[f64; 3]],
+    grasp: &[GraspType],
+    tol: f64,
+) -> Result<(), String> {
+    for (q, d) in sol.dofs.iter().zip(hand.dofs()) {
+        if *q < d.lower || *q > d.upper {
+            return Err(format!("DOF {q} outside [{}, {}]", d.lower, d.upper));
+        }
+    }
+    let poses = hand.link_poses(&sol.dofs).map_err(|e| e.to_string())?;
+    for (i, c) in sol.contacts.iter().enumerate() {
+        let f = &hand.fingers()[c.finger];
+        let x = sol.wrist * poses[f.link];
+        let a = x * Point3::from(f.spec.segment_start);
+        let b = x * Point3::from(f.spec.segment_end);
+        let n = Vector3::from(normals[i]);
+        let target = Vector3::from(points[i]) + n * f.spec.radius;
+        let axis = (b - a).normalize();
+        let pad_raw = x.rotation * f.spec.pad;
+        let pad = (pad_raw - axis * axis.dot(&pad_raw)).normalize();
+        let err = match grasp[i] {
+            GraspType::Pinch => {
+                let s = (target - a.coords).dot(&axis).clamp(0.0, (b - a).norm());
+                if axis.dot(&n).abs() > 0.02 + 1e-9 {
+                    return Err(format!("contact {i}: |axis.n| = {}", axis.dot(&n).abs()));
+                }
+                if pad.dot(&n) >= 0.0 {
+                    return Err(format!("contact {i}: pad.n = {}", pad.dot(&n)));
+                }
+                (a.coords + axis * s - target).norm()
+            }
+            GraspType::Precision => {
+                if axis.dot(&n) > 1e-9 {
+                    return Err(format!("contact {i}: axis.n = {}", axis.dot(&n)));
+                }
+                (b.coords - target).norm()
+            }
+        };
+        if err > tol * (1.0 + 1e-9) {
+            return Err(format!("contact {i}: position error {err}"));
+        }
+        let _: &ContactReport = c;
+    }
+    Ok(())
+}
