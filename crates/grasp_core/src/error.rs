@@ -107,6 +107,9 @@ pub enum Error {
         /// Why it is invalid.
         message: String,
     },
+    /// The batch was cancelled before this problem started.
+    #[error("cancelled before this problem was started")]
+    Cancelled,
     /// Reading a file failed.
     #[error("cannot read {path}: {message}")]
     Io {

@@ -125,3 +125,45 @@ pub(crate) fn distal_pose(
         pose * joint.origin * joint.motion(hand.joint_value_of(joint, q))
     })
 }
+
+impl Hand {
+    /// Position of a point fixed to finger `finger`'s distal link, and its
+    /// Jacobian with respect to the DOF, both in the hand (URDF root) frame.
+    ///
+    /// # Arguments
+    /// * `finger` — finger index; `q` — DOF values (rad or m), shape `(n_dofs,)`;
+    /// * `p_local` — the point in the distal link frame (m).
+    ///
+    /// # Returns
+    /// `(p_H, J)` with `J` of shape `(3, n_dofs)`, m per rad (or m per m); columns of
+    /// DOF that do not move the finger are zero. Mimic joints are folded in.
+    ///
+    /// # Errors
+    /// [`crate::Error::UnknownName`] for a bad finger index, or a bad `q`.
+    pub fn point_jacobian(
+        &self,
+        finger: usize,
+        q: &[f64],
+        p_local: &Vector3<f64>,
+    ) -> crate::Result<(Vector3<f64>, nalgebra::Matrix3xX<f64>)> {
+        self.check_dofs(q)?;
+        let f = self
+            .fingers
+            .get(finger)
+            .ok_or_else(|| crate::Error::UnknownName {
+                kind: "finger",
+                name: finger.to_string(),
+                known: self.finger_names().join(", "),
+            })?;
+        let mut state = FingerState::default();
+        finger_state(self, f, &Isometry3::identity(), q, &mut state);
+        let p = state.point(p_local);
+        let mut cols = vec![Vector3::zeros(); f.dofs.len()];
+        state.point_columns(&p, &mut cols);
+        let mut jac = nalgebra::Matrix3xX::zeros(self.n_dofs());
+        for (k, &d) in f.dofs.iter().enumerate() {
+            jac.set_column(d, &cols[k]);
+        }
+        Ok((p, jac))
+    }
+}

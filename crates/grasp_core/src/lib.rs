@@ -20,6 +20,7 @@
 //!
 //! Units: metres and radians throughout.
 
+pub mod batch;
 mod builtin;
 pub mod error;
 pub mod finger;

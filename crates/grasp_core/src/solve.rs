@@ -18,6 +18,14 @@ use crate::residuals::{Layout, State, Weights};
 use crate::solution::{Solution, Termination};
 use crate::verify::{verify, Verification};
 
+/// Weight of the pad and normal directions against the contact points in the
+/// rigid fit of the first start (in units of the squared hand scale). Chosen on
+/// generated DLR Hand II problems: 0.15 verified 83 % of first starts, 1.0 80 %,
+/// 0 (points only) 54 %.
+const FIRST_DIRECTION_WEIGHT: f64 = 0.15;
+/// Range of that weight drawn for restarts, for diversity.
+const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
+
 /// A start given by the caller (as when a grasp is tracked or refined online).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Initial {
@@ -184,9 +192,10 @@ fn start_state(
         }
     }
     let weight = if start == 0 {
-        1.0
+        FIRST_DIRECTION_WEIGHT
     } else {
-        0.3 + 2.7 * unit(rng)
+        let (lo, hi) = RESTART_DIRECTION_WEIGHTS;
+        lo + (hi - lo) * unit(rng)
     };
     let wrist = match (problem.fixed_wrist, initial.wrist, start) {
         (Some(w), _, _) | (None, Some(w), 0) => w,
