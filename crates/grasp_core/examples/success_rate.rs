@@ -87,9 +87,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 println!("  fail {i}: {}", sol.reason(&hand, &options));
             }
         }
+        let mean = times.iter().sum::<f64>() / n as f64;
         times.sort_by(f64::total_cmp);
         println!(
-            "{label} {grasp:?} {k} fingers: {ok}/{n} feasible, median {:.4} ms, p90 {:.4} ms, mean iterations {:.1}, mean starts {:.2}",
+            "{label} {grasp:?} {k} fingers: {ok}/{n} feasible, median {:.4} ms, p90 {:.4} ms, mean {mean:.4} ms, mean iterations {:.1}, mean starts {:.2}",
             times[n / 2],
             times[n * 9 / 10],
             iters as f64 / n as f64,

@@ -113,6 +113,21 @@ pub struct Finger {
     /// The DOF that move the finger, sorted, unique.
     pub dofs: Vec<usize>,
     pub(crate) geometry: FingerGeometry,
+    /// The chain's movable joints with the fixed joints before each folded in.
+    pub(crate) steps: Vec<ChainStep>,
+    /// Fixed transform from the last movable joint's child to the distal link.
+    pub(crate) tail: Isometry3<f64>,
+}
+
+/// One movable joint of a finger chain, for fast forward kinematics.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ChainStep {
+    /// From the previous movable joint's child frame (or the root) to this joint's frame.
+    pub(crate) origin: Isometry3<f64>,
+    /// The joint index.
+    pub(crate) joint: usize,
+    /// Position of its DOF in the finger's DOF list.
+    pub(crate) local: usize,
 }
 
 impl Finger {

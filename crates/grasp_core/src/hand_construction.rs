@@ -13,7 +13,7 @@ use nalgebra::Unit;
 
 use crate::error::{Error, Result};
 use crate::finger::FingerSpec;
-use crate::hand::{Coupling, Dof, Finger, Hand, Joint, Link};
+use crate::hand::{ChainStep, Coupling, Dof, Finger, Hand, Joint, Link};
 use crate::sidecar::parse_sidecar;
 use crate::urdf::{parse_urdf, JointKind, UrdfJoint, UrdfRobot};
 
@@ -369,12 +369,29 @@ fn build_fingers(
             .collect();
         dofs.sort_unstable();
         dofs.dedup();
+        let mut steps = Vec::new();
+        let mut pending = nalgebra::Isometry3::identity();
+        for &j in &chain {
+            let joint = &hand.joints[j];
+            pending *= joint.origin;
+            if let Some(c) = joint.coupling {
+                let local = dofs.binary_search(&c.dof).unwrap_or(0);
+                steps.push(ChainStep {
+                    origin: pending,
+                    joint: j,
+                    local,
+                });
+                pending = nalgebra::Isometry3::identity();
+            }
+        }
         fingers.push(Finger {
             spec,
             link,
             chain,
             dofs,
             geometry,
+            steps,
+            tail: pending,
         });
     }
     Ok(fingers)

@@ -59,23 +59,21 @@ pub(crate) fn finger_state(
 ) {
     out.columns.clear();
     let mut pose = *x_wh;
-    for &j in &finger.chain {
-        let joint = &hand.joints[j];
-        pose *= joint.origin;
+    for step in &finger.steps {
+        let joint = &hand.joints[step.joint];
+        pose *= step.origin;
         if let Some(c) = joint.coupling {
-            let axis_w = pose.rotation * joint.axis.into_inner();
-            let local = finger.dofs.binary_search(&c.dof).unwrap_or(0);
             out.columns.push(JointColumn {
-                local,
+                local: step.local,
                 multiplier: c.multiplier,
                 rotational: joint.is_rotational(),
-                axis_w,
+                axis_w: pose.rotation * joint.axis.into_inner(),
                 origin_w: pose.translation.vector,
             });
             pose *= joint.motion(c.multiplier * q[c.dof] + c.offset);
         }
     }
-    out.pose = pose;
+    out.pose = pose * finger.tail;
 }
 
 impl FingerState {

@@ -304,7 +304,12 @@ impl Evaluator {
         out: &mut NormalEquations,
     ) {
         let n = layout.n_vars;
-        out.jtj.iter_mut().for_each(|v| *v = 0.0);
+        // Only the envelope of the lower triangle is ever written or read.
+        for (i, &f) in layout.first.iter().enumerate() {
+            out.jtj[i * n + f..=i * n + i]
+                .iter_mut()
+                .for_each(|v| *v = 0.0);
+        }
         out.jtr.iter_mut().for_each(|v| *v = 0.0);
         let mut cost = 0.0;
         let mut near = true;
