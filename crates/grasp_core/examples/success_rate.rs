@@ -44,6 +44,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("MIT") {
         options.max_iterations = v as usize;
     }
+    if let Some(v) = env("AB") {
+        options.abandon_error = v;
+    }
     if let Some(v) = env("MR") {
         options.max_restarts = v as usize;
     }

@@ -29,6 +29,9 @@ pub struct SolveOptions {
     /// LM iterations per start, all penalty stages together. Default 60: a start
     /// that has not verified by then rarely does, and a fresh start is cheaper.
     pub max_iterations: usize,
+    /// A start is abandoned when, after its first stage, a contact is further
+    /// than this many `position_tolerance`s away. Default 5; `inf` never abandons.
+    pub abandon_error: f64,
     /// LM iterations in one penalty stage before the penalties grow. Default 40.
     pub stage_iterations: usize,
     /// Penalty stages per start. Default 8.
@@ -62,6 +65,7 @@ impl Default for SolveOptions {
             direction_margin: 0.3,
             max_restarts: 40,
             max_iterations: 60,
+            abandon_error: 5.0,
             stage_iterations: 40,
             max_stages: 8,
             penalty_initial: 1.0,
@@ -147,6 +151,12 @@ impl SolveOptions {
                     message: format!("must be in [-1, 1], got {v}"),
                 });
             }
+        }
+        if !(self.abandon_error > 1.0) {
+            return Err(Error::InvalidOption {
+                option: "abandon_error",
+                message: format!("must be > 1 (or inf), got {}", self.abandon_error),
+            });
         }
         if self.max_iterations == 0 || self.stage_iterations == 0 || self.max_stages == 0 {
             return Err(Error::InvalidOption {

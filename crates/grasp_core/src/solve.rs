@@ -209,6 +209,16 @@ fn start_state(
     State { wrist, q, slides }
 }
 
+/// After the first stage, a start whose worst contact is still further than
+/// `abandon_error` tolerances away rarely verifies (on generated DLR Hand II
+/// pinch sets: 6 of 299 successful starts were past 5 mm then, against 197 of
+/// 204 failed ones); a fresh start is the better bet.
+fn hopeless(ctx: &Context<'_>, x: &State) -> bool {
+    let limit = ctx.options.abandon_error * ctx.options.position_tolerance;
+    let v = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, ctx.options);
+    v.contacts.iter().any(|c| c.position_error > limit)
+}
+
 /// Penalty continuation from `x`; returns the best verification of this start.
 fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candidate, usize) {
     let options = ctx.options;
@@ -226,7 +236,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
             accepted = Some((v, x.wrist));
         }
     }
-    for _stage in 0..options.max_stages {
+    for stage in 0..options.max_stages {
         if accepted.is_some() || used >= options.max_iterations {
             break;
         }
@@ -242,6 +252,9 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
         let (end, iters) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut check);
         used += iters;
         if end == StageEnd::Accepted {
+            break;
+        }
+        if stage == 0 && hopeless(ctx, x) {
             break;
         }
         weights.equality *= options.penalty_growth;

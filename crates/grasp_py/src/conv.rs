@@ -1,0 +1,134 @@
+//! NumPy and Python values in and out, each checked once.
+//!
+//! Inputs are read through `PyArrayLike` (lists are accepted, other dtypes cast
+//! to float64) and copied element by element into owned Rust values: nalgebra is
+//! column-major and NumPy row-major, so memory is never reinterpreted. Outputs
+//! are freshly allocated C-ordered float64 arrays.
+
+use grasp_core::Error;
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use numpy::ndarray::Array2;
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+
+use crate::errors::{option_error, shape_error, PyGraspError};
+
+/// Largest accepted deviation of the last row of a homogeneous matrix from `(0, 0, 0, 1)`.
+const LAST_ROW_TOLERANCE: f64 = 1e-9;
+/// Largest accepted entry of `RᵀR − I` (and `|det R − 1|`) for a rotation block.
+const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
+
+/// Reads any array-like of numbers as a float64 array, with its shape.
+fn read_array(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    expected: &str,
+) -> Result<(Vec<usize>, Vec<f64>), PyGraspError> {
+    let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e| {
+        shape_error(
+            what,
+            expected,
+            format!("a value that is not an array of numbers ({e})"),
+        )
+    })?;
+    let shape = array.shape().to_vec();
+    let values = array.as_array().iter().copied().collect();
+    Ok((shape, values))
+}
+
+fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// An `(n, 3)` array-like (points or normals), row by row.
+///
+/// # Errors
+/// `ShapeError` naming `what` and the shape received.
+pub(crate) fn rows3(obj: &Bound<'_, PyAny>, what: &str) -> Result<Vec<[f64; 3]>, PyGraspError> {
+    let (shape, values) = read_array(obj, what, "(n, 3)")?;
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(shape_error(what, "(n, 3)", shape_str(&shape)));
+    }
+    Ok(values.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+/// A rigid transform from a `(4, 4)` homogeneous matrix.
+///
+/// # Errors
+/// `ShapeError` for another shape or a last row other than `(0, 0, 0, 1)`,
+/// `NonFiniteError` for NaN or infinity, `OptionError` (naming `option`) when
+/// the rotation block is not orthonormal with determinant +1.
+pub(crate) fn isometry(
+    obj: &Bound<'_, PyAny>,
+    option: &'static str,
+) -> Result<Isometry3<f64>, PyGraspError> {
+    let (shape, m) = read_array(obj, option, "(4, 4)")?;
+    if shape != [4, 4] {
+        return Err(shape_error(option, "(4, 4)", shape_str(&shape)));
+    }
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(PyGraspError(Error::NonFinite {
+            what: option.to_owned(),
+        }));
+    }
+    let at = |i: usize, j: usize| m[4 * i + j];
+    let last = [at(3, 0), at(3, 1), at(3, 2), at(3, 3)];
+    let expected_last = [0.0, 0.0, 0.0, 1.0];
+    if last
+        .iter()
+        .zip(expected_last)
+        .any(|(v, e)| (v - e).abs() > LAST_ROW_TOLERANCE)
+    {
+        return Err(shape_error(
+            option,
+            "a homogeneous (4, 4) matrix with last row (0, 0, 0, 1)",
+            format!("last row {last:?}"),
+        ));
+    }
+    let r = Matrix3::from_fn(at);
+    let deviation = (r.transpose() * r - Matrix3::identity()).abs().max();
+    let det = r.determinant();
+    if deviation > ORTHONORMAL_TOLERANCE || (det - 1.0).abs() > ORTHONORMAL_TOLERANCE {
+        return Err(option_error(
+            option,
+            format!(
+                "not a rigid transform: the rotation block deviates from orthonormal by \
+                 {deviation:.3e} and has determinant {det:.6} (need <= {ORTHONORMAL_TOLERANCE:e} and +1)"
+            ),
+        ));
+    }
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    let translation = Translation3::new(at(0, 3), at(1, 3), at(2, 3));
+    Ok(Isometry3::from_parts(translation, rotation))
+}
+
+/// A rigid transform as a fresh C-ordered `(4, 4)` float64 array.
+pub(crate) fn isometry_to_py<'py>(
+    py: Python<'py>,
+    x: &Isometry3<f64>,
+) -> Bound<'py, PyArray2<f64>> {
+    let h = x.to_homogeneous();
+    Array2::from_shape_fn((4, 4), |(i, j)| h[(i, j)]).into_pyarray(py)
+}
+
+/// `(n, 3)` rows as a fresh float64 array.
+pub(crate) fn rows3_to_py<'py>(py: Python<'py>, rows: &[[f64; 3]]) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((rows.len(), 3), |(i, j)| rows[i][j]).into_pyarray(py)
+}
+
+/// A vector as a fresh 1-D float64 array.
+pub(crate) fn vec_to_py<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    v.to_vec().into_pyarray(py)
+}

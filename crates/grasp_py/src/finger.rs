@@ -1,0 +1,90 @@
+//! `FingerSpec`: the contact geometry of one finger, in its distal link's frame.
+
+use nalgebra::Vector3;
+use pyo3::prelude::*;
+
+/// Contact geometry of one finger, in the frame of its distal link.
+///
+/// The distal link is a cylinder of radius `radius` around the segment from
+/// `segment[0]` to `segment[1]`, capped by a sphere of that radius centred on
+/// `segment[1]` (the fingertip). `pad` points from the segment to the palmar
+/// side. All vectors are in the frame of `link`; lengths in metres.
+#[pyclass(name = "FingerSpec", module = "pinchgrasp", frozen, eq)]
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PyFingerSpec {
+    pub(crate) inner: grasp_core::FingerSpec,
+}
+
+fn tuple3(v: &Vector3<f64>) -> (f64, f64, f64) {
+    (v.x, v.y, v.z)
+}
+
+#[pymethods]
+impl PyFingerSpec {
+    #[new]
+    #[pyo3(signature = (name, link, segment, pad, radius))]
+    fn new(
+        name: String,
+        link: String,
+        segment: ([f64; 3], [f64; 3]),
+        pad: [f64; 3],
+        radius: f64,
+    ) -> Self {
+        Self {
+            inner: grasp_core::FingerSpec::new(
+                name,
+                link,
+                Vector3::from(segment.0),
+                Vector3::from(segment.1),
+                Vector3::from(pad),
+                radius,
+            ),
+        }
+    }
+
+    /// Unique finger name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// Name of the URDF link (the distal link) the segment is fixed to.
+    #[getter]
+    fn link(&self) -> &str {
+        &self.inner.link
+    }
+
+    /// `(start, end)` of the distal segment, link frame, metres; `end` is the tip-sphere centre.
+    #[getter]
+    fn segment(&self) -> ((f64, f64, f64), (f64, f64, f64)) {
+        (
+            tuple3(&self.inner.segment_start),
+            tuple3(&self.inner.segment_end),
+        )
+    }
+
+    /// Palmar (pad) direction, link frame; only its part perpendicular to the segment is used.
+    #[getter]
+    fn pad(&self) -> (f64, f64, f64) {
+        tuple3(&self.inner.pad)
+    }
+
+    /// Fingertip sphere and distal cylinder radius, metres.
+    #[getter]
+    fn radius(&self) -> f64 {
+        self.inner.radius
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.inner;
+        format!(
+            "FingerSpec(name={:?}, link={:?}, segment=({:?}, {:?}), pad={:?}, radius={:?})",
+            s.name,
+            s.link,
+            tuple3(&s.segment_start),
+            tuple3(&s.segment_end),
+            tuple3(&s.pad),
+            s.radius
+        )
+    }
+}

@@ -1,0 +1,305 @@
+//! `Hand`: a URDF kinematic tree plus finger specs, shared read-only.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use grasp_core::{Error, Hand};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyMapping};
+
+use crate::conv::{isometry_to_py, vec_to_py};
+use crate::errors::{option_error, PyGraspError};
+use crate::finger::PyFingerSpec;
+use crate::run::run;
+
+/// Relative tolerance when a mimic joint's value and its source DOF's value are both given.
+const MIMIC_CONSISTENCY: f64 = 1e-9;
+
+/// A robot hand: the URDF kinematic tree plus a `FingerSpec` per finger.
+///
+/// The hand frame is the frame of the URDF root link. Joint values are in
+/// radians (revolute, continuous) or metres (prismatic). Immutable; safe to
+/// share between threads.
+#[pyclass(name = "Hand", module = "pinchgrasp", frozen)]
+#[derive(Debug, Clone)]
+pub(crate) struct PyHand {
+    pub(crate) inner: Arc<Hand>,
+}
+
+fn specs(fingers: &[PyRef<'_, PyFingerSpec>]) -> Vec<grasp_core::FingerSpec> {
+    fingers.iter().map(|f| f.inner.clone()).collect()
+}
+
+/// `<dir>/<stem>.hand.toml` for `<dir>/<stem>.urdf`.
+fn default_sidecar(urdf: &Path) -> PathBuf {
+    let stem = urdf
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    urdf.with_file_name(format!("{stem}.hand.toml"))
+}
+
+impl PyHand {
+    fn wrap(hand: Hand) -> Self {
+        Self {
+            inner: Arc::new(hand),
+        }
+    }
+}
+
+/// DOF values (rad or m, shape `(n_dofs,)`) from a mapping of joint name -> value.
+///
+/// Names may be DOF names or any movable joint (mimic included); a mimic joint's
+/// value is turned into its source DOF's value through the coupling. DOF not
+/// named keep their value in `base`.
+///
+/// # Errors
+/// `UnknownNameError` for an unknown joint, `OptionError` for a value of a mimic
+/// joint that disagrees with its source's given value (or a multiplier of 0),
+/// `NonFiniteError` for NaN or infinity.
+pub(crate) fn dofs_from_mapping(
+    hand: &Hand,
+    mapping: &Bound<'_, PyAny>,
+    what: &'static str,
+    mut q: Vec<f64>,
+) -> PyResult<Vec<f64>> {
+    let mapping = mapping
+        .cast::<PyMapping>()
+        .map_err(|_| option_error(what, "must be a mapping of joint name -> value (rad or m)"))?;
+    let mut given: Vec<(usize, f64)> = Vec::new();
+    for item in mapping.items()?.iter() {
+        let (name, value): (String, f64) = item.extract()?;
+        if !value.is_finite() {
+            return Err(PyGraspError(Error::NonFinite {
+                what: format!("{what}['{name}']"),
+            })
+            .into());
+        }
+        given.push((
+            hand.movable_joint_index(&name).map_err(PyGraspError)?,
+            value,
+        ));
+    }
+    let joints = hand.joints();
+    // Independent joints first, then mimic joints (checked against them).
+    given.sort_by_key(|&(j, _)| joints[j].is_mimic);
+    let mut set_by: Vec<Option<usize>> = vec![None; q.len()];
+    for (j, value) in given {
+        let joint = &joints[j];
+        let Some(c) = joint.coupling else { continue };
+        let dof_value = if joint.is_mimic {
+            if c.multiplier == 0.0 {
+                return Err(option_error(
+                    what,
+                    format!(
+                        "mimic joint '{}' has multiplier 0 and cannot set its DOF",
+                        joint.name
+                    ),
+                )
+                .into());
+            }
+            (value - c.offset) / c.multiplier
+        } else {
+            value
+        };
+        if let Some(previous) = set_by[c.dof] {
+            let tolerance = MIMIC_CONSISTENCY * q[c.dof].abs().max(1.0);
+            if (q[c.dof] - dof_value).abs() > tolerance {
+                return Err(option_error(
+                    what,
+                    format!(
+                        "joint '{}' = {value} implies DOF '{}' = {dof_value}, but joint '{}' gives {}",
+                        joint.name,
+                        joints[hand.dofs()[c.dof].joint].name,
+                        joints[previous].name,
+                        q[c.dof]
+                    ),
+                )
+                .into());
+            }
+        } else {
+            q[c.dof] = dof_value;
+            set_by[c.dof] = Some(j);
+        }
+    }
+    Ok(q)
+}
+
+#[pymethods]
+impl PyHand {
+    /// Load a hand from a URDF file.
+    ///
+    /// Finger specs come from `fingers`; if None, from `sidecar`; if None, from
+    /// `<urdf stem>.hand.toml` beside the URDF.
+    #[staticmethod]
+    #[pyo3(signature = (path, fingers=None, *, sidecar=None))]
+    fn from_urdf(
+        py: Python<'_>,
+        path: PathBuf,
+        fingers: Option<Vec<PyRef<'_, PyFingerSpec>>>,
+        sidecar: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let fingers = fingers.map(|f| specs(&f));
+        let hand = run(py, move || match (fingers, sidecar) {
+            (Some(f), _) => Hand::from_urdf_file(&path, f),
+            (None, Some(s)) => Hand::from_sidecar_file(&s, Some(&path)),
+            (None, None) => {
+                let s = default_sidecar(&path);
+                if s.is_file() {
+                    Hand::from_sidecar_file(&s, Some(&path))
+                } else {
+                    Err(Error::MalformedSidecar {
+                        message: format!(
+                            "no finger specs for {}: fingers=None, sidecar=None, and no {} beside it",
+                            path.display(),
+                            s.display()
+                        ),
+                    })
+                }
+            }
+        })?;
+        Ok(Self::wrap(hand))
+    }
+
+    /// Load a hand from a sidecar TOML; the URDF is `urdf`, else the sidecar's `urdf` key.
+    #[staticmethod]
+    #[pyo3(signature = (path, *, urdf=None))]
+    fn from_sidecar(py: Python<'_>, path: PathBuf, urdf: Option<PathBuf>) -> PyResult<Self> {
+        let hand = run(py, move || Hand::from_sidecar_file(&path, urdf.as_deref()))?;
+        Ok(Self::wrap(hand))
+    }
+
+    /// Build a hand from URDF text and finger specs.
+    #[staticmethod]
+    #[allow(clippy::needless_pass_by_value)] // pyo3 extracts arguments by value
+    fn from_urdf_string(
+        py: Python<'_>,
+        text: String,
+        fingers: Vec<PyRef<'_, PyFingerSpec>>,
+    ) -> PyResult<Self> {
+        let fingers = specs(&fingers);
+        let hand = run(py, move || Hand::from_urdf_str(&text, fingers))?;
+        Ok(Self::wrap(hand))
+    }
+
+    /// The built-in DLR Hand II (4 fingers, 16 joints, 12 DOF).
+    #[staticmethod]
+    fn dlr_hand2(py: Python<'_>) -> PyResult<Self> {
+        let hand = run(py, || Ok(Hand::dlr_hand2()))?;
+        Ok(Self::wrap(hand))
+    }
+
+    /// A built-in hand by name (see `Hand.builtin_names()`).
+    #[staticmethod]
+    fn builtin(py: Python<'_>, name: String) -> PyResult<Self> {
+        let hand = run(py, move || {
+            Hand::builtin(&name).ok_or_else(|| Error::UnknownName {
+                kind: "built-in hand",
+                name: name.clone(),
+                known: Hand::builtin_names().join(", "),
+            })
+        })?;
+        Ok(Self::wrap(hand))
+    }
+
+    /// Names accepted by `Hand.builtin`.
+    #[staticmethod]
+    fn builtin_names() -> Vec<&'static str> {
+        Hand::builtin_names().to_vec()
+    }
+
+    /// The robot name from the URDF.
+    #[getter]
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    /// Finger names, in spec order.
+    #[getter]
+    fn finger_names(&self) -> Vec<&str> {
+        self.inner.finger_names()
+    }
+
+    /// Every movable joint (mimic joints included), topological order.
+    #[getter]
+    fn joint_names(&self) -> Vec<&str> {
+        self.inner.joint_names()
+    }
+
+    /// The independent degrees of freedom (names of their defining joints).
+    #[getter]
+    fn dof_names(&self) -> Vec<&str> {
+        self.inner.dof_names()
+    }
+
+    /// Number of independent degrees of freedom.
+    #[getter]
+    fn n_dofs(&self) -> usize {
+        self.inner.n_dofs()
+    }
+
+    /// The finger specs, in order.
+    #[getter]
+    fn finger_specs(&self) -> Vec<PyFingerSpec> {
+        self.inner
+            .fingers()
+            .iter()
+            .map(|f| PyFingerSpec {
+                inner: f.spec.clone(),
+            })
+            .collect()
+    }
+
+    /// The URDF file the hand was read from; None for built-in hands and URDF text.
+    #[getter]
+    fn urdf_path(&self) -> Option<String> {
+        self.inner.urdf_path().map(|p| p.display().to_string())
+    }
+
+    /// Joint name -> (lower, upper) in rad or m, every movable joint; +-inf for continuous joints.
+    #[getter]
+    fn joint_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for j in self.inner.movable_joints() {
+            let joint = &self.inner.joints()[j];
+            d.set_item(&joint.name, (joint.lower, joint.upper))?;
+        }
+        Ok(d)
+    }
+
+    /// The middle of every DOF's range (0 for continuous joints), rad or m, shape (n_dofs,).
+    fn mid_configuration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_to_py(py, &self.inner.mid_configuration())
+    }
+
+    /// Link name -> pose X_HL as a (4, 4) array in the hand (URDF root) frame.
+    #[pyo3(signature = (joints=None))]
+    fn link_poses<'py>(
+        &self,
+        py: Python<'py>,
+        joints: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mid = self.inner.mid_configuration();
+        let q = match joints {
+            Some(m) => dofs_from_mapping(&self.inner, m, "joints", mid)?,
+            None => mid,
+        };
+        let hand = Arc::clone(&self.inner);
+        let poses = run(py, move || hand.link_poses(&q))?;
+        let d = PyDict::new(py);
+        for (link, pose) in self.inner.links().iter().zip(&poses) {
+            d.set_item(&link.name, isometry_to_py(py, pose))?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Hand(name={:?}, fingers={:?}, joints={}, dofs={})",
+            self.inner.name(),
+            self.inner.finger_names(),
+            self.inner.joint_names().len(),
+            self.inner.n_dofs()
+        )
+    }
+}

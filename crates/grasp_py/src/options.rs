@@ -1,0 +1,216 @@
+//! `SolveOptions`: the solver settings, one keyword per field of [`grasp_core::SolveOptions`].
+
+use std::time::Duration;
+
+use grasp_core::SolveOptions;
+use pyo3::prelude::*;
+
+use crate::errors::{option_error, PyGraspError};
+
+/// Settings of the penalty Levenberg-Marquardt solve and its verification.
+///
+/// Every argument is keyword-only; None (the default) takes the core's default, so
+/// `SolveOptions()` shows them. Lengths
+/// in metres, `time_budget` in seconds (None: no budget; a budget makes results
+/// depend on machine speed).
+#[pyclass(name = "SolveOptions", module = "pinchgrasp", frozen, eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct PySolveOptions {
+    pub(crate) inner: SolveOptions,
+}
+
+#[pymethods]
+impl PySolveOptions {
+    #[new]
+    #[pyo3(signature = (
+        *,
+        position_tolerance = None,
+        orientation_tolerance = None,
+        precision_max_axis_dot = None,
+        pad_max_dot = None,
+        direction_margin = None,
+        max_restarts = None,
+        max_iterations = None,
+        abandon_error = None,
+        stage_iterations = None,
+        max_stages = None,
+        penalty_initial = None,
+        penalty_growth = None,
+        sharpness_initial = None,
+        sharpness_growth = None,
+        exponent_cap = None,
+        lambda_initial = None,
+        time_budget = None,
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        position_tolerance: Option<f64>,
+        orientation_tolerance: Option<f64>,
+        precision_max_axis_dot: Option<f64>,
+        pad_max_dot: Option<f64>,
+        direction_margin: Option<f64>,
+        max_restarts: Option<usize>,
+        max_iterations: Option<usize>,
+        abandon_error: Option<f64>,
+        stage_iterations: Option<usize>,
+        max_stages: Option<usize>,
+        penalty_initial: Option<f64>,
+        penalty_growth: Option<f64>,
+        sharpness_initial: Option<f64>,
+        sharpness_growth: Option<f64>,
+        exponent_cap: Option<f64>,
+        lambda_initial: Option<f64>,
+        time_budget: Option<f64>,
+    ) -> PyResult<Self> {
+        let d = SolveOptions::default();
+        let time_budget = time_budget
+            .map(|s| {
+                Duration::try_from_secs_f64(s).map_err(|_| {
+                    option_error(
+                        "time_budget",
+                        format!("must be a finite number of seconds >= 0, got {s}"),
+                    )
+                })
+            })
+            .transpose()?;
+        let inner = SolveOptions {
+            position_tolerance: position_tolerance.unwrap_or(d.position_tolerance),
+            orientation_tolerance: orientation_tolerance.unwrap_or(d.orientation_tolerance),
+            precision_max_axis_dot: precision_max_axis_dot.unwrap_or(d.precision_max_axis_dot),
+            pad_max_dot: pad_max_dot.unwrap_or(d.pad_max_dot),
+            direction_margin: direction_margin.unwrap_or(d.direction_margin),
+            max_restarts: max_restarts.unwrap_or(d.max_restarts),
+            max_iterations: max_iterations.unwrap_or(d.max_iterations),
+            abandon_error: abandon_error.unwrap_or(d.abandon_error),
+            stage_iterations: stage_iterations.unwrap_or(d.stage_iterations),
+            max_stages: max_stages.unwrap_or(d.max_stages),
+            penalty_initial: penalty_initial.unwrap_or(d.penalty_initial),
+            penalty_growth: penalty_growth.unwrap_or(d.penalty_growth),
+            sharpness_initial: sharpness_initial.unwrap_or(d.sharpness_initial),
+            sharpness_growth: sharpness_growth.unwrap_or(d.sharpness_growth),
+            exponent_cap: exponent_cap.unwrap_or(d.exponent_cap),
+            lambda_initial: lambda_initial.unwrap_or(d.lambda_initial),
+            time_budget,
+        };
+        inner.validate().map_err(PyGraspError)?;
+        Ok(Self { inner })
+    }
+
+    /// Largest accepted contact position error (m).
+    #[getter]
+    fn position_tolerance(&self) -> f64 {
+        self.inner.position_tolerance
+    }
+    /// Pinch: largest accepted |axis . n|.
+    #[getter]
+    fn orientation_tolerance(&self) -> f64 {
+        self.inner.orientation_tolerance
+    }
+    /// Precision: largest accepted axis . n.
+    #[getter]
+    fn precision_max_axis_dot(&self) -> f64 {
+        self.inner.precision_max_axis_dot
+    }
+    /// Pinch: pad . n must be below this.
+    #[getter]
+    fn pad_max_dot(&self) -> f64 {
+        self.inner.pad_max_dot
+    }
+    /// Margin that the pad and axis penalties aim inside their bounds.
+    #[getter]
+    fn direction_margin(&self) -> f64 {
+        self.inner.direction_margin
+    }
+    /// Restarts after the first start.
+    #[getter]
+    fn max_restarts(&self) -> usize {
+        self.inner.max_restarts
+    }
+    /// LM iterations per start.
+    #[getter]
+    fn max_iterations(&self) -> usize {
+        self.inner.max_iterations
+    }
+    /// A start is abandoned when, after its first stage, a contact is further than
+    /// this many position tolerances away.
+    #[getter]
+    fn abandon_error(&self) -> f64 {
+        self.inner.abandon_error
+    }
+    /// LM iterations per penalty stage.
+    #[getter]
+    fn stage_iterations(&self) -> usize {
+        self.inner.stage_iterations
+    }
+    /// Penalty stages per start.
+    #[getter]
+    fn max_stages(&self) -> usize {
+        self.inner.max_stages
+    }
+    /// Initial equality penalty weight.
+    #[getter]
+    fn penalty_initial(&self) -> f64 {
+        self.inner.penalty_initial
+    }
+    /// Growth of the equality penalty weight per stage.
+    #[getter]
+    fn penalty_growth(&self) -> f64 {
+        self.inner.penalty_growth
+    }
+    /// Initial sharpness of the bound penalties.
+    #[getter]
+    fn sharpness_initial(&self) -> f64 {
+        self.inner.sharpness_initial
+    }
+    /// Growth of the bound-penalty sharpness per stage.
+    #[getter]
+    fn sharpness_growth(&self) -> f64 {
+        self.inner.sharpness_growth
+    }
+    /// Cap on a bound penalty's exponent.
+    #[getter]
+    fn exponent_cap(&self) -> f64 {
+        self.inner.exponent_cap
+    }
+    /// Initial LM damping, relative to the diagonal.
+    #[getter]
+    fn lambda_initial(&self) -> f64 {
+        self.inner.lambda_initial
+    }
+    /// Wall-clock budget in seconds, or None.
+    #[getter]
+    fn time_budget(&self) -> Option<f64> {
+        self.inner.time_budget.map(|d| d.as_secs_f64())
+    }
+
+    fn __repr__(&self) -> String {
+        let o = &self.inner;
+        let budget = o
+            .time_budget
+            .map_or_else(|| "None".to_owned(), |d| format!("{:?}", d.as_secs_f64()));
+        format!(
+            "SolveOptions(position_tolerance={:?}, orientation_tolerance={:?}, \
+             precision_max_axis_dot={:?}, pad_max_dot={:?}, direction_margin={:?}, \
+             max_restarts={}, max_iterations={}, abandon_error={:?}, stage_iterations={}, \
+             max_stages={}, \
+             penalty_initial={:?}, penalty_growth={:?}, sharpness_initial={:?}, \
+             sharpness_growth={:?}, exponent_cap={:?}, lambda_initial={:?}, time_budget={budget})",
+            o.position_tolerance,
+            o.orientation_tolerance,
+            o.precision_max_axis_dot,
+            o.pad_max_dot,
+            o.direction_margin,
+            o.max_restarts,
+            o.max_iterations,
+            o.abandon_error,
+            o.stage_iterations,
+            o.max_stages,
+            o.penalty_initial,
+            o.penalty_growth,
+            o.sharpness_initial,
+            o.sharpness_growth,
+            o.exponent_cap,
+            o.lambda_initial,
+        )
+    }
+}

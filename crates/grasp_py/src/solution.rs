@@ -1,0 +1,316 @@
+//! `Solution` and `ContactReport`: a solve's answer with every name resolved.
+
+use grasp_core::{Hand, SolveOptions};
+use nalgebra::Isometry3;
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::conv::{isometry_to_py, vec_to_py};
+
+/// The verification figures of one contact (from the configuration clamped into the limits).
+#[pyclass(name = "ContactReport", module = "pinchgrasp", frozen, get_all)]
+#[derive(Debug, Clone)]
+#[allow(clippy::struct_excessive_bools)] // one flag per verified condition, as in the Python API
+pub(crate) struct PyContactReport {
+    /// Finger name.
+    finger: String,
+    /// "pinch" or "precision".
+    grasp: &'static str,
+    /// Distance (m) from the offset contact to the segment (pinch) or tip-sphere centre (precision).
+    position_error: f64,
+    /// axis . n: distal segment direction against the contact normal.
+    axis_dot: f64,
+    /// pad . n (pinch: must be below `pad_max_dot`).
+    pad_dot: f64,
+    /// Distance along the segment from its start to the contact (m); None for precision.
+    slide: Option<f64>,
+    /// Position within tolerance.
+    position_ok: bool,
+    /// Orientation condition holds.
+    orientation_ok: bool,
+    /// Pinch: the pad faces the object (always True for precision).
+    pad_ok: bool,
+    /// Every condition holds.
+    ok: bool,
+}
+
+#[pymethods]
+impl PyContactReport {
+    fn __repr__(&self) -> String {
+        format!(
+            "ContactReport(finger={:?}, grasp={:?}, position_error={:.3} mm, axis_dot={:.4}, \
+             pad_dot={:.4}, ok={})",
+            self.finger,
+            self.grasp,
+            self.position_error * 1e3,
+            self.axis_dot,
+            self.pad_dot,
+            if self.ok { "True" } else { "False" }
+        )
+    }
+}
+
+impl PyContactReport {
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("finger", &self.finger)?;
+        d.set_item("grasp", self.grasp)?;
+        d.set_item("position_error", self.position_error)?;
+        d.set_item("axis_dot", self.axis_dot)?;
+        d.set_item("pad_dot", self.pad_dot)?;
+        d.set_item("slide", self.slide)?;
+        d.set_item("position_ok", self.position_ok)?;
+        d.set_item("orientation_ok", self.orientation_ok)?;
+        d.set_item("pad_ok", self.pad_ok)?;
+        d.set_item("ok", self.ok)?;
+        Ok(d)
+    }
+}
+
+/// The result of a solve: a verified configuration, or the best one found and why it fails.
+///
+/// `wrist` is X_WH, the URDF root link in the world frame; joint values are in
+/// rad (revolute) or m (prismatic); errors in metres.
+#[pyclass(name = "Solution", module = "pinchgrasp", frozen)]
+#[derive(Debug, Clone)]
+pub(crate) struct PySolution {
+    feasible: bool,
+    pub(crate) wrist: Isometry3<f64>,
+    /// (joint name, value) for every movable joint, topological order.
+    pub(crate) joints: Vec<(String, f64)>,
+    dofs: Vec<f64>,
+    contacts: Vec<PyContactReport>,
+    reason: String,
+    termination: &'static str,
+    iterations: usize,
+    restarts: usize,
+    penalty: f64,
+    limit_violations: Vec<(String, f64, f64, f64)>,
+}
+
+impl PySolution {
+    /// Resolves names and reasons of a core solution.
+    pub(crate) fn new(hand: &Hand, options: &SolveOptions, s: &grasp_core::Solution) -> Self {
+        let finger_names = hand.finger_names();
+        let contacts = s
+            .contacts
+            .iter()
+            .map(|c| PyContactReport {
+                finger: finger_names
+                    .get(c.finger)
+                    .map_or_else(String::new, |n| (*n).to_owned()),
+                grasp: c.grasp.as_str(),
+                position_error: c.position_error,
+                axis_dot: c.axis_dot,
+                pad_dot: c.pad_dot,
+                slide: c.slide,
+                position_ok: c.position_ok,
+                orientation_ok: c.orientation_ok,
+                pad_ok: c.pad_ok,
+                ok: c.ok(),
+            })
+            .collect();
+        let joints = hand
+            .joint_names()
+            .into_iter()
+            .map(str::to_owned)
+            .zip(s.joints.iter().copied())
+            .collect();
+        let limit_violations = s
+            .limit_violations
+            .iter()
+            .map(|v| {
+                let name = hand
+                    .joints()
+                    .get(v.joint)
+                    .map_or_else(String::new, |j| j.name.clone());
+                (name, v.value, v.lower, v.upper)
+            })
+            .collect();
+        Self {
+            feasible: s.feasible,
+            wrist: s.wrist,
+            joints,
+            dofs: s.dofs.clone(),
+            contacts,
+            reason: s.reason(hand, options),
+            termination: s.termination.as_str(),
+            iterations: s.iterations,
+            restarts: s.restarts,
+            penalty: s.penalty,
+            limit_violations,
+        }
+    }
+
+    fn max_error(&self) -> f64 {
+        self.contacts
+            .iter()
+            .map(|c| c.position_error)
+            .fold(0.0, f64::max)
+    }
+
+    fn joints_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, value) in &self.joints {
+            d.set_item(name, value)?;
+        }
+        Ok(d)
+    }
+
+    fn slides_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for c in &self.contacts {
+            if let Some(slide) = c.slide {
+                d.set_item(&c.finger, slide)?;
+            }
+        }
+        Ok(d)
+    }
+}
+
+#[pymethods]
+impl PySolution {
+    /// True when every contact verifies and every joint is within its limits.
+    #[getter]
+    fn feasible(&self) -> bool {
+        self.feasible
+    }
+
+    /// Wrist pose X_WH (world <- URDF root link) as a (4, 4) float64 array.
+    #[getter]
+    fn wrist<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        isometry_to_py(py, &self.wrist)
+    }
+
+    /// Joint name -> value (rad or m) for every movable joint, mimic joints included.
+    #[getter]
+    fn joints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.joints_dict(py)
+    }
+
+    /// DOF values (rad or m), shape (n_dofs,), in `Hand.dof_names` order.
+    #[getter]
+    fn dofs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_to_py(py, &self.dofs)
+    }
+
+    /// Finger name -> slide along its distal segment (m), pinch contacts only.
+    #[getter]
+    fn slides<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.slides_dict(py)
+    }
+
+    /// One report per contact, input order.
+    #[getter]
+    fn contacts(&self) -> Vec<PyContactReport> {
+        self.contacts.clone()
+    }
+
+    /// Position error of every contact (m), shape (n,).
+    #[getter]
+    fn errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let e: Vec<f64> = self.contacts.iter().map(|c| c.position_error).collect();
+        vec_to_py(py, &e)
+    }
+
+    /// Largest contact position error (m).
+    #[getter]
+    fn max_position_error(&self) -> f64 {
+        self.max_error()
+    }
+
+    /// "verified", or which contacts and joints fail and by how much.
+    #[getter]
+    fn reason(&self) -> &str {
+        &self.reason
+    }
+
+    /// Why the solve stopped: "verified", "restarts_exhausted" or "time_budget".
+    #[getter]
+    fn termination(&self) -> &'static str {
+        self.termination
+    }
+
+    /// Levenberg-Marquardt iterations over all starts.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    /// Starts after the first one.
+    #[getter]
+    fn restarts(&self) -> usize {
+        self.restarts
+    }
+
+    /// Final equality-penalty weight of the start that produced this answer.
+    #[getter]
+    fn penalty(&self) -> f64 {
+        self.penalty
+    }
+
+    /// Finger name of each contact, input order.
+    #[getter]
+    fn fingers(&self) -> Vec<String> {
+        self.contacts.iter().map(|c| c.finger.clone()).collect()
+    }
+
+    /// (joint name, value, lower, upper) of each joint outside its limits (mimic joints only).
+    #[getter]
+    fn limit_violations(&self) -> Vec<(String, f64, f64, f64)> {
+        self.limit_violations.clone()
+    }
+
+    /// A plain, JSON-serialisable dict of every field.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("feasible", self.feasible)?;
+        let h = self.wrist.to_homogeneous();
+        let rows: Vec<Vec<f64>> = (0..4)
+            .map(|i| (0..4).map(|j| h[(i, j)]).collect())
+            .collect();
+        d.set_item("wrist", rows)?;
+        d.set_item("joints", self.joints_dict(py)?)?;
+        d.set_item("dofs", self.dofs.clone())?;
+        d.set_item("slides", self.slides_dict(py)?)?;
+        let contacts = PyList::empty(py);
+        for c in &self.contacts {
+            contacts.append(c.to_dict(py)?)?;
+        }
+        d.set_item("contacts", contacts)?;
+        let errors: Vec<f64> = self.contacts.iter().map(|c| c.position_error).collect();
+        d.set_item("errors", errors)?;
+        d.set_item("max_position_error", self.max_error())?;
+        d.set_item("reason", &self.reason)?;
+        d.set_item("termination", self.termination)?;
+        d.set_item("iterations", self.iterations)?;
+        d.set_item("restarts", self.restarts)?;
+        d.set_item("penalty", self.penalty)?;
+        d.set_item("fingers", self.fingers())?;
+        let violations: Vec<Vec<Py<PyAny>>> = self
+            .limit_violations
+            .iter()
+            .map(|(n, v, l, u)| {
+                Ok(vec![
+                    n.into_pyobject(py)?.into_any().unbind(),
+                    v.into_pyobject(py)?.into_any().unbind(),
+                    l.into_pyobject(py)?.into_any().unbind(),
+                    u.into_pyobject(py)?.into_any().unbind(),
+                ])
+            })
+            .collect::<PyResult<_>>()?;
+        d.set_item("limit_violations", violations)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Solution(feasible={}, max_error={:.3} mm, iterations={}, restarts={})",
+            if self.feasible { "True" } else { "False" },
+            self.max_error() * 1e3,
+            self.iterations,
+            self.restarts
+        )
+    }
+}

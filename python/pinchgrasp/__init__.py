@@ -1,0 +1,73 @@
+"""Hand configurations for precision and pinch grasps.
+
+After Borst, Fischer and Hirzinger, "Calculating hand configurations for
+precision and pinch grasps" (IROS 2002). Given a :class:`Hand` (a URDF
+kinematic tree plus a :class:`FingerSpec` per finger) and contact points with
+outward normals in the world frame, :func:`solve` finds the wrist pose ``X_WH``
+(world <- URDF root link) and every joint value realising the grasp, or
+reports the best configuration found and why it fails.
+
+Units: metres and radians throughout. Arrays are ``float64`` NumPy arrays.
+
+Examples
+--------
+>>> import pinchgrasp
+>>> hand = pinchgrasp.Hand.dlr_hand2()
+>>> problem = pinchgrasp.generate_problem(hand, ["thumb", "index"], seed=0)
+>>> sol = pinchgrasp.solve(hand, problem["points"], problem["normals"],
+...                        fingers=problem["fingers"])
+>>> sol.feasible
+True
+"""
+
+from pinchgrasp._core import (
+    ContactReport,
+    FingerSpec,
+    FingerSpecError,
+    Hand,
+    HandFileError,
+    HandTreeError,
+    InternalError,
+    JointLimitsError,
+    MimicError,
+    NonFiniteError,
+    NormalError,
+    OptionError,
+    PinchGraspError,
+    RepeatedFingerError,
+    ShapeError,
+    SidecarError,
+    Solution,
+    SolveOptions,
+    UnknownNameError,
+    UrdfError,
+    __version__,
+    generate_problem,
+    solve,
+)
+
+__all__ = [
+    "ContactReport",
+    "FingerSpec",
+    "FingerSpecError",
+    "Hand",
+    "HandFileError",
+    "HandTreeError",
+    "InternalError",
+    "JointLimitsError",
+    "MimicError",
+    "NonFiniteError",
+    "NormalError",
+    "OptionError",
+    "PinchGraspError",
+    "RepeatedFingerError",
+    "ShapeError",
+    "SidecarError",
+    "Solution",
+    "SolveOptions",
+    "UnknownNameError",
+    "UrdfError",
+    "__version__",
+    "generate_problem",
+    "solve",
+]

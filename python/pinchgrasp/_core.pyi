@@ -1,0 +1,507 @@
+"""Type stubs of the Rust extension ``pinchgrasp._core`` (private; use ``pinchgrasp``).
+
+Units: metres and radians. Frames: ``W`` world, ``H`` hand (the URDF root link),
+``L`` a link. ``X_AB`` is the pose of frame ``B`` in frame ``A`` as a (4, 4)
+homogeneous ``float64`` matrix.
+"""
+
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any, Final, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from typing_extensions import Self, TypeAlias
+
+__all__ = [
+    "ContactReport",
+    "FingerSpec",
+    "FingerSpecError",
+    "Hand",
+    "HandFileError",
+    "HandTreeError",
+    "InternalError",
+    "JointLimitsError",
+    "MimicError",
+    "NonFiniteError",
+    "NormalError",
+    "OptionError",
+    "PinchGraspError",
+    "RepeatedFingerError",
+    "ShapeError",
+    "SidecarError",
+    "Solution",
+    "SolveOptions",
+    "UnknownNameError",
+    "UrdfError",
+    "__version__",
+    "generate_problem",
+    "solve",
+]
+
+__version__: Final[str]
+
+_Vec3 = tuple[float, float, float]
+_StrPath: TypeAlias = str | os.PathLike[str]
+_Grasp: TypeAlias = str | Sequence[str]
+
+class PinchGraspError(ValueError):
+    """Base class of every pinchgrasp error (a subclass of ValueError)."""
+
+class UrdfError(PinchGraspError):
+    """The URDF text is not well-formed XML or not a <robot>."""
+
+class HandTreeError(PinchGraspError):
+    """The URDF's links and joints do not form a tree (missing link, cycle, ...)."""
+
+class JointLimitsError(PinchGraspError):
+    """A joint's limits are unusable (lower > upper, or not finite)."""
+
+class MimicError(PinchGraspError):
+    """A <mimic> element names a joint that does not exist or cannot be followed."""
+
+class FingerSpecError(PinchGraspError):
+    """A finger specification is unusable (missing link, zero-length segment, ...)."""
+
+class SidecarError(PinchGraspError):
+    """A hand sidecar (TOML finger specs) is malformed or could not be found."""
+
+class ShapeError(PinchGraspError):
+    """An input array or list has the wrong shape or length."""
+
+class NonFiniteError(PinchGraspError):
+    """A NaN or infinite number where a finite one is needed."""
+
+class NormalError(PinchGraspError):
+    """A contact normal that is not a unit vector."""
+
+class UnknownNameError(PinchGraspError):
+    """A finger, joint, link, grasp type or hand name that is not known."""
+
+class RepeatedFingerError(PinchGraspError):
+    """One finger named for more than one contact."""
+
+class OptionError(PinchGraspError):
+    """An invalid option or argument value (bad tolerance, non-rigid transform, ...)."""
+
+class HandFileError(PinchGraspError):
+    """A hand file (URDF or sidecar) could not be read."""
+
+class InternalError(PinchGraspError):
+    """A bug in pinchgrasp (a caught Rust panic); please report it."""
+
+@final
+class FingerSpec:
+    """Contact geometry of one finger, in the frame of its distal link.
+
+    Parameters
+    ----------
+    name : str
+        Unique finger name.
+    link : str
+        URDF link the segment is fixed to (the finger's distal link).
+    segment : tuple of two 3-tuples of float
+        Start and end of the distal segment, link frame, metres. The end is the
+        centre of the fingertip sphere.
+    pad : 3-tuple of float
+        Palmar direction, link frame; only its part perpendicular to the segment
+        is used.
+    radius : float
+        Fingertip sphere and distal cylinder radius, metres.
+    """
+
+    def __new__(
+        cls,
+        name: str,
+        link: str,
+        segment: tuple[Sequence[float], Sequence[float]],
+        pad: Sequence[float],
+        radius: float,
+    ) -> Self: ...
+    @property
+    def name(self) -> str:
+        """Unique finger name."""
+    @property
+    def link(self) -> str:
+        """Name of the distal URDF link."""
+    @property
+    def segment(self) -> tuple[_Vec3, _Vec3]:
+        """``(start, end)`` of the distal segment, link frame, metres."""
+    @property
+    def pad(self) -> _Vec3:
+        """Palmar direction, link frame."""
+    @property
+    def radius(self) -> float:
+        """Fingertip radius, metres."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+
+@final
+class Hand:
+    """A robot hand: a URDF kinematic tree plus a :class:`FingerSpec` per finger.
+
+    The hand frame ``H`` is the frame of the URDF root link. Joint values are in
+    radians (revolute, continuous) or metres (prismatic). Immutable and safe to
+    share between threads.
+    """
+
+    @staticmethod
+    def from_urdf(
+        path: _StrPath,
+        fingers: Sequence[FingerSpec] | None = None,
+        *,
+        sidecar: _StrPath | None = None,
+    ) -> Hand:
+        """Load a hand from a URDF file.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The URDF file.
+        fingers : sequence of FingerSpec, optional
+            The finger specs. If None, they are read from `sidecar`, or else
+            from ``<urdf stem>.hand.toml`` beside the URDF.
+        sidecar : str or os.PathLike, optional
+            A sidecar TOML file giving the finger specs.
+
+        Raises
+        ------
+        HandFileError, UrdfError, HandTreeError, JointLimitsError, MimicError,
+        FingerSpecError, SidecarError
+        """
+    @staticmethod
+    def from_sidecar(path: _StrPath, *, urdf: _StrPath | None = None) -> Hand:
+        """Load a hand from a sidecar TOML; the URDF is `urdf`, else the sidecar's ``urdf`` key."""
+    @staticmethod
+    def from_urdf_string(text: str, fingers: Sequence[FingerSpec]) -> Hand:
+        """Build a hand from URDF text and finger specs."""
+    @staticmethod
+    def dlr_hand2() -> Hand:
+        """Return the built-in DLR Hand II (4 fingers, 16 joints of which 4 mimic, 12 DOF)."""
+    @staticmethod
+    def builtin(name: str) -> Hand:
+        """Return a built-in hand by name; raise UnknownNameError for other names."""
+    @staticmethod
+    def builtin_names() -> list[str]:
+        """Names accepted by :meth:`Hand.builtin`."""
+    @property
+    def name(self) -> str:
+        """The robot name from the URDF."""
+    @property
+    def finger_names(self) -> list[str]:
+        """Finger names, in spec order."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Every movable joint (mimic joints included), topological order."""
+    @property
+    def dof_names(self) -> list[str]:
+        """The independent degrees of freedom (names of their defining joints)."""
+    @property
+    def n_dofs(self) -> int:
+        """Number of independent degrees of freedom."""
+    @property
+    def finger_specs(self) -> list[FingerSpec]:
+        """The finger specs, in order."""
+    @property
+    def urdf_path(self) -> str | None:
+        """The URDF file the hand was read from; None for built-in hands and URDF text."""
+    @property
+    def joint_limits(self) -> dict[str, tuple[float, float]]:
+        """Joint name -> (lower, upper) in rad or m; +-inf for continuous joints."""
+    def mid_configuration(self) -> NDArray[np.float64]:
+        """Return the middle of every DOF's range (0 if unbounded), rad or m, shape (n_dofs,)."""
+    def link_poses(
+        self, joints: Mapping[str, float] | None = None
+    ) -> dict[str, NDArray[np.float64]]:
+        """Return every link's pose ``X_HL`` in the hand (URDF root) frame.
+
+        Parameters
+        ----------
+        joints : mapping of str to float, optional
+            Joint or DOF name -> value (rad or m). A mimic joint's value sets its
+            source DOF through the coupling. Joints not given are at mid range.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Link name -> (4, 4) float64 homogeneous matrix.
+        """
+
+@final
+class SolveOptions:
+    """Settings of the penalty Levenberg-Marquardt solve and its verification.
+
+    Every argument is keyword-only; None (the default) takes the core's default,
+    so ``repr(SolveOptions())`` lists the defaults.
+
+    Parameters
+    ----------
+    position_tolerance : float
+        Largest accepted contact position error, metres.
+    orientation_tolerance : float
+        Pinch: largest accepted ``|axis . n|``.
+    precision_max_axis_dot : float
+        Precision: largest accepted ``axis . n``.
+    pad_max_dot : float
+        Pinch: ``pad . n`` must be below this.
+    direction_margin : float
+        Margin that the pad and axis penalties aim inside their bounds.
+    max_restarts : int
+        Restarts after the first start.
+    max_iterations : int
+        LM iterations per start.
+    abandon_error : float
+        A start is abandoned when, after its first stage, a contact is further
+        than this many position tolerances away.
+    stage_iterations : int
+        LM iterations per penalty stage.
+    max_stages : int
+        Penalty stages per start.
+    penalty_initial, penalty_growth : float
+        Initial equality-penalty weight and its growth per stage.
+    sharpness_initial, sharpness_growth : float
+        Initial bound-penalty sharpness and its growth per stage.
+    exponent_cap : float
+        Cap on a bound penalty's exponent.
+    lambda_initial : float
+        Initial LM damping, relative to the diagonal.
+    time_budget : float or None
+        Wall-clock budget in seconds; None for none. A budget makes the result
+        depend on machine speed.
+
+    Raises
+    ------
+    OptionError
+        For an invalid value.
+    """
+
+    def __new__(
+        cls,
+        *,
+        position_tolerance: float | None = None,
+        orientation_tolerance: float | None = None,
+        precision_max_axis_dot: float | None = None,
+        pad_max_dot: float | None = None,
+        direction_margin: float | None = None,
+        max_restarts: int | None = None,
+        max_iterations: int | None = None,
+        abandon_error: float | None = None,
+        stage_iterations: int | None = None,
+        max_stages: int | None = None,
+        penalty_initial: float | None = None,
+        penalty_growth: float | None = None,
+        sharpness_initial: float | None = None,
+        sharpness_growth: float | None = None,
+        exponent_cap: float | None = None,
+        lambda_initial: float | None = None,
+        time_budget: float | None = None,
+    ) -> Self: ...
+    @property
+    def position_tolerance(self) -> float:
+        """Largest accepted contact position error, metres."""
+    @property
+    def orientation_tolerance(self) -> float:
+        """Pinch: largest accepted ``|axis . n|``."""
+    @property
+    def precision_max_axis_dot(self) -> float:
+        """Precision: largest accepted ``axis . n``."""
+    @property
+    def pad_max_dot(self) -> float:
+        """Pinch: ``pad . n`` must be below this."""
+    @property
+    def direction_margin(self) -> float:
+        """Margin the direction penalties aim inside their bounds."""
+    @property
+    def max_restarts(self) -> int:
+        """Restarts after the first start."""
+    @property
+    def max_iterations(self) -> int:
+        """LM iterations per start."""
+    @property
+    def abandon_error(self) -> float:
+        """Abandon a start past this many position tolerances after its first stage."""
+    @property
+    def stage_iterations(self) -> int:
+        """LM iterations per penalty stage."""
+    @property
+    def max_stages(self) -> int:
+        """Penalty stages per start."""
+    @property
+    def penalty_initial(self) -> float:
+        """Initial equality-penalty weight."""
+    @property
+    def penalty_growth(self) -> float:
+        """Growth of the equality-penalty weight per stage."""
+    @property
+    def sharpness_initial(self) -> float:
+        """Initial bound-penalty sharpness."""
+    @property
+    def sharpness_growth(self) -> float:
+        """Growth of the bound-penalty sharpness per stage."""
+    @property
+    def exponent_cap(self) -> float:
+        """Cap on a bound penalty's exponent."""
+    @property
+    def lambda_initial(self) -> float:
+        """Initial LM damping."""
+    @property
+    def time_budget(self) -> float | None:
+        """Wall-clock budget in seconds, or None."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+
+@final
+class ContactReport:
+    """The verification figures of one contact (configuration clamped into the limits)."""
+
+    @property
+    def finger(self) -> str:
+        """Finger name."""
+    @property
+    def grasp(self) -> str:
+        """``"pinch"`` or ``"precision"``."""
+    @property
+    def position_error(self) -> float:
+        """Distance from the offset contact to the segment or tip-sphere centre, metres."""
+    @property
+    def axis_dot(self) -> float:
+        """``axis . n``: distal segment direction against the contact normal."""
+    @property
+    def pad_dot(self) -> float:
+        """``pad . n``; negative when the pad faces the object."""
+    @property
+    def slide(self) -> float | None:
+        """Distance along the segment from its start to the contact (m); None for precision."""
+    @property
+    def position_ok(self) -> bool:
+        """Position within tolerance."""
+    @property
+    def orientation_ok(self) -> bool:
+        """Orientation condition holds."""
+    @property
+    def pad_ok(self) -> bool:
+        """Pinch: the pad faces the object (always True for precision)."""
+    @property
+    def ok(self) -> bool:
+        """Every condition holds."""
+
+@final
+class Solution:
+    """The result of a solve: verified, or the best configuration found and why it fails."""
+
+    @property
+    def feasible(self) -> bool:
+        """True when every contact verifies and every joint is within its limits."""
+    @property
+    def wrist(self) -> NDArray[np.float64]:
+        """Wrist pose ``X_WH`` (world <- URDF root link), (4, 4)."""
+    @property
+    def joints(self) -> dict[str, float]:
+        """Joint name -> value (rad or m), every movable joint incl. mimic joints."""
+    @property
+    def dofs(self) -> NDArray[np.float64]:
+        """DOF values (rad or m), shape (n_dofs,), in ``Hand.dof_names`` order."""
+    @property
+    def slides(self) -> dict[str, float]:
+        """Finger name -> slide along its distal segment (m), pinch contacts only."""
+    @property
+    def contacts(self) -> list[ContactReport]:
+        """One report per contact, input order."""
+    @property
+    def errors(self) -> NDArray[np.float64]:
+        """Position error of every contact (m), shape (n,)."""
+    @property
+    def max_position_error(self) -> float:
+        """Largest contact position error (m)."""
+    @property
+    def reason(self) -> str:
+        """``"verified"``, or which contacts and joints fail and by how much."""
+    @property
+    def termination(self) -> str:
+        """``"verified"``, ``"restarts_exhausted"`` or ``"time_budget"``."""
+    @property
+    def iterations(self) -> int:
+        """Levenberg-Marquardt iterations over all starts."""
+    @property
+    def restarts(self) -> int:
+        """Starts after the first one."""
+    @property
+    def penalty(self) -> float:
+        """Final equality-penalty weight of the start that produced this answer."""
+    @property
+    def fingers(self) -> list[str]:
+        """Finger name of each contact, input order."""
+    @property
+    def limit_violations(self) -> list[tuple[str, float, float, float]]:
+        """``(joint, value, lower, upper)`` of each joint outside its limits."""
+    def to_dict(self) -> dict[str, Any]:
+        """Return every field as a plain, JSON-serialisable dict."""
+
+def solve(
+    hand: Hand,
+    points: ArrayLike,
+    normals: ArrayLike,
+    *,
+    fingers: Sequence[str] | None = None,
+    grasp: _Grasp = "pinch",
+    seed: int = 0,
+    initial: Solution | Mapping[str, Any] | None = None,
+    fixed_wrist: ArrayLike | None = None,
+    options: SolveOptions | None = None,
+) -> Solution:
+    """Find a wrist pose and joint values realising a grasp.
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand.
+    points : array_like, shape (n, 3)
+        Contact points on the object surface, world frame, metres.
+    normals : array_like, shape (n, 3)
+        Outward unit surface normals at the points, world frame.
+    fingers : sequence of str, optional
+        The finger of each contact. None only when n equals the number of
+        fingers: then the hand's fingers, in order.
+    grasp : str or sequence of str
+        ``"pinch"`` (the pad lies on the surface) or ``"precision"`` (the
+        fingertip touches it), for all contacts or one per contact.
+    seed : int
+        Seed of the restarts; the same inputs and seed give identical results.
+    initial : Solution or mapping, optional
+        A start: a previous Solution, or a mapping with optional keys
+        ``"wrist"`` ((4, 4) ``X_WH``) and ``"joints"`` (joint name -> value).
+    fixed_wrist : array_like, shape (4, 4), optional
+        Hold the wrist at this ``X_WH``; only the finger joints move.
+    options : SolveOptions, optional
+        Solver settings; defaults if None.
+
+    Returns
+    -------
+    Solution
+        Feasible or not; not finding a grasp is not an error.
+
+    Raises
+    ------
+    ShapeError, NonFiniteError, NormalError, UnknownNameError,
+    RepeatedFingerError, OptionError
+        For invalid input.
+    """
+
+def generate_problem(
+    hand: Hand,
+    fingers: Sequence[str],
+    grasp: _Grasp = "pinch",
+    *,
+    seed: int = 0,
+    reachable: bool = True,
+) -> dict[str, Any]:
+    """Generate a seeded test problem with a known answer (reachable) or none (unreachable).
+
+    Returns
+    -------
+    dict
+        ``"points"`` and ``"normals"`` ((n, 3) float64, world frame, m),
+        ``"fingers"`` (list of str), ``"grasp"`` (list of str); for reachable
+        problems also ``"wrist"`` ((4, 4) ``X_WH``) and ``"joints"`` (joint name
+        -> value, rad or m) of the configuration the contacts were read off.
+    """

@@ -1,0 +1,124 @@
+"""Shared fixtures: the built-in hand, the third-party hands in the shared assets, and checks."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pinchgrasp as pg
+
+REPO = Path(__file__).resolve().parent.parent
+DATA = REPO / "tests" / "data"
+
+
+@dataclass(frozen=True)
+class ThirdPartyHand:
+    """A third-party URDF in the shared assets and its sidecar in tests/data/hands."""
+
+    key: str
+    urdf: str  # relative to <shared>/assets/hands
+    sidecar: str  # file name in tests/data/hands
+
+
+THIRD_PARTY = [
+    ThirdPartyHand("allegro", "allegro_hand/urdf/allegro_hand_right.urdf", "allegro.hand.toml"),
+    ThirdPartyHand("leap", "leap_hand/urdf/leap_hand_right.urdf", "leap.hand.toml"),
+    ThirdPartyHand(
+        "ability", "ability_hand/urdf/ability_hand_right_large.urdf", "ability.hand.toml"
+    ),
+    ThirdPartyHand("shadow", "shadow_hand/urdf/shadow_hand_right.urdf", "shadow.hand.toml"),
+    ThirdPartyHand("barrett", "barrett_hand/urdf/bhand_model.urdf", "barrett.hand.toml"),
+]
+THIRD_PARTY_KEYS = [h.key for h in THIRD_PARTY]
+
+
+def shared_dir() -> Path:
+    """`PINCHGRASP_SHARED`, else `<repo>/../shared`."""
+    env = os.environ.get("PINCHGRASP_SHARED")
+    return Path(env) if env else REPO.parent / "shared"
+
+
+@pytest.fixture(scope="session")
+def shared_hands() -> Path:
+    """`<shared>/assets/hands`; skips the test when the shared assets are absent."""
+    hands = shared_dir() / "assets" / "hands"
+    if not hands.is_dir():
+        pytest.skip(
+            f"shared assets not found at {hands} (set PINCHGRASP_SHARED to the folder holding "
+            "assets/hands; CI provides it)"
+        )
+    return hands
+
+
+@pytest.fixture(scope="session")
+def dlr() -> pg.Hand:
+    return pg.Hand.dlr_hand2()
+
+
+def load_third_party(shared_hands: Path, key: str) -> pg.Hand:
+    spec = next(h for h in THIRD_PARTY if h.key == key)
+    return pg.Hand.from_urdf(shared_hands / spec.urdf, sidecar=DATA / "hands" / spec.sidecar)
+
+
+# Independent numpy re-verification of a solution ---------------------------------------------
+
+#: Slack on top of the solver's tolerances, for rounding between the two computations.
+SLACK = 1e-7
+
+
+def homogeneous(p: np.ndarray) -> np.ndarray:
+    return np.append(np.asarray(p, dtype=float), 1.0)
+
+
+def check_solution(
+    hand: pg.Hand,
+    sol: pg.Solution,
+    points: np.ndarray,
+    normals: np.ndarray,
+    fingers: list[str],
+    grasp: list[str],
+    options: pg.SolveOptions | None = None,
+) -> None:
+    """Re-verify a feasible solution from FK alone: positions, directions, pad side, limits."""
+    opts = options or pg.SolveOptions()
+    assert sol.feasible, sol.reason
+    wrist = sol.wrist
+    assert wrist.shape == (4, 4)
+    np.testing.assert_allclose(wrist[:3, :3].T @ wrist[:3, :3], np.eye(3), atol=1e-9)
+    np.testing.assert_array_equal(wrist[3], [0.0, 0.0, 0.0, 1.0])
+    poses = hand.link_poses(sol.joints)
+    specs = {s.name: s for s in hand.finger_specs}
+    assert sol.fingers == fingers
+    for i, (name, kind) in enumerate(zip(fingers, grasp)):
+        spec = specs[name]
+        x_wl = wrist @ poses[spec.link]
+        start = (x_wl @ homogeneous(spec.segment[0]))[:3]
+        end = (x_wl @ homogeneous(spec.segment[1]))[:3]
+        length = np.linalg.norm(end - start)
+        axis = (end - start) / length
+        axis_l = np.subtract(spec.segment[1], spec.segment[0]) / length
+        pad_l = np.asarray(spec.pad) - axis_l * (axis_l @ np.asarray(spec.pad))
+        pad = x_wl[:3, :3] @ (pad_l / np.linalg.norm(pad_l))
+        n = np.asarray(normals[i], dtype=float)
+        n = n / np.linalg.norm(n)
+        target = np.asarray(points[i], dtype=float) + spec.radius * n
+        if kind == "pinch":
+            slide = np.clip((target - start) @ axis, 0.0, length)
+            error = np.linalg.norm(start + slide * axis - target)
+            assert abs(axis @ n) <= opts.orientation_tolerance + SLACK, (i, axis @ n)
+            assert pad @ n < opts.pad_max_dot, (i, pad @ n)
+            assert sol.slides[name] == pytest.approx(slide, abs=1e-6)
+        else:
+            error = np.linalg.norm(end - target)
+            assert axis @ n <= opts.precision_max_axis_dot + SLACK, (i, axis @ n)
+        assert error <= opts.position_tolerance + SLACK, (i, error)
+        assert sol.errors[i] == pytest.approx(error, abs=1e-7)
+    limits = hand.joint_limits
+    assert set(sol.joints) == set(hand.joint_names)
+    for joint, value in sol.joints.items():
+        lower, upper = limits[joint]
+        assert lower - 1e-9 <= value <= upper + 1e-9, (joint, value, lower, upper)
