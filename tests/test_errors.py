@@ -67,13 +67,16 @@ def test_hierarchy() -> None:
         pg.RepeatedFingerError,
         pg.OptionError,
         pg.HandFileError,
+        pg.TransformError,
+        pg.JointValueError,
+        pg.CancelledError,
         pg.InternalError,
     ]
     assert issubclass(pg.PinchGraspError, ValueError)
     for exc in subclasses:
         assert issubclass(exc, pg.PinchGraspError), exc
         assert exc.__doc__, exc
-    assert len(set(subclasses)) == 14
+    assert len(set(subclasses)) == 17
 
 
 def test_good_urdf_builds() -> None:
@@ -167,14 +170,14 @@ def test_initial_errors(dlr: pg.Hand, problem: dict) -> None:
 
 def test_fixed_wrist_not_rigid(dlr: pg.Hand, problem: dict) -> None:
     scaled = np.diag([2.0, 1.0, 1.0, 1.0])
-    with raises(pg.OptionError, "rigid"):
+    with raises(pg.TransformError, "rigid"):
         solve(dlr, problem, fixed_wrist=scaled)
     mirrored = np.diag([-1.0, 1.0, 1.0, 1.0])
-    with raises(pg.OptionError, "determinant"):
+    with raises(pg.TransformError, "determinant"):
         solve(dlr, problem, fixed_wrist=mirrored)
     bad_row = np.eye(4)
     bad_row[3, 0] = 0.1
-    with raises(pg.ShapeError, "last row"):
+    with raises(pg.TransformError, "last row"):
         solve(dlr, problem, fixed_wrist=bad_row)
     with raises(pg.ShapeError, r"\(3, 3\)"):
         solve(dlr, problem, fixed_wrist=np.eye(3))
@@ -185,7 +188,7 @@ def test_fixed_wrist_not_rigid(dlr: pg.Hand, problem: dict) -> None:
 
 
 def test_initial_wrist_not_rigid(dlr: pg.Hand, problem: dict) -> None:
-    with raises(pg.OptionError, "initial wrist"):
+    with raises(pg.TransformError, "initial wrist"):
         solve(dlr, problem, initial={"wrist": np.diag([1.0, 1.0, 1.1, 1.0])})
 
 

@@ -123,7 +123,7 @@ def test_link_poses_mimic_joint_sets_its_dof(dlr: pg.Hand) -> None:
     np.testing.assert_allclose(by_mimic["index_distal"], by_dof["index_distal"], atol=1e-12)
     mid = dlr.link_poses()
     assert not np.allclose(by_dof["index_distal"], mid["index_distal"])
-    with pytest.raises(pg.OptionError, match="index_distal_flexion"):
+    with pytest.raises(pg.JointValueError, match="index_distal_flexion"):
         dlr.link_poses({"index_medial_flexion": 0.7, "index_distal_flexion": 0.2})
     with pytest.raises(pg.UnknownNameError, match="nope"):
         dlr.link_poses({"nope": 0.0})

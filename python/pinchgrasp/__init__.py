@@ -21,6 +21,7 @@ True
 """
 
 from pinchgrasp._core import (
+    CancelledError,
     ContactReport,
     FingerSpec,
     FingerSpecError,
@@ -29,6 +30,7 @@ from pinchgrasp._core import (
     HandTreeError,
     InternalError,
     JointLimitsError,
+    JointValueError,
     MimicError,
     NonFiniteError,
     NormalError,
@@ -39,6 +41,7 @@ from pinchgrasp._core import (
     SidecarError,
     Solution,
     SolveOptions,
+    TransformError,
     UnknownNameError,
     UrdfError,
     __version__,
@@ -47,6 +50,7 @@ from pinchgrasp._core import (
 )
 
 __all__ = [
+    "CancelledError",
     "ContactReport",
     "FingerSpec",
     "FingerSpecError",
@@ -55,6 +59,7 @@ __all__ = [
     "HandTreeError",
     "InternalError",
     "JointLimitsError",
+    "JointValueError",
     "MimicError",
     "NonFiniteError",
     "NormalError",
@@ -65,6 +70,7 @@ __all__ = [
     "SidecarError",
     "Solution",
     "SolveOptions",
+    "TransformError",
     "UnknownNameError",
     "UrdfError",
     "__version__",

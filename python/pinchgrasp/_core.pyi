@@ -19,6 +19,9 @@ __all__ = [
     "FingerSpecError",
     "Hand",
     "HandFileError",
+    "CancelledError",
+    "JointValueError",
+    "TransformError",
     "HandTreeError",
     "InternalError",
     "JointLimitsError",
@@ -86,6 +89,15 @@ class OptionError(PinchGraspError):
 
 class HandFileError(PinchGraspError):
     """A hand file (URDF or sidecar) could not be read."""
+
+class TransformError(PinchGraspError):
+    """A (4, 4) matrix that is not a rigid transform (last row, orthonormal rotation, det +1)."""
+
+class JointValueError(PinchGraspError):
+    """Joint values that contradict each other through a mimic coupling."""
+
+class CancelledError(PinchGraspError):
+    """The batch was cancelled (Ctrl-C) before this problem started."""
 
 class InternalError(PinchGraspError):
     """A bug in pinchgrasp (a caught Rust panic); please report it."""

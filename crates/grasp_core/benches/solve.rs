@@ -25,7 +25,7 @@ fn kinematics(c: &mut Criterion) {
     let hand = Hand::dlr_hand2();
     let q = hand.mid_configuration();
     c.bench_function("dlr/forward_kinematics_all_links", |b| {
-        b.iter(|| hand.link_poses(&q))
+        b.iter(|| hand.link_poses(&q));
     });
     c.bench_function("dlr/point_jacobian_4_fingers", |b| {
         b.iter(|| {

@@ -68,7 +68,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let gen = if make {
                 reachable(&hand, &fingers, &vec![grasp; k], &mut rng)
             } else {
-                unreachable(&hand, &fingers, &vec![grasp; k], &mut rng)
+                unreachable(&hand, &fingers, &vec![grasp; k], &mut rng)?
             };
             let problem = GraspProblem::new(&hand, &gen.points, &gen.normals, &names, &[grasp])?;
             let t = Instant::now();

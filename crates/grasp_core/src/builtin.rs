@@ -29,12 +29,18 @@ impl Hand {
         &["dlr2"]
     }
 
-    /// A built-in hand by name ("dlr2"), or `None`.
-    #[must_use]
-    pub fn builtin(name: &str) -> Option<Self> {
+    /// A built-in hand by name (`"dlr2"`, also `"dlr_hand2"`).
+    ///
+    /// # Errors
+    /// [`crate::Error::UnknownName`] listing [`Hand::builtin_names`].
+    pub fn builtin(name: &str) -> crate::Result<Self> {
         match name {
-            "dlr2" | "dlr_hand2" => Some(Self::dlr_hand2()),
-            _ => None,
+            "dlr2" | "dlr_hand2" => Ok(Self::dlr_hand2()),
+            _ => Err(crate::Error::UnknownName {
+                kind: "built-in hand",
+                name: name.to_owned(),
+                known: Self::builtin_names().join(", "),
+            }),
         }
     }
 }

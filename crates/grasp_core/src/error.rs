@@ -107,6 +107,20 @@ pub enum Error {
         /// Why it is invalid.
         message: String,
     },
+    /// A matrix that is not a rigid transform.
+    #[error("{what} is not a rigid transform: {message}")]
+    InvalidTransform {
+        /// Which argument.
+        what: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Joint values that contradict each other through a mimic coupling.
+    #[error("conflicting joint values: {message}")]
+    ConflictingJointValues {
+        /// Which joints disagree, and by how much.
+        message: String,
+    },
     /// The batch was cancelled before this problem started.
     #[error("cancelled before this problem was started")]
     Cancelled,

@@ -151,18 +151,23 @@ pub fn reach_bound(hand: &Hand, finger: usize) -> f64 {
 
 /// A certified unreachable problem: a reachable one whose last contact is moved
 /// (with its normal) so far from the first that no wrist pose can reach both.
-/// Needs at least two fingers.
-#[must_use]
+///
+/// # Errors
+/// [`crate::Error::InvalidOption`] unless the first and last fingers differ (one
+/// finger alone reaches any single contact by moving the wrist).
 pub fn unreachable<R: Rng>(
     hand: &Hand,
     fingers: &[usize],
     grasp: &[GraspType],
     rng: &mut R,
-) -> GeneratedProblem {
-    let mut p = reachable(hand, fingers, grasp, rng);
+) -> crate::Result<GeneratedProblem> {
     let (Some(&a), Some(&b)) = (fingers.first(), fingers.last()) else {
-        return p;
+        return Err(two_fingers());
     };
+    if a == b {
+        return Err(two_fingers());
+    }
+    let mut p = reachable(hand, fingers, grasp, rng);
     let last = p.points.len() - 1;
     let (ra, rb) = (hand.fingers()[a].spec.radius, hand.fingers()[b].spec.radius);
     let c_a = Vector3::from(p.points[0]) + Vector3::from(p.normals[0]) * ra;
@@ -171,5 +176,12 @@ pub fn unreachable<R: Rng>(
     let c_b = c_a + unit_vector(rng) * distance;
     let n_b = Vector3::from(p.normals[last]);
     p.points[last] = (c_b - n_b * rb).into();
-    p
+    Ok(p)
+}
+
+fn two_fingers() -> crate::Error {
+    crate::Error::InvalidOption {
+        option: "fingers",
+        message: "an unreachable problem needs two different fingers, first and last".into(),
+    }
 }

@@ -17,6 +17,9 @@ use crate::error::{Error, Result};
 use crate::finger::{FingerGeometry, FingerSpec};
 use crate::urdf::{Collision, JointKind};
 
+/// Relative tolerance when two joint values must agree through a coupling.
+const MIMIC_CONSISTENCY: f64 = 1e-9;
+
 /// How a movable joint's value follows a degree of freedom.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coupling {
@@ -70,6 +73,13 @@ impl Joint {
             ),
             JointKind::Fixed => Isometry3::identity(),
         }
+    }
+
+    /// Its value (rad or m) for DOF values `q`; 0 for a fixed joint.
+    #[must_use]
+    pub fn value(&self, q: &[f64]) -> f64 {
+        self.coupling
+            .map_or(0.0, |c| c.multiplier * q[c.dof] + c.offset)
     }
 
     /// True for revolute and continuous joints.
@@ -280,9 +290,7 @@ impl Hand {
     /// Value of joint `joint` for DOF values `q` (rad or m); 0 for fixed joints.
     #[must_use]
     pub fn joint_value(&self, joint: usize, q: &[f64]) -> f64 {
-        self.joints[joint]
-            .coupling
-            .map_or(0.0, |c| c.multiplier * q[c.dof] + c.offset)
+        self.joints[joint].value(q)
     }
 
     /// Values of every movable joint ([`Hand::joint_names`] order) for DOF values `q`.
@@ -305,17 +313,10 @@ impl Hand {
         self.check_dofs(q)?;
         let mut poses = vec![Isometry3::identity(); self.links.len()];
         for joint in &self.joints {
-            poses[joint.child_link] = poses[joint.parent_link]
-                * joint.origin
-                * joint.motion(self.joint_value_of(joint, q));
+            poses[joint.child_link] =
+                poses[joint.parent_link] * joint.origin * joint.motion(joint.value(q));
         }
         Ok(poses)
-    }
-
-    pub(crate) fn joint_value_of(&self, joint: &Joint, q: &[f64]) -> f64 {
-        joint
-            .coupling
-            .map_or(0.0, |c| c.multiplier * q[c.dof] + c.offset)
     }
 
     pub(crate) fn check_dofs(&self, q: &[f64]) -> Result<()> {
@@ -332,6 +333,71 @@ impl Hand {
             });
         }
         Ok(())
+    }
+
+    /// DOF values from joint values by name (any movable joint; a mimic joint's
+    /// value is turned into its DOF's by inverting `q = m q_dof + o`), starting
+    /// from `base` (shape `(n_dofs,)`) for the DOF not named.
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`], [`Error::NonFinite`], [`Error::ShapeMismatch`] for
+    /// `base`, and [`Error::ConflictingJointValues`] when two given values imply
+    /// different values of one DOF (beyond 1e-9 relative) or a mimic joint with
+    /// multiplier 0 is given.
+    pub fn dofs_from_joint_values(
+        &self,
+        values: &[(&str, f64)],
+        base: Vec<f64>,
+    ) -> Result<Vec<f64>> {
+        self.check_dofs(&base)?;
+        let mut q = base;
+        let mut set_by: Vec<Option<usize>> = vec![None; q.len()];
+        let mut given = Vec::with_capacity(values.len());
+        for &(name, value) in values {
+            if !value.is_finite() {
+                return Err(Error::NonFinite {
+                    what: format!("joint value '{name}'"),
+                });
+            }
+            given.push((self.movable_joint_index(name)?, value));
+        }
+        // Independent joints first, then mimic joints (checked against them).
+        given.sort_by_key(|&(j, _)| self.joints[j].is_mimic);
+        for (j, value) in given {
+            let joint = &self.joints[j];
+            let Some(c) = joint.coupling else { continue };
+            if c.multiplier == 0.0 {
+                return Err(Error::ConflictingJointValues {
+                    message: format!(
+                        "mimic joint '{}' has multiplier 0 and cannot set its DOF",
+                        joint.name
+                    ),
+                });
+            }
+            let dof_value = (value - c.offset) / c.multiplier;
+            match set_by[c.dof] {
+                Some(previous)
+                    if (q[c.dof] - dof_value).abs()
+                        > MIMIC_CONSISTENCY * q[c.dof].abs().max(1.0) =>
+                {
+                    return Err(Error::ConflictingJointValues {
+                        message: format!(
+                            "joint '{}' = {value} implies '{}' = {dof_value}, but joint '{}' gives {}",
+                            joint.name,
+                            self.joints[self.dofs[c.dof].joint].name,
+                            self.joints[previous].name,
+                            q[c.dof]
+                        ),
+                    });
+                }
+                Some(_) => {}
+                None => {
+                    q[c.dof] = dof_value;
+                    set_by[c.dof] = Some(j);
+                }
+            }
+        }
+        Ok(q)
     }
 
     /// Index of a movable joint by name (mimic joints included).

@@ -157,14 +157,14 @@ fn build(robot: &UrdfRobot, urdf_text: String, specs: Vec<FingerSpec>) -> Result
             )));
         }
     };
-    // Breadth-first order from the root: parents before children.
+    // Depth-first pre-order from the root, children in file order: every joint
+    // after its parent's, each finger's chain together, fingers as in the file.
     let mut order = Vec::with_capacity(robot.joints.len());
-    let mut frontier = vec![root];
-    while let Some(link) = frontier.pop() {
-        for &j in &children[link] {
-            order.push(j);
-            frontier.push(link_index[robot.joints[j].child.as_str()]);
-        }
+    let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
+    while let Some(j) = stack.pop() {
+        order.push(j);
+        let child = link_index[robot.joints[j].child.as_str()];
+        stack.extend(children[child].iter().rev());
     }
     if order.len() != robot.joints.len() {
         return Err(tree_error(

@@ -80,7 +80,7 @@ impl FingerState {
     /// Adds `∂p/∂q_dof` for a world point `p_W` on the distal link into `out`
     /// (one `Vector3` per finger DOF, in the finger's DOF order), after zeroing it.
     pub(crate) fn point_columns(&self, p_w: &Vector3<f64>, out: &mut [Vector3<f64>]) {
-        out.iter_mut().for_each(|v| *v = Vector3::zeros());
+        out.fill(Vector3::zeros());
         for c in &self.columns {
             let d = if c.rotational {
                 c.axis_w.cross(&(p_w - c.origin_w))
@@ -93,7 +93,7 @@ impl FingerState {
 
     /// Adds `∂d/∂q_dof` for a world direction `d_W` fixed to the distal link.
     pub(crate) fn direction_columns(&self, d_w: &Vector3<f64>, out: &mut [Vector3<f64>]) {
-        out.iter_mut().for_each(|v| *v = Vector3::zeros());
+        out.fill(Vector3::zeros());
         for c in self.columns.iter().filter(|c| c.rotational) {
             out[c.local] += c.axis_w.cross(d_w) * c.multiplier;
         }
@@ -120,7 +120,7 @@ pub(crate) fn distal_pose(
 ) -> Isometry3<f64> {
     finger.chain.iter().fold(*x_wh, |pose, &j| {
         let joint = &hand.joints[j];
-        pose * joint.origin * joint.motion(hand.joint_value_of(joint, q))
+        pose * joint.origin * joint.motion(joint.value(q))
     })
 }
 

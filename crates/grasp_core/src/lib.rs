@@ -1,4 +1,4 @@
-//! # grasp_core
+//! # `grasp_core`
 //!
 //! Hand configurations for precision and pinch grasps, after Borst, Fischer and
 //! Hirzinger, "Calculating hand configurations for precision and pinch grasps"
@@ -37,6 +37,7 @@ mod residuals;
 pub mod sidecar;
 pub mod solution;
 mod solve;
+pub mod transform;
 pub mod urdf;
 pub mod verify;
 

@@ -145,11 +145,12 @@ pub(crate) fn run_stage(
 
 /// `½ δᵀ(λ D δ − Jᵀr)`: the decrease the damped linear model predicts.
 fn predicted_decrease(eq: &NormalEquations, step: &[f64], lambda: f64, n: usize) -> f64 {
-    let mut s = 0.0;
-    for i in 0..n {
-        let d = eq.jtj[i * n + i].max(DIAGONAL_FLOOR);
-        s += step[i] * (lambda * d * step[i] - eq.jtr[i]);
-    }
+    let s: f64 = step
+        .iter()
+        .zip(&eq.jtr)
+        .enumerate()
+        .map(|(i, (d, g))| d * (lambda * eq.jtj[i * n + i].max(DIAGONAL_FLOOR) * d - g))
+        .sum();
     0.5 * s
 }
 

@@ -152,7 +152,7 @@ impl SolveOptions {
                 });
             }
         }
-        if !(self.abandon_error > 1.0) {
+        if self.abandon_error.is_nan() || self.abandon_error <= 1.0 {
             return Err(Error::InvalidOption {
                 option: "abandon_error",
                 message: format!("must be > 1 (or inf), got {}", self.abandon_error),

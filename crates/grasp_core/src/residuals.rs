@@ -419,14 +419,14 @@ impl Evaluator {
             };
             // Accumulate the block into JᵀJ (lower triangle; `cols` ascends) and Jᵀr,
             // one rank-one update per residual row.
-            for k in 0..rows_used {
+            for (k, &rk) in r[..rows_used].iter().enumerate() {
                 let row = &self.rows[k * m..(k + 1) * m];
                 for (a, (&va, &ca)) in row.iter().zip(&cc.vars).enumerate() {
                     if va == 0.0 {
                         continue;
                     }
-                    out.jtr[ca] += va * r[k];
-                    let target = &mut out.jtj[ca * n..ca * n + ca + 1];
+                    out.jtr[ca] += va * rk;
+                    let target = &mut out.jtj[ca * n..=ca * n + ca];
                     for (&vb, &cb) in row[..=a].iter().zip(&cc.vars[..=a]) {
                         target[cb] += va * vb;
                     }

@@ -25,7 +25,7 @@ impl Termination {
         self == Self::Verified
     }
 
-    /// A stable lower-case name ("verified", "restarts_exhausted", "time_budget").
+    /// A stable lower-case name (`"verified"`, `"restarts_exhausted"`, `"time_budget"`).
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {

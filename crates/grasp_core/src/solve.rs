@@ -230,11 +230,10 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
     let mut used = 0;
     let mut accepted: Option<(Verification, Isometry3<f64>)> = None;
     ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
-    if ws.current.near_feasible {
-        let v = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options);
-        if v.feasible() {
-            accepted = Some((v, x.wrist));
-        }
+    // The start itself may already hold (a tracked grasp refined online).
+    let v = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options);
+    if v.feasible() {
+        accepted = Some((v, x.wrist));
     }
     for stage in 0..options.max_stages {
         if accepted.is_some() || used >= options.max_iterations {

@@ -162,7 +162,7 @@ pub fn parse_urdf(text: &str) -> Result<UrdfRobot> {
 fn malformed(
     doc: &roxmltree::Document<'_>,
     node: roxmltree::Node<'_, '_>,
-    message: String,
+    message: impl std::fmt::Display,
 ) -> Error {
     let pos = doc.text_pos_at(node.range().start);
     Error::MalformedUrdf {

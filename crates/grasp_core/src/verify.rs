@@ -86,7 +86,7 @@ pub fn verify(
         .enumerate()
         .filter(|(_, j)| j.is_mimic && j.coupling.is_some())
         .filter_map(|(i, j)| {
-            let value = hand.joint_value_of(j, &dofs);
+            let value = j.value(&dofs);
             let outside =
                 value < j.lower - MIMIC_LIMIT_SLACK || value > j.upper + MIMIC_LIMIT_SLACK;
             outside.then_some(LimitViolation {

@@ -1,4 +1,5 @@
 //! Misuse and malformed input give the matching error, never a panic.
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests: unwrap is the assertion; exact values are intended
 
 use grasp_core::{Error, FingerSpec, GraspProblem, GraspType, Hand, SolveOptions};
 use nalgebra::Vector3;

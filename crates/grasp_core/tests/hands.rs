@@ -1,4 +1,5 @@
 //! Loading hands: the built-in DLR Hand II and the five third-party URDFs.
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests: unwrap is the assertion; exact values are intended
 
 mod common;
 
@@ -28,7 +29,7 @@ fn dlr_hand2_has_the_published_structure() {
 }
 
 /// Tip-sphere centres at q = 0 in the palm frame, as computed in the research
-/// notes from the published parameters (shared/research/dlr_hand2_model.json, `fk_check_q0`).
+/// notes from the published parameters (`shared/research/dlr_hand2_model.json`, `fk_check_q0`).
 #[test]
 fn dlr_hand2_tip_centres_at_zero_match_the_research_notes() {
     let hand = Hand::dlr_hand2();

@@ -1,5 +1,6 @@
 //! Solving generated problems: reachable ones verify (and pass an independent
 //! check), certified unreachable ones never do, answers are deterministic.
+#![allow(clippy::unwrap_used, clippy::float_cmp)] // tests: unwrap is the assertion; exact values are intended
 
 mod common;
 
@@ -81,7 +82,7 @@ fn certified_unreachable_sets_are_never_feasible() {
         .take(40)
         .enumerate()
     {
-        let g = unreachable(&hand, &[0, 1, 2], &[*grasp; 3], &mut rng);
+        let g = unreachable(&hand, &[0, 1, 2], &[*grasp; 3], &mut rng).unwrap();
         let sol = solve(
             &hand,
             &problem_of(&hand, &g),

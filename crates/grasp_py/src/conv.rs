@@ -5,20 +5,15 @@
 //! column-major and NumPy row-major, so memory is never reinterpreted. Outputs
 //! are freshly allocated C-ordered float64 arrays.
 
-use grasp_core::Error;
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use grasp_core::transform::isometry_from_rows;
+use nalgebra::Isometry3;
 use numpy::ndarray::Array2;
 use numpy::{
     AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 
-use crate::errors::{option_error, shape_error, PyGraspError};
-
-/// Largest accepted deviation of the last row of a homogeneous matrix from `(0, 0, 0, 1)`.
-const LAST_ROW_TOLERANCE: f64 = 1e-9;
-/// Largest accepted entry of `RᵀR − I` (and `|det R − 1|`) for a rotation block.
-const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
+use crate::errors::{shape_error, PyGraspError};
 
 /// Reads any array-like of numbers as a float64 array, with its shape.
 fn read_array(
@@ -75,43 +70,13 @@ pub(crate) fn isometry(
     option: &'static str,
 ) -> Result<Isometry3<f64>, PyGraspError> {
     let (shape, m) = read_array(obj, option, "(4, 4)")?;
+    let rows: [f64; 16] = m
+        .try_into()
+        .map_err(|_| shape_error(option, "(4, 4)", shape_str(&shape)))?;
     if shape != [4, 4] {
         return Err(shape_error(option, "(4, 4)", shape_str(&shape)));
     }
-    if m.iter().any(|v| !v.is_finite()) {
-        return Err(PyGraspError(Error::NonFinite {
-            what: option.to_owned(),
-        }));
-    }
-    let at = |i: usize, j: usize| m[4 * i + j];
-    let last = [at(3, 0), at(3, 1), at(3, 2), at(3, 3)];
-    let expected_last = [0.0, 0.0, 0.0, 1.0];
-    if last
-        .iter()
-        .zip(expected_last)
-        .any(|(v, e)| (v - e).abs() > LAST_ROW_TOLERANCE)
-    {
-        return Err(shape_error(
-            option,
-            "a homogeneous (4, 4) matrix with last row (0, 0, 0, 1)",
-            format!("last row {last:?}"),
-        ));
-    }
-    let r = Matrix3::from_fn(at);
-    let deviation = (r.transpose() * r - Matrix3::identity()).abs().max();
-    let det = r.determinant();
-    if deviation > ORTHONORMAL_TOLERANCE || (det - 1.0).abs() > ORTHONORMAL_TOLERANCE {
-        return Err(option_error(
-            option,
-            format!(
-                "not a rigid transform: the rotation block deviates from orthonormal by \
-                 {deviation:.3e} and has determinant {det:.6} (need <= {ORTHONORMAL_TOLERANCE:e} and +1)"
-            ),
-        ));
-    }
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
-    let translation = Translation3::new(at(0, 3), at(1, 3), at(2, 3));
-    Ok(Isometry3::from_parts(translation, rotation))
+    isometry_from_rows(&rows, option).map_err(PyGraspError)
 }
 
 /// A rigid transform as a fresh C-ordered `(4, 4)` float64 array.

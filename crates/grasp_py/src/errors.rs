@@ -98,6 +98,24 @@ create_exception!(
 );
 create_exception!(
     pinchgrasp,
+    TransformError,
+    PinchGraspError,
+    "A (4, 4) matrix that is not a rigid transform (last row, orthonormal rotation, det +1)."
+);
+create_exception!(
+    pinchgrasp,
+    JointValueError,
+    PinchGraspError,
+    "Joint values that contradict each other through a mimic coupling."
+);
+create_exception!(
+    pinchgrasp,
+    CancelledError,
+    PinchGraspError,
+    "The batch was cancelled (Ctrl-C) before this problem started."
+);
+create_exception!(
+    pinchgrasp,
     InternalError,
     PinchGraspError,
     "A bug in pinchgrasp (a caught Rust panic); please report it."
@@ -131,6 +149,9 @@ impl From<PyGraspError> for PyErr {
             E::RepeatedFinger { .. } => RepeatedFingerError::new_err(message),
             E::InvalidOption { .. } => OptionError::new_err(message),
             E::Io { .. } => HandFileError::new_err(message),
+            E::InvalidTransform { .. } => TransformError::new_err(message),
+            E::ConflictingJointValues { .. } => JointValueError::new_err(message),
+            E::Cancelled => CancelledError::new_err(message),
             // `Error` is non-exhaustive: a variant added later still maps to the base class.
             _ => PinchGraspError::new_err(message),
         }

@@ -70,7 +70,7 @@ pub(crate) fn generate_problem<'py>(
             let g = if reachable {
                 gen_reachable(&core, &indices, &grasp, &mut rng)
             } else {
-                gen_unreachable(&core, &indices, &grasp, &mut rng)
+                gen_unreachable(&core, &indices, &grasp, &mut rng)?
             };
             let joints = core.joint_values(&g.dofs)?;
             Ok((g, joints))

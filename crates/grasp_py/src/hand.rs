@@ -13,9 +13,6 @@ use crate::errors::{option_error, PyGraspError};
 use crate::finger::PyFingerSpec;
 use crate::run::run;
 
-/// Relative tolerance when a mimic joint's value and its source DOF's value are both given.
-const MIMIC_CONSISTENCY: f64 = 1e-9;
-
 /// A robot hand: the URDF kinematic tree plus a `FingerSpec` per finger.
 ///
 /// The hand frame is the frame of the URDF root link. Joint values are in
@@ -61,68 +58,19 @@ pub(crate) fn dofs_from_mapping(
     hand: &Hand,
     mapping: &Bound<'_, PyAny>,
     what: &'static str,
-    mut q: Vec<f64>,
+    base: Vec<f64>,
 ) -> PyResult<Vec<f64>> {
     let mapping = mapping
         .cast::<PyMapping>()
         .map_err(|_| option_error(what, "must be a mapping of joint name -> value (rad or m)"))?;
-    let mut given: Vec<(usize, f64)> = Vec::new();
+    let mut given: Vec<(String, f64)> = Vec::new();
     for item in mapping.items()?.iter() {
-        let (name, value): (String, f64) = item.extract()?;
-        if !value.is_finite() {
-            return Err(PyGraspError(Error::NonFinite {
-                what: format!("{what}['{name}']"),
-            })
-            .into());
-        }
-        given.push((
-            hand.movable_joint_index(&name).map_err(PyGraspError)?,
-            value,
-        ));
+        given.push(item.extract()?);
     }
-    let joints = hand.joints();
-    // Independent joints first, then mimic joints (checked against them).
-    given.sort_by_key(|&(j, _)| joints[j].is_mimic);
-    let mut set_by: Vec<Option<usize>> = vec![None; q.len()];
-    for (j, value) in given {
-        let joint = &joints[j];
-        let Some(c) = joint.coupling else { continue };
-        let dof_value = if joint.is_mimic {
-            if c.multiplier == 0.0 {
-                return Err(option_error(
-                    what,
-                    format!(
-                        "mimic joint '{}' has multiplier 0 and cannot set its DOF",
-                        joint.name
-                    ),
-                )
-                .into());
-            }
-            (value - c.offset) / c.multiplier
-        } else {
-            value
-        };
-        if let Some(previous) = set_by[c.dof] {
-            let tolerance = MIMIC_CONSISTENCY * q[c.dof].abs().max(1.0);
-            if (q[c.dof] - dof_value).abs() > tolerance {
-                return Err(option_error(
-                    what,
-                    format!(
-                        "joint '{}' = {value} implies DOF '{}' = {dof_value}, but joint '{}' gives {}",
-                        joint.name,
-                        joints[hand.dofs()[c.dof].joint].name,
-                        joints[previous].name,
-                        q[c.dof]
-                    ),
-                )
-                .into());
-            }
-        } else {
-            q[c.dof] = dof_value;
-            set_by[c.dof] = Some(j);
-        }
-    }
-    Ok(q)
+    let pairs: Vec<(&str, f64)> = given.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    Ok(hand
+        .dofs_from_joint_values(&pairs, base)
+        .map_err(PyGraspError)?)
 }
 
 #[pymethods]
@@ -192,13 +140,7 @@ impl PyHand {
     /// A built-in hand by name (see `Hand.builtin_names()`).
     #[staticmethod]
     fn builtin(py: Python<'_>, name: String) -> PyResult<Self> {
-        let hand = run(py, move || {
-            Hand::builtin(&name).ok_or_else(|| Error::UnknownName {
-                kind: "built-in hand",
-                name: name.clone(),
-                known: Hand::builtin_names().join(", "),
-            })
-        })?;
+        let hand = run(py, move || Hand::builtin(&name))?;
         Ok(Self::wrap(hand))
     }
 

@@ -27,9 +27,10 @@ use pyo3::prelude::*;
 mod _core {
     #[pymodule_export]
     use super::errors::{
-        FingerSpecError, HandFileError, HandTreeError, InternalError, JointLimitsError, MimicError,
-        NonFiniteError, NormalError, OptionError, PinchGraspError, RepeatedFingerError, ShapeError,
-        SidecarError, UnknownNameError, UrdfError,
+        CancelledError, FingerSpecError, HandFileError, HandTreeError, InternalError,
+        JointLimitsError, JointValueError, MimicError, NonFiniteError, NormalError, OptionError,
+        PinchGraspError, RepeatedFingerError, ShapeError, SidecarError, TransformError,
+        UnknownNameError, UrdfError,
     };
     #[pymodule_export]
     use super::finger::PyFingerSpec;
