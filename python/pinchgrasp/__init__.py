@@ -21,6 +21,7 @@ True
 """
 
 from pinchgrasp._core import (
+    BatchResult,
     CancelledError,
     ContactReport,
     FingerSpec,
@@ -47,9 +48,11 @@ from pinchgrasp._core import (
     __version__,
     generate_problem,
     solve,
+    solve_batch,
 )
 
 __all__ = [
+    "BatchResult",
     "CancelledError",
     "ContactReport",
     "FingerSpec",
@@ -76,4 +79,5 @@ __all__ = [
     "__version__",
     "generate_problem",
     "solve",
+    "solve_batch",
 ]

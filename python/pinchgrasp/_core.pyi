@@ -6,7 +6,7 @@ homogeneous ``float64`` matrix.
 """
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Final, final
 
 import numpy as np
@@ -14,6 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 from typing_extensions import Self, TypeAlias
 
 __all__ = [
+    "BatchResult",
     "ContactReport",
     "FingerSpec",
     "FingerSpecError",
@@ -39,6 +40,7 @@ __all__ = [
     "UrdfError",
     "__version__",
     "generate_problem",
+    "solve_batch",
     "solve",
 ]
 
@@ -497,6 +499,75 @@ def solve(
     ShapeError, NonFiniteError, NormalError, UnknownNameError,
     RepeatedFingerError, OptionError
         For invalid input.
+    """
+
+@final
+class BatchResult:
+    """The answers of a batch, in input order.
+
+    ``result[i]`` is the Solution of problem i, or raises the error of its bad
+    input; ``solutions[i]`` is None and ``errors[i]`` the exception then.
+    """
+
+    def __len__(self) -> int: ...
+    def __getitem__(self, key: int, /) -> Solution: ...
+    @property
+    def solutions(self) -> list[Solution | None]:
+        """One Solution per problem; None where the input was bad."""
+    @property
+    def errors(self) -> list[PinchGraspError | None]:
+        """The exception of each bad input; None where the input was good."""
+    @property
+    def feasible(self) -> NDArray[np.bool_]:
+        """Shape (B,): verified answers."""
+    @property
+    def wrists(self) -> NDArray[np.float64]:
+        """Shape (B, 4, 4): wrist poses ``X_WH`` (world <- URDF root link), metres; NaN if bad."""
+    @property
+    def joints(self) -> NDArray[np.float64]:
+        """Shape (B, n_joints): joint values (rad or m), ``joint_names`` order; NaN if bad."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Columns of ``joints``: every movable joint, mimic joints included."""
+
+def solve_batch(
+    hand: Hand,
+    points: ArrayLike | Sequence[ArrayLike],
+    normals: ArrayLike | Sequence[ArrayLike],
+    *,
+    fingers: Sequence[str] | Sequence[Sequence[str]] | None = None,
+    grasp: _Grasp | Sequence[Sequence[str]] = "pinch",
+    seed: int = 0,
+    threads: int | None = None,
+    options: SolveOptions | None = None,
+    progress: Callable[[int, int], object] | None = None,
+) -> BatchResult:
+    """Solve many grasp problems on all cores, with the GIL released.
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand.
+    points, normals : array_like, shape (B, n, 3), or a sequence of (n_i, 3)
+        Contact points (metres) and outward unit normals, world frame, per problem.
+    fingers : sequence of str, or one sequence per problem, optional
+        Finger names of the contacts; None: all the hand's fingers, in order.
+    grasp : str, sequence of str, or one sequence per problem
+        ``"pinch"`` or ``"precision"``, for all contacts, per contact, or per problem.
+    seed : int
+        Problem i uses seed ``seed + i``: results are bit-identical whatever ``threads``.
+    threads : int, optional
+        Worker threads; None uses all cores.
+    options : SolveOptions, optional
+        Solver settings for every problem.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each chunk of problems.
+
+    Returns
+    -------
+    BatchResult
+        A bad problem reports its error in its own slot; the batch goes on.
+        Ctrl-C stops the batch within one chunk (KeyboardInterrupt).
     """
 
 def generate_problem(

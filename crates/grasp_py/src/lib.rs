@@ -10,6 +10,7 @@
 // Python names such as X_WH or n_dofs), not rustdoc: backticks would show up in `help()`.
 #![allow(clippy::doc_markdown)]
 
+mod batch;
 mod conv;
 mod errors;
 mod finger;
@@ -25,6 +26,8 @@ use pyo3::prelude::*;
 /// Hand configurations for precision and pinch grasps (Rust core).
 #[pymodule(gil_used = false)]
 mod _core {
+    #[pymodule_export]
+    use super::batch::{solve_batch, PyBatchResult};
     #[pymodule_export]
     use super::errors::{
         CancelledError, FingerSpecError, HandFileError, HandTreeError, InternalError,

@@ -1,0 +1,336 @@
+//! `solve_batch`: many problems on all cores, from [`grasp_core::batch`].
+//!
+//! The batch runs in chunks with the GIL released; between chunks the
+//! interpreter is asked for pending signals (so Ctrl-C stops a batch within a
+//! chunk's time) and the progress callback is called.
+
+use std::sync::Arc;
+
+use grasp_core::batch::{solve_batch as core_batch, BatchOptions, BatchProblem};
+use grasp_core::{Error, GraspType, SolveOptions};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike3};
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+use crate::conv::rows3;
+use crate::errors::{option_error, shape_error, PyGraspError};
+use crate::hand::PyHand;
+use crate::options::PySolveOptions;
+use crate::run::run;
+use crate::solution::PySolution;
+use crate::solve::GraspArg;
+
+/// Problems per chunk between two signal checks.
+const CHUNK: usize = 512;
+
+/// `fingers`: one list for every problem, or one list per problem.
+#[derive(Debug, Clone, FromPyObject)]
+pub(crate) enum FingersArg {
+    /// The same finger names for every problem.
+    Same(Vec<String>),
+    /// One list of names per problem.
+    Each(Vec<Vec<String>>),
+}
+
+/// `grasp`: one type for all, one per contact (same for every problem), or one list per problem.
+#[derive(Debug, Clone, FromPyObject)]
+pub(crate) enum BatchGraspArg {
+    /// One value or one per contact, for every problem.
+    Same(GraspArg),
+    /// One list per problem.
+    Each(Vec<Vec<String>>),
+}
+
+/// The answers of a batch, in input order.
+///
+/// `solutions[i]` is the `Solution` of problem i, or None when its input was bad;
+/// then `errors[i]` holds the exception (a `PinchGraspError` subclass) that `solve`
+/// would have raised. Stacked arrays: `feasible` (B,) bool, `wrists` (B, 4, 4)
+/// X_WH in metres, `joints` (B, n_joints) in rad or m, in `joint_names` order
+/// (NaN rows for bad inputs).
+#[pyclass(name = "BatchResult", module = "pinchgrasp", frozen)]
+pub(crate) struct PyBatchResult {
+    solutions: Vec<Option<Py<PySolution>>>,
+    errors: Vec<Option<Py<PyAny>>>,
+    feasible: Vec<bool>,
+    wrists: Array3<f64>,
+    joints: Array2<f64>,
+    joint_names: Vec<String>,
+}
+
+#[pymethods]
+impl PyBatchResult {
+    fn __len__(&self) -> usize {
+        self.solutions.len()
+    }
+
+    /// The Solution of problem `index`; raises that problem's error if its input was bad.
+    fn __getitem__(&self, py: Python<'_>, index: isize) -> PyResult<Py<PySolution>> {
+        let n = self.solutions.len();
+        let i = if index < 0 {
+            n.checked_sub(index.unsigned_abs())
+        } else {
+            Some(index.unsigned_abs())
+        };
+        let Some(i) = i.filter(|&i| i < n) else {
+            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "batch index {index} out of range for {n} problems"
+            )));
+        };
+        match (&self.solutions[i], &self.errors[i]) {
+            (Some(s), _) => Ok(s.clone_ref(py)),
+            (None, Some(e)) => Err(PyErr::from_value(e.bind(py).clone())),
+            (None, None) => Err(option_error("index", "no result in this slot").into()),
+        }
+    }
+
+    /// One Solution per problem (None where the input was bad).
+    #[getter]
+    fn solutions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        PyList::new(
+            py,
+            self.solutions
+                .iter()
+                .map(|s| s.as_ref().map(|s| s.clone_ref(py))),
+        )
+    }
+
+    /// One exception per problem (None where the input was good).
+    #[getter]
+    fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        PyList::new(
+            py,
+            self.errors
+                .iter()
+                .map(|e| e.as_ref().map(|e| e.clone_ref(py))),
+        )
+    }
+
+    /// (B,) bool: verified answers.
+    #[getter]
+    fn feasible<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_slice(py, &self.feasible)
+    }
+
+    /// (B, 4, 4) wrist poses X_WH (world <- URDF root link), metres; NaN for bad inputs.
+    #[getter]
+    fn wrists<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        self.wrists.clone().into_pyarray(py)
+    }
+
+    /// (B, n_joints) joint values in rad or m, `joint_names` order; NaN for bad inputs.
+    #[getter]
+    fn joints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.joints.clone().into_pyarray(py)
+    }
+
+    /// Names of the columns of `joints` (every movable joint, mimic included).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        let bad = self.errors.iter().filter(|e| e.is_some()).count();
+        let ok = self.feasible.iter().filter(|f| **f).count();
+        format!(
+            "BatchResult({} problems, {ok} feasible, {bad} bad inputs)",
+            self.solutions.len()
+        )
+    }
+}
+
+/// Reads the points or normals of every problem: a (B, n, 3) array or a sequence of (n_i, 3).
+fn read_sets(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec<[f64; 3]>>> {
+    if let Ok(array) = obj.extract::<PyArrayLike3<'_, f64, AllowTypeChange>>() {
+        let a = array.as_array();
+        let (b, n, k) = a.dim();
+        if k != 3 {
+            return Err(shape_error(what, "(B, n, 3)", format!("({b}, {n}, {k})")).into());
+        }
+        return Ok((0..b)
+            .map(|i| {
+                (0..n)
+                    .map(|j| [a[[i, j, 0]], a[[i, j, 1]], a[[i, j, 2]]])
+                    .collect()
+            })
+            .collect());
+    }
+    let mut sets = Vec::new();
+    for item in obj
+        .try_iter()
+        .map_err(|_| shape_error(what, "(B, n, 3) or a list of (n, 3)", "not a sequence"))?
+    {
+        sets.push(rows3(&item?, what)?);
+    }
+    Ok(sets)
+}
+
+fn per_problem<T: Clone>(
+    same: Option<T>,
+    each: Option<Vec<T>>,
+    b: usize,
+    what: &str,
+) -> PyResult<Vec<T>> {
+    match (same, each) {
+        (Some(v), _) => Ok(vec![v; b]),
+        (None, Some(v)) if v.len() == b => Ok(v),
+        (None, Some(v)) => Err(shape_error(
+            what,
+            format!("{b} entries, one per problem"),
+            format!("{}", v.len()),
+        )
+        .into()),
+        (None, None) => Ok(Vec::new()),
+    }
+}
+
+/// Solve many problems on all cores; see the stub for the full contract.
+#[pyfunction]
+#[pyo3(
+    signature = (
+        hand, points, normals, *, fingers=None, grasp=BatchGraspArg::Same(GraspArg::default()),
+        seed=0, threads=None, options=None, progress=None
+    ),
+    text_signature = "(hand, points, normals, *, fingers=None, grasp='pinch', seed=0, \
+                      threads=None, options=None, progress=None)"
+)]
+#[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
+pub(crate) fn solve_batch(
+    py: Python<'_>,
+    hand: &PyHand,
+    points: &Bound<'_, PyAny>,
+    normals: &Bound<'_, PyAny>,
+    fingers: Option<FingersArg>,
+    grasp: BatchGraspArg,
+    seed: u64,
+    threads: Option<usize>,
+    options: Option<PyRef<'_, PySolveOptions>>,
+    progress: Option<Bound<'_, PyAny>>,
+) -> PyResult<PyBatchResult> {
+    let points = read_sets(points, "points")?;
+    let normals = read_sets(normals, "normals")?;
+    let b = points.len();
+    if normals.len() != b {
+        return Err(shape_error(
+            "normals",
+            format!("{b} problems"),
+            format!("{}", normals.len()),
+        )
+        .into());
+    }
+    let core = Arc::clone(&hand.inner);
+    let all: Vec<String> = core
+        .finger_names()
+        .iter()
+        .map(|s| (*s).to_owned())
+        .collect();
+    let fingers = match fingers {
+        None => vec![all; b],
+        Some(FingersArg::Same(f)) => vec![f; b],
+        Some(FingersArg::Each(f)) => per_problem(None, Some(f), b, "fingers")?,
+    };
+    let grasp: Vec<Vec<GraspType>> = match grasp {
+        BatchGraspArg::Same(g) => per_problem(Some(g.types()?), None, b, "grasp")?,
+        BatchGraspArg::Each(each) => {
+            let parsed: PyResult<Vec<Vec<GraspType>>> = each
+                .iter()
+                .map(|g| GraspArg::Many(g.clone()).types())
+                .collect();
+            per_problem(None, Some(parsed?), b, "grasp")?
+        }
+    };
+    let problems: Vec<BatchProblem> = points
+        .into_iter()
+        .zip(normals)
+        .zip(fingers)
+        .zip(grasp)
+        .map(|(((points, normals), fingers), grasp)| BatchProblem {
+            points,
+            normals,
+            fingers,
+            grasp,
+        })
+        .collect();
+    let options: SolveOptions = options.map(|o| o.inner).unwrap_or_default();
+    let pool = match threads {
+        Some(0) => return Err(option_error("threads", "must be >= 1 (None: all cores)").into()),
+        Some(n) => Some(Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| option_error("threads", e.to_string()))?,
+        )),
+        None => None,
+    };
+    let mut results = Vec::with_capacity(b);
+    for start in (0..b).step_by(CHUNK) {
+        let chunk = problems[start..(start + CHUNK).min(b)].to_vec();
+        let (core, pool) = (Arc::clone(&core), pool.clone());
+        let batch = BatchOptions {
+            seed: seed.wrapping_add(start as u64),
+            ..BatchOptions::default()
+        };
+        let out = run(py, move || {
+            let go = || core_batch(&core, &chunk, &options, &batch);
+            match pool {
+                Some(p) => p.install(go),
+                None => go(),
+            }
+        })?;
+        results.extend(out);
+        py.check_signals()?;
+        if let Some(cb) = &progress {
+            cb.call1((results.len(), b))?;
+        }
+    }
+    collect(py, &core, &options, results)
+}
+
+fn collect(
+    py: Python<'_>,
+    core: &grasp_core::Hand,
+    options: &SolveOptions,
+    results: Vec<Result<grasp_core::Solution, Error>>,
+) -> PyResult<PyBatchResult> {
+    let b = results.len();
+    let joint_names: Vec<String> = core.joint_names().iter().map(|s| (*s).to_owned()).collect();
+    let mut wrists = Array3::from_elem((b, 4, 4), f64::NAN);
+    let mut joints = Array2::from_elem((b, joint_names.len()), f64::NAN);
+    let mut solutions = Vec::with_capacity(b);
+    let mut errors = Vec::with_capacity(b);
+    let mut feasible = Vec::with_capacity(b);
+    for (i, r) in results.into_iter().enumerate() {
+        match r {
+            Ok(s) => {
+                let h = s.wrist.to_homogeneous();
+                for r in 0..4 {
+                    for c in 0..4 {
+                        wrists[[i, r, c]] = h[(r, c)];
+                    }
+                }
+                for (j, v) in s.joints.iter().enumerate() {
+                    joints[[i, j]] = *v;
+                }
+                feasible.push(s.feasible);
+                solutions.push(Some(Py::new(py, PySolution::new(core, options, &s))?));
+                errors.push(None);
+            }
+            Err(e) => {
+                let err: PyErr = PyGraspError(e).into();
+                feasible.push(false);
+                solutions.push(None);
+                errors.push(Some(err.value(py).clone().into_any().unbind()));
+            }
+        }
+    }
+    Ok(PyBatchResult {
+        solutions,
+        errors,
+        feasible,
+        wrists,
+        joints,
+        joint_names,
+    })
+}
