@@ -104,7 +104,10 @@ def test_unreachable_is_never_feasible(dlr: pg.Hand, seed: int) -> None:
     fingers = ["thumb", "index"]
     problem = pg.generate_problem(dlr, fingers, "pinch", seed=seed, reachable=False)
     assert "wrist" not in problem and "joints" not in problem
-    sol = solve_generated(dlr, problem, seed)
+    # The solver itself, without the reach pre-check, fails honestly...
+    sol = solve_generated(
+        dlr, problem, seed, options=pg.SolveOptions(precheck_reach=False, max_restarts=5)
+    )
     assert not sol.feasible
     assert sol.termination in ("restarts_exhausted", "time_budget")
     assert sol.reason != "verified"
@@ -112,6 +115,12 @@ def test_unreachable_is_never_feasible(dlr: pg.Hand, seed: int) -> None:
     assert any(f"({name})" in sol.reason for name in fingers), sol.reason
     assert not all(c.ok for c in sol.contacts)
     assert sol.max_position_error > 1e-3
+    # ...and with it, the proof of unreachability comes at once.
+    fast = solve_generated(dlr, problem, seed)
+    assert not fast.feasible
+    assert fast.termination == "unreachable"
+    assert fast.iterations == 0
+    assert "contacts 0 and 1 are" in fast.reason, fast.reason
 
 
 def test_determinism(dlr: pg.Hand) -> None:

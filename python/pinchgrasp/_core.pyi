@@ -260,6 +260,10 @@ class SolveOptions:
         Pinch: ``pad . n`` must be below this.
     direction_margin : float
         Margin that the pad and axis penalties aim inside their bounds.
+    precheck_reach : bool
+        Before solving, look for a proof that the contacts are out of reach (two
+        contacts further apart than their fingers can span); if found, return at
+        once with ``termination == "unreachable"`` and the proof in ``reason``.
     max_restarts : int
         Restarts after the first start.
     max_iterations : int
@@ -297,6 +301,7 @@ class SolveOptions:
         precision_max_axis_dot: float | None = None,
         pad_max_dot: float | None = None,
         direction_margin: float | None = None,
+        precheck_reach: bool | None = None,
         max_restarts: int | None = None,
         max_iterations: int | None = None,
         abandon_error: float | None = None,
@@ -325,6 +330,9 @@ class SolveOptions:
     @property
     def direction_margin(self) -> float:
         """Margin the direction penalties aim inside their bounds."""
+    @property
+    def precheck_reach(self) -> bool:
+        """Look for a proof that the contacts are out of reach before solving."""
     @property
     def max_restarts(self) -> int:
         """Restarts after the first start."""
@@ -432,7 +440,7 @@ class Solution:
         """``"verified"``, or which contacts and joints fail and by how much."""
     @property
     def termination(self) -> str:
-        """``"verified"``, ``"restarts_exhausted"`` or ``"time_budget"``."""
+        """``"verified"``, ``"restarts_exhausted"``, ``"time_budget"`` or ``"unreachable"``."""
     @property
     def iterations(self) -> int:
         """Levenberg-Marquardt iterations over all starts."""

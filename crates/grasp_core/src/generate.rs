@@ -20,6 +20,7 @@ use rand::Rng;
 use crate::hand::Hand;
 use crate::initial::{random_configuration, unit};
 use crate::problem::GraspType;
+pub use crate::reach::reach_bound;
 
 /// A generated problem: surface points and normals (world frame), and for a
 /// reachable one the configuration it was read off.
@@ -127,26 +128,6 @@ fn random_full_range<R: Rng>(hand: &Hand, rng: &mut R) -> Vec<f64> {
         }
     }
     q
-}
-
-/// `R_f`: no point of finger `f`'s segment is further than this from the root origin (m).
-#[must_use]
-pub fn reach_bound(hand: &Hand, finger: usize) -> f64 {
-    let f = &hand.fingers()[finger];
-    let chain: f64 = f
-        .chain
-        .iter()
-        .map(|&j| {
-            let joint = &hand.joints()[j];
-            let travel = if joint.kind == crate::urdf::JointKind::Prismatic {
-                joint.lower.abs().max(joint.upper.abs())
-            } else {
-                0.0
-            };
-            joint.origin.translation.vector.norm() + travel
-        })
-        .sum();
-    chain + f.spec.segment_start.norm().max(f.spec.segment_end.norm())
 }
 
 /// A certified unreachable problem: a reachable one whose last contact is moved

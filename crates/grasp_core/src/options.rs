@@ -24,6 +24,9 @@ pub struct SolveOptions {
     /// Margin that the pad and axis penalties aim inside their bounds in the
     /// first stage; it shrinks as `1 / pᵇ` in later ones. Default 0.3.
     pub direction_margin: f64,
+    /// Before solving, look for a proof that the contacts are out of reach
+    /// ([`crate::reach`]) and return at once when there is one. Default true.
+    pub precheck_reach: bool,
     /// Restarts after the first start when it does not verify. Default 40.
     pub max_restarts: usize,
     /// LM iterations per start, all penalty stages together. Default 60: a start
@@ -63,6 +66,7 @@ impl Default for SolveOptions {
             precision_max_axis_dot: 0.0,
             pad_max_dot: 0.0,
             direction_margin: 0.3,
+            precheck_reach: true,
             max_restarts: 40,
             max_iterations: 60,
             abandon_error: 5.0,

@@ -16,6 +16,9 @@ pub enum Termination {
     RestartsExhausted,
     /// The wall-clock budget ran out.
     TimeBudget,
+    /// The contacts are certainly out of reach (see [`Solution::unreachable`]); no
+    /// iteration was run.
+    Unreachable,
 }
 
 impl Termination {
@@ -32,6 +35,7 @@ impl Termination {
             Self::Verified => "verified",
             Self::RestartsExhausted => "restarts_exhausted",
             Self::TimeBudget => "time_budget",
+            Self::Unreachable => "unreachable",
         }
     }
 }
@@ -107,6 +111,8 @@ pub struct Solution {
     pub restarts: usize,
     /// Final penalty weight `p^e` of the start that produced this answer.
     pub penalty: f64,
+    /// A certificate that no configuration exists, when one was found before solving.
+    pub unreachable: Option<crate::Unreachability>,
 }
 
 impl Solution {
@@ -127,6 +133,36 @@ impl Solution {
         }
         let finger_names = hand.finger_names();
         let mut out = String::new();
+        match self.unreachable {
+            Some(crate::Unreachability::ContactsTooFarApart {
+                a,
+                b,
+                distance,
+                reach,
+            }) => {
+                let _ = write!(
+                    out,
+                    "contacts {a} and {b} are {:.1} mm apart, beyond the {:.1} mm their fingers \
+                     can span in any configuration; ",
+                    distance * 1e3,
+                    reach * 1e3
+                );
+            }
+            Some(crate::Unreachability::OutOfReachOfFixedWrist {
+                contact,
+                distance,
+                reach,
+            }) => {
+                let _ = write!(
+                    out,
+                    "contact {contact} is {:.1} mm from the fixed wrist, beyond its finger's \
+                     {:.1} mm reach; ",
+                    distance * 1e3,
+                    reach * 1e3
+                );
+            }
+            None => {}
+        }
         for (i, c) in self.contacts.iter().enumerate() {
             let name = finger_names.get(c.finger).copied().unwrap_or("?");
             if !c.position_ok {

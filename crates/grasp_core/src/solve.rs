@@ -14,6 +14,7 @@ use crate::initial::{random_configuration, rigid_fit, unit};
 use crate::lm::{run_stage, Context, LmWorkspace, StageEnd};
 use crate::options::SolveOptions;
 use crate::problem::GraspProblem;
+use crate::reach::certify_unreachable;
 use crate::residuals::{Layout, State, Weights};
 use crate::solution::{Solution, Termination};
 use crate::verify::{verify, Verification};
@@ -103,6 +104,26 @@ pub fn solve(
         layout: &layout,
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let certificate = if options.precheck_reach {
+        certify_unreachable(hand, problem, options.position_tolerance)
+    } else {
+        None
+    };
+    if let Some(certificate) = certificate {
+        // Report the start configuration and the certificate; no iteration can help.
+        let x = start_state(hand, problem, initial, 0, &layout, &mut rng);
+        let verification = verify(hand, problem, &x.wrist, &x.q, options);
+        let violation = verification.violation(options);
+        let start = Candidate {
+            verification,
+            wrist: x.wrist,
+            penalty: 0.0,
+            violation,
+        };
+        let mut sol = finish(hand, start, Termination::Unreachable, 0, 0);
+        sol.unreachable = Some(certificate);
+        return Ok(sol);
+    }
     let mut best: Option<Candidate> = None;
     let mut iterations = 0;
     let mut workspace: Option<LmWorkspace> = None;
@@ -165,6 +186,7 @@ fn finish(
         iterations,
         restarts,
         penalty: c.penalty,
+        unreachable: None,
     }
 }
 

@@ -75,30 +75,22 @@ fn dlr_reachable_pinch_and_precision_sets_verify() {
 fn certified_unreachable_sets_are_never_feasible() {
     let hand = Hand::dlr_hand2();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let options = SolveOptions::default().with_max_restarts(5);
-    for (i, grasp) in [GraspType::Pinch, GraspType::Precision]
-        .iter()
-        .cycle()
-        .take(40)
-        .enumerate()
-    {
+    // Without the reach pre-check the solver itself must fail honestly.
+    let options = SolveOptions {
+        precheck_reach: false,
+        ..SolveOptions::default().with_max_restarts(5)
+    };
+    let checked = SolveOptions::default();
+    let grasps = [GraspType::Pinch, GraspType::Precision];
+    for (i, grasp) in grasps.iter().cycle().take(40).enumerate() {
         let g = unreachable(&hand, &[0, 1, 2], &[*grasp; 3], &mut rng).unwrap();
-        let sol = solve(
-            &hand,
-            &problem_of(&hand, &g),
-            &options,
-            &Initial::default(),
-            i as u64,
-        )
-        .unwrap();
+        let problem = problem_of(&hand, &g);
+        let sol = solve(&hand, &problem, &options, &Initial::default(), i as u64).unwrap();
         assert!(!sol.feasible);
         assert_eq!(sol.termination, Termination::RestartsExhausted);
         assert_eq!(sol.restarts, 5);
-        assert!(
-            sol.reason(&hand, &options).contains("position error"),
-            "{}",
-            sol.reason(&hand, &options)
-        );
+        let reason = sol.reason(&hand, &options);
+        assert!(reason.contains("position error"), "{reason}");
         // The best configuration found is still reported, within limits.
         assert_eq!(sol.joints.len(), hand.joint_names().len());
         assert!(sol
@@ -106,6 +98,13 @@ fn certified_unreachable_sets_are_never_feasible() {
             .iter()
             .zip(hand.dofs())
             .all(|(q, d)| *q >= d.lower && *q <= d.upper));
+        // With it, the certificate answers at once and names the contacts.
+        let fast = solve(&hand, &problem, &checked, &Initial::default(), i as u64).unwrap();
+        assert!(!fast.feasible);
+        assert_eq!(fast.termination, Termination::Unreachable);
+        assert_eq!(fast.iterations, 0);
+        let reason = fast.reason(&hand, &checked);
+        assert!(reason.contains("contacts 0 and 2 are"), "{reason}");
     }
 }
 

@@ -29,6 +29,7 @@ impl PySolveOptions {
         precision_max_axis_dot = None,
         pad_max_dot = None,
         direction_margin = None,
+        precheck_reach = None,
         max_restarts = None,
         max_iterations = None,
         abandon_error = None,
@@ -49,6 +50,7 @@ impl PySolveOptions {
         precision_max_axis_dot: Option<f64>,
         pad_max_dot: Option<f64>,
         direction_margin: Option<f64>,
+        precheck_reach: Option<bool>,
         max_restarts: Option<usize>,
         max_iterations: Option<usize>,
         abandon_error: Option<f64>,
@@ -79,6 +81,7 @@ impl PySolveOptions {
             precision_max_axis_dot: precision_max_axis_dot.unwrap_or(d.precision_max_axis_dot),
             pad_max_dot: pad_max_dot.unwrap_or(d.pad_max_dot),
             direction_margin: direction_margin.unwrap_or(d.direction_margin),
+            precheck_reach: precheck_reach.unwrap_or(d.precheck_reach),
             max_restarts: max_restarts.unwrap_or(d.max_restarts),
             max_iterations: max_iterations.unwrap_or(d.max_iterations),
             abandon_error: abandon_error.unwrap_or(d.abandon_error),
@@ -120,6 +123,11 @@ impl PySolveOptions {
     #[getter]
     fn direction_margin(&self) -> f64 {
         self.inner.direction_margin
+    }
+    /// Look for a proof that the contacts are out of reach before solving.
+    #[getter]
+    fn precheck_reach(&self) -> bool {
+        self.inner.precheck_reach
     }
     /// Restarts after the first start.
     #[getter]
@@ -191,7 +199,7 @@ impl PySolveOptions {
         format!(
             "SolveOptions(position_tolerance={:?}, orientation_tolerance={:?}, \
              precision_max_axis_dot={:?}, pad_max_dot={:?}, direction_margin={:?}, \
-             max_restarts={}, max_iterations={}, abandon_error={:?}, stage_iterations={}, \
+             precheck_reach={}, max_restarts={}, max_iterations={}, abandon_error={:?}, stage_iterations={}, \
              max_stages={}, \
              penalty_initial={:?}, penalty_growth={:?}, sharpness_initial={:?}, \
              sharpness_growth={:?}, exponent_cap={:?}, lambda_initial={:?}, time_budget={budget})",
@@ -200,6 +208,7 @@ impl PySolveOptions {
             o.precision_max_axis_dot,
             o.pad_max_dot,
             o.direction_margin,
+            if o.precheck_reach { "True" } else { "False" },
             o.max_restarts,
             o.max_iterations,
             o.abandon_error,
