@@ -286,6 +286,14 @@ class SolveOptions:
     time_budget : float or None
         Wall-clock budget in seconds; None for none. A budget makes the result
         depend on machine speed.
+    objective : str or mapping, optional
+        Secondary objective optimised once the constraints hold, the constraints
+        staying verified: ``"joint_margin"`` (keep every joint away from its
+        limits, paper section 4), ``"force"`` (maximise the force each finger can
+        press along its contact normal within the URDF effort limits), ``"none"``,
+        or weights ``{"joint_margin": w, "force": w}``.
+    refine_iterations : int
+        Iterations of that refinement.
 
     Raises
     ------
@@ -314,7 +322,15 @@ class SolveOptions:
         exponent_cap: float | None = None,
         lambda_initial: float | None = None,
         time_budget: float | None = None,
+        objective: str | Mapping[str, float] | None = None,
+        refine_iterations: int | None = None,
     ) -> Self: ...
+    @property
+    def objective(self) -> dict[str, float]:
+        """Weights of the secondary objectives: ``{"joint_margin": w, "force": w}``."""
+    @property
+    def refine_iterations(self) -> int:
+        """Iterations of the objective refinement."""
     @property
     def position_tolerance(self) -> float:
         """Largest accepted contact position error, metres."""
@@ -454,6 +470,19 @@ class Solution:
     def fingers(self) -> list[str]:
         """Finger name of each contact, input order."""
     @property
+    def criteria(self) -> dict[str, Any]:
+        """Joint margins and finger forces of the configuration.
+
+        ``min_joint_margin``, ``mean_joint_margin`` (normalised, in [0, 0.5]) and
+        ``max_normal_force`` (per contact, N; inf when no effort limit resists).
+        """
+    @property
+    def wrist_box_violation(self) -> float:
+        """Metres by which the wrist origin is outside ``wrist_box`` (0 inside or none)."""
+    @property
+    def approach_violation(self) -> float:
+        """Radians by which the approach axis is outside its cone (0 inside or none)."""
+    @property
     def limit_violations(self) -> list[tuple[str, float, float, float]]:
         """``(joint, value, lower, upper)`` of each joint outside its limits."""
     def to_dict(self) -> dict[str, Any]:
@@ -470,6 +499,10 @@ def solve(
     initial: Solution | Mapping[str, Any] | None = None,
     fixed_wrist: ArrayLike | None = None,
     options: SolveOptions | None = None,
+    wrist_box: tuple[Sequence[float], Sequence[float]] | None = None,
+    approach: tuple[Sequence[float], Sequence[float], float] | None = None,
+    hold: Mapping[str, float] | None = None,
+    rest: Mapping[str, float] | None = None,
 ) -> Solution:
     """Find a wrist pose and joint values realising a grasp.
 
@@ -496,6 +529,16 @@ def solve(
         Hold the wrist at this ``X_WH``; only the finger joints move.
     options : SolveOptions, optional
         Solver settings; defaults if None.
+    wrist_box : (lower, upper), optional
+        The wrist origin stays in this axis-aligned box (world frame, metres).
+    approach : (hand_axis, direction, max_angle), optional
+        ``hand_axis`` (hand frame, e.g. the palm normal) stays within ``max_angle``
+        (rad) of the world ``direction``.
+    hold : mapping, optional
+        Joints held at these values (rad or m).
+    rest : mapping, optional
+        Posture of the joints that move no contact's finger (unused fingers);
+        the others stay at mid range.
 
     Returns
     -------

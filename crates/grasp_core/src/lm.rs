@@ -31,9 +31,9 @@ pub(crate) enum StageEnd {
 #[derive(Debug)]
 pub(crate) struct LmWorkspace {
     pub(crate) current: NormalEquations,
-    candidate: NormalEquations,
-    factor: Vec<f64>,
-    step: Vec<f64>,
+    pub(crate) candidate: NormalEquations,
+    pub(crate) factor: Vec<f64>,
+    pub(crate) step: Vec<f64>,
     pub(crate) trial: State,
     pub(crate) evaluator: Evaluator,
 }
@@ -158,7 +158,7 @@ fn predicted_decrease(eq: &NormalEquations, step: &[f64], lambda: f64, n: usize)
 /// `factor`: row `i` of the matrix and of its factor is zero left of
 /// `first[i]` (see `Layout`), so only the envelope is computed. False when the
 /// matrix is not positive definite.
-fn damped_solve(
+pub(crate) fn damped_solve(
     eq: &NormalEquations,
     first: &[usize],
     lambda: f64,

@@ -53,6 +53,11 @@ pub struct SolveOptions {
     pub exponent_cap: f64,
     /// Initial LM damping, relative to the diagonal. Default 1e-3.
     pub lambda_initial: f64,
+    /// Secondary objectives optimised once the constraints hold (paper sections
+    /// 4-5); all zero by default (the first verified configuration is returned).
+    pub objective: crate::Objective,
+    /// Iterations (step, projection, check) of the objective refinement. Default 200.
+    pub refine_iterations: usize,
     /// Wall-clock budget for the whole solve; `None` for none. A budget makes
     /// the result depend on machine speed. Default `None`.
     pub time_budget: Option<Duration>,
@@ -78,6 +83,8 @@ impl Default for SolveOptions {
             sharpness_growth: 3.0,
             exponent_cap: 30.0,
             lambda_initial: 1e-3,
+            objective: crate::Objective::default(),
+            refine_iterations: 200,
             time_budget: None,
         }
     }
@@ -153,6 +160,17 @@ impl SolveOptions {
                 return Err(Error::InvalidOption {
                     option,
                     message: format!("must be in [-1, 1], got {v}"),
+                });
+            }
+        }
+        for (option, v) in [
+            ("objective.joint_margin", self.objective.joint_margin),
+            ("objective.force", self.objective.force),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::InvalidOption {
+                    option,
+                    message: format!("must be finite and >= 0, got {v}"),
                 });
             }
         }

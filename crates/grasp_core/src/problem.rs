@@ -10,6 +10,7 @@ use nalgebra::{Isometry3, Unit, Vector3};
 
 use crate::error::{Error, Result};
 use crate::hand::Hand;
+use crate::wrist_limits::{ApproachCone, WristBox};
 
 /// How a finger touches its contact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -67,6 +68,12 @@ pub struct Contact {
 pub struct GraspProblem {
     pub(crate) contacts: Vec<Contact>,
     pub(crate) fixed_wrist: Option<Isometry3<f64>>,
+    pub(crate) wrist_box: Option<WristBox>,
+    pub(crate) approach: Option<ApproachCone>,
+    /// DOF held at a value: `(dof, value)`.
+    pub(crate) held: Vec<(usize, f64)>,
+    /// Values of the DOF that move no contact's finger (rad or m); `None`: mid range.
+    pub(crate) rest: Option<Vec<f64>>,
 }
 
 /// Tolerance on the length of a given normal before it is refused (it is
@@ -162,6 +169,10 @@ impl GraspProblem {
         Ok(Self {
             contacts,
             fixed_wrist: None,
+            wrist_box: None,
+            approach: None,
+            held: Vec::new(),
+            rest: None,
         })
     }
 
@@ -179,6 +190,49 @@ impl GraspProblem {
         Ok(self)
     }
 
+    /// Keeps the wrist origin inside a box (world frame, m).
+    #[must_use]
+    pub fn with_wrist_box(mut self, b: WristBox) -> Self {
+        self.wrist_box = Some(b);
+        self
+    }
+
+    /// Keeps a hand axis within a cone around a world direction.
+    #[must_use]
+    pub fn with_approach(mut self, cone: ApproachCone) -> Self {
+        self.approach = Some(cone);
+        self
+    }
+
+    /// Holds the named joints at the given values (rad or m; a mimic joint holds
+    /// its DOF through the coupling).
+    ///
+    /// # Errors
+    /// As [`Hand::dofs_from_joint_values`], and [`Error::InvalidOption`] for a
+    /// value outside the joint's limits.
+    pub fn with_held_joints(mut self, hand: &Hand, values: &[(&str, f64)]) -> Result<Self> {
+        let q = dofs_within_limits(hand, values, "hold")?;
+        for &(name, _) in values {
+            let j = hand.movable_joint_index(name)?;
+            if let Some(c) = hand.joints()[j].coupling {
+                if !self.held.iter().any(|(d, _)| *d == c.dof) {
+                    self.held.push((c.dof, q[c.dof]));
+                }
+            }
+        }
+        Ok(self)
+    }
+
+    /// The posture of the DOF that move no contact's finger (unused fingers); the
+    /// joints not named stay at mid range.
+    ///
+    /// # Errors
+    /// As [`GraspProblem::with_held_joints`].
+    pub fn with_rest_posture(mut self, hand: &Hand, values: &[(&str, f64)]) -> Result<Self> {
+        self.rest = Some(dofs_within_limits(hand, values, "rest")?);
+        Ok(self)
+    }
+
     /// The contacts.
     #[must_use]
     pub fn contacts(&self) -> &[Contact] {
@@ -190,4 +244,27 @@ impl GraspProblem {
     pub fn fixed_wrist(&self) -> Option<&Isometry3<f64>> {
         self.fixed_wrist.as_ref()
     }
+}
+
+/// DOF values from named joint values (mid range elsewhere), each within its limits.
+fn dofs_within_limits(
+    hand: &Hand,
+    values: &[(&str, f64)],
+    option: &'static str,
+) -> Result<Vec<f64>> {
+    let q = hand.dofs_from_joint_values(values, hand.mid_configuration())?;
+    for &(name, value) in values {
+        let j = &hand.joints()[hand.movable_joint_index(name)?];
+        let v = j.value(&q);
+        if v < j.lower || v > j.upper {
+            return Err(Error::InvalidOption {
+                option,
+                message: format!(
+                    "joint '{name}' = {value} is outside [{}, {}]",
+                    j.lower, j.upper
+                ),
+            });
+        }
+    }
+    Ok(q)
 }

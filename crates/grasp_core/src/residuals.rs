@@ -32,9 +32,11 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::hand::Hand;
 use crate::kinematics::{finger_state, FingerState};
+use crate::objectives::{add_objectives, Objective};
 use crate::options::SolveOptions;
 use crate::penalty::bound_residual;
 use crate::problem::{GraspProblem, GraspType};
+use crate::wrist_limits::add_wrist_terms;
 
 /// Number of wrist unknowns (translation, rotation).
 pub(crate) const WRIST_VARS: usize = 6;
@@ -89,8 +91,10 @@ pub(crate) struct Layout {
     pub(crate) contact_cols: Vec<ContactColumns>,
     /// First structurally non-zero column of each row of the normal matrix.
     pub(crate) first: Vec<usize>,
-    /// DOF with equal limits: held at that value.
+    /// DOF held at a value (equal limits, held joints, DOF that move no contact's finger).
     pub(crate) frozen: Vec<bool>,
+    /// The value of each frozen DOF (rad or m).
+    pub(crate) frozen_value: Vec<f64>,
     joint_bounds: Vec<BoundTerm>,
 }
 
@@ -166,11 +170,23 @@ impl Layout {
                 first[v] = first[v].min(lowest);
             }
         }
-        let frozen: Vec<bool> = hand
-            .dofs
-            .iter()
-            .map(|d| d.upper - d.lower < FROZEN_RANGE)
-            .collect();
+        let mut frozen = vec![false; n_dofs];
+        let mut frozen_value = problem
+            .rest
+            .clone()
+            .unwrap_or_else(|| hand.mid_configuration());
+        for (d, dof) in hand.dofs.iter().enumerate() {
+            if dof.upper - dof.lower < FROZEN_RANGE {
+                frozen[d] = true;
+                frozen_value[d] = dof.lower;
+            } else if users[d] == 0 {
+                frozen[d] = true;
+            }
+        }
+        for &(d, v) in &problem.held {
+            frozen[d] = true;
+            frozen_value[d] = v;
+        }
         let mut joint_bounds = Vec::new();
         for j in &hand.joints {
             let Some(c) = j.coupling else { continue };
@@ -197,6 +213,7 @@ impl Layout {
             contact_cols,
             first,
             frozen,
+            frozen_value,
             joint_bounds,
         }
     }
@@ -245,6 +262,8 @@ pub(crate) struct Weights {
     pub(crate) equality: f64,
     /// `pᵇ`, bound sharpness.
     pub(crate) sharpness: f64,
+    /// Secondary objectives (zero while the constraints are being met).
+    pub(crate) objective: Objective,
 }
 
 /// The normal equations at a point: `JᵀJ` (row-major, lower triangle) and `Jᵀr`.
@@ -289,6 +308,27 @@ impl Evaluator {
             pad_cols: vec![Vector3::zeros(); max_dofs],
             rows: vec![0.0; MAX_CONTACT_ROWS * max_cols],
         }
+    }
+
+    /// The value `½ Σ r²` of the secondary objectives alone at `x` (`scratch` is overwritten).
+    pub(crate) fn objective_value(
+        &mut self,
+        hand: &Hand,
+        problem: &GraspProblem,
+        layout: &Layout,
+        x: &State,
+        objective: Objective,
+        scratch: &mut NormalEquations,
+    ) -> f64 {
+        0.5 * add_objectives(
+            hand,
+            problem,
+            layout,
+            x,
+            objective,
+            scratch,
+            &mut self.state,
+        )
     }
 
     /// Evaluates the objective at `x` into `out` (the normal equations and cost).
@@ -417,22 +457,10 @@ impl Evaluator {
                     4
                 }
             };
-            // Accumulate the block into JᵀJ (lower triangle; `cols` ascends) and Jᵀr,
-            // one rank-one update per residual row.
+            // Accumulate the block into JᵀJ (lower triangle; `vars` ascends) and Jᵀr.
             for (k, &rk) in r[..rows_used].iter().enumerate() {
-                let row = &self.rows[k * m..(k + 1) * m];
-                for (a, (&va, &ca)) in row.iter().zip(&cc.vars).enumerate() {
-                    if va == 0.0 {
-                        continue;
-                    }
-                    out.jtr[ca] += va * rk;
-                    let target = &mut out.jtj[ca * n..=ca * n + ca];
-                    for (&vb, &cb) in row[..=a].iter().zip(&cc.vars[..=a]) {
-                        target[cb] += va * vb;
-                    }
-                }
+                cost += add_row(out, n, &cc.vars, &self.rows[k * m..(k + 1) * m], rk);
             }
-            cost += r[..rows_used].iter().map(|v| v * v).sum::<f64>();
             // Slide bounds 0 <= l <= L.
             if let (Some(l), Some(var)) = (slide, layout.slide_var[ci]) {
                 let inv = 1.0 / finger.geometry.length;
@@ -471,9 +499,43 @@ impl Evaluator {
                 cap,
             );
         }
+        cost += add_wrist_terms(problem, layout, x, kappa, cap, hand.scale, out);
+        if !weights.objective.is_none() {
+            cost += add_objectives(
+                hand,
+                problem,
+                layout,
+                x,
+                weights.objective,
+                out,
+                &mut self.state,
+            );
+        }
         out.cost = 0.5 * cost;
         out.near_feasible = near;
     }
+}
+
+/// Adds one residual `r` with Jacobian row `vals` over the ascending columns
+/// `cols` (inside the envelope); returns `r²`.
+pub(crate) fn add_row(
+    out: &mut NormalEquations,
+    n: usize,
+    cols: &[usize],
+    vals: &[f64],
+    r: f64,
+) -> f64 {
+    for (a, (&va, &ca)) in vals.iter().zip(cols).enumerate() {
+        if va == 0.0 {
+            continue;
+        }
+        out.jtr[ca] += va * r;
+        let target = &mut out.jtj[ca * n..=ca * n + ca];
+        for (&vb, &cb) in vals[..=a].iter().zip(&cols[..=a]) {
+            target[cb] += va * vb;
+        }
+    }
+    r * r
 }
 
 /// Adds one bound residual on a single variable; returns `r²`.

@@ -105,6 +105,10 @@ pub struct Solution {
     pub contacts: Vec<ContactReport>,
     /// Joints outside their limits (mimic joints only; empty when feasible).
     pub limit_violations: Vec<LimitViolation>,
+    /// How far (m) the wrist origin is outside the problem's box (0 inside or without one).
+    pub wrist_box_violation: f64,
+    /// The angle (rad) by which the approach axis is outside its cone (0 inside or without one).
+    pub approach_violation: f64,
     /// LM iterations over all starts.
     pub iterations: usize,
     /// Starts after the first one.
@@ -113,6 +117,8 @@ pub struct Solution {
     pub penalty: f64,
     /// A certificate that no configuration exists, when one was found before solving.
     pub unreachable: Option<crate::Unreachability>,
+    /// Joint margins and finger forces of the reported configuration.
+    pub criteria: crate::Criteria,
 }
 
 impl Solution {
@@ -206,6 +212,20 @@ impl Solution {
                 out,
                 "joint {name} = {:.4} outside [{:.4}, {:.4}]; ",
                 v.value, v.lower, v.upper
+            );
+        }
+        if self.wrist_box_violation > crate::verify::WRIST_BOX_TOLERANCE {
+            let _ = write!(
+                out,
+                "wrist {:.3} mm outside its box; ",
+                self.wrist_box_violation * 1e3
+            );
+        }
+        if self.approach_violation > crate::verify::APPROACH_TOLERANCE {
+            let _ = write!(
+                out,
+                "approach axis {:.2} deg outside its cone; ",
+                self.approach_violation.to_degrees()
             );
         }
         let _ = write!(out, "stopped: {}", self.termination.as_str());

@@ -12,9 +12,11 @@ use crate::error::{Error, Result};
 use crate::hand::Hand;
 use crate::initial::{random_configuration, rigid_fit, unit};
 use crate::lm::{run_stage, Context, LmWorkspace, StageEnd};
+use crate::objectives::{criteria, Objective};
 use crate::options::SolveOptions;
 use crate::problem::GraspProblem;
 use crate::reach::certify_unreachable;
+use crate::refine::refine;
 use crate::residuals::{Layout, State, Weights};
 use crate::solution::{Solution, Termination};
 use crate::verify::{verify, Verification};
@@ -37,11 +39,11 @@ pub struct Initial {
 }
 
 /// The best answer of one start.
-struct Candidate {
-    verification: Verification,
-    wrist: Isometry3<f64>,
-    penalty: f64,
-    violation: f64,
+pub(crate) struct Candidate {
+    pub(crate) verification: Verification,
+    pub(crate) wrist: Isometry3<f64>,
+    pub(crate) penalty: f64,
+    pub(crate) violation: f64,
 }
 
 /// Finds a wrist pose and joint values realising `problem`, or the best
@@ -120,7 +122,7 @@ pub fn solve(
             penalty: 0.0,
             violation,
         };
-        let mut sol = finish(hand, start, Termination::Unreachable, 0, 0);
+        let mut sol = finish(hand, problem, start, Termination::Unreachable, 0, 0);
         sol.unreachable = Some(certificate);
         return Ok(sol);
     }
@@ -148,8 +150,16 @@ pub fn solve(
             } else {
                 Termination::RestartsExhausted
             };
-            if let Some(b) = best.take() {
-                return Ok(finish(hand, b, termination, iterations, start));
+            if let Some(mut b) = best.take() {
+                if verified && !options.objective.is_none() {
+                    let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
+                    let (refined, used) = refine(&ctx, ws, &mut x, &b);
+                    iterations += used;
+                    if let Some(r) = refined {
+                        b = r;
+                    }
+                }
+                return Ok(finish(hand, problem, b, termination, iterations, start));
             }
         }
     }
@@ -161,12 +171,14 @@ pub fn solve(
 
 fn finish(
     hand: &Hand,
+    problem: &GraspProblem,
     c: Candidate,
     termination: Termination,
     iterations: usize,
     restarts: usize,
 ) -> Solution {
     let feasible = c.verification.feasible();
+    let criteria = criteria(hand, problem, &c.wrist, &c.verification);
     let joints = hand
         .movable_joints()
         .map(|j| hand.joint_value(j, &c.verification.dofs))
@@ -183,10 +195,13 @@ fn finish(
         dofs: c.verification.dofs,
         contacts: c.verification.contacts,
         limit_violations: c.verification.limit_violations,
+        wrist_box_violation: c.verification.wrist_box_violation,
+        approach_violation: c.verification.approach_violation,
         iterations,
         restarts,
         penalty: c.penalty,
         unreachable: None,
+        criteria,
     }
 }
 
@@ -208,9 +223,12 @@ fn start_state(
     } else {
         random_configuration(hand, rng)
     };
-    for (v, (d, frozen)) in q.iter_mut().zip(hand.dofs.iter().zip(&layout.frozen)) {
+    for (v, (frozen, value)) in q
+        .iter_mut()
+        .zip(layout.frozen.iter().zip(&layout.frozen_value))
+    {
         if *frozen {
-            *v = d.lower;
+            *v = *value;
         }
     }
     let weight = if start == 0 {
@@ -247,6 +265,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
     let mut weights = Weights {
         equality: options.penalty_initial,
         sharpness: options.sharpness_initial,
+        objective: Objective::default(),
     };
     let mut lambda = options.lambda_initial;
     let mut used = 0;

@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use crate::kinematics::{finger_state, FingerState};
 use crate::problem::{GraspProblem, GraspType};
 use crate::residuals::{Evaluator, Layout, NormalEquations, State, Weights};
-use crate::{Hand, SolveOptions};
+use crate::{ApproachCone, Hand, Objective, SolveOptions, WristBox};
 
 /// A hand with a prismatic, a continuous and a mimic joint, to cover every joint kind.
 const MIXED_URDF: &str = r#"<robot name="mixed">
@@ -145,6 +145,15 @@ fn mixed_problem(hand: &Hand, q: &[f64], fixed: bool) -> (GraspProblem, State) {
     let wrist = pose([0.01, -0.02, 0.005], [0.05, 0.1, -0.2]);
     if fixed {
         problem = problem.with_fixed_wrist(wrist).unwrap();
+    } else {
+        // Box and cone that the wrist slightly violates, so that both terms are active.
+        let b = WristBox::new(
+            Vector3::new(0.0, -0.05, 0.0),
+            Vector3::new(0.005, 0.05, 0.05),
+        )
+        .unwrap();
+        let cone = ApproachCone::new(Vector3::x(), Vector3::new(1.0, 0.4, 0.1), 0.2).unwrap();
+        problem = problem.with_wrist_box(b).with_approach(cone);
     }
     let slides = problem
         .contacts()
@@ -184,12 +193,51 @@ proptest! {
         sharp in 5.0f64..200.0,
         fixed in any::<bool>(),
     ) {
-        let weights = Weights { equality: eq, sharpness: sharp };
+        let weights = Weights { equality: eq, sharpness: sharp, objective: Objective { joint_margin: 0.7, force: 0.3 } };
         for hand in [Hand::dlr_hand2(), mixed_hand()] {
             // u outside [0, 1] puts DOF beyond their limits: bound terms active.
             let q = dofs_in_limits(&hand, &u[..hand.n_dofs()]);
             let (problem, state) = mixed_problem(&hand, &q, fixed);
             check_gradient(&hand, &problem, &state, weights);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The objectives alone, so that an error in the force term's second
+    /// derivatives cannot hide under the contact terms.
+    #[test]
+    fn objective_gradient_matches_finite_differences(
+        u in prop::collection::vec(0.05f64..0.95, 12),
+        margin in 0.0f64..2.0,
+        force in 0.0f64..2.0,
+        fixed in any::<bool>(),
+    ) {
+        let objective = Objective { joint_margin: margin, force };
+        for hand in [Hand::dlr_hand2(), mixed_hand()] {
+            let q = dofs_in_limits(&hand, &u[..hand.n_dofs()]);
+            let (problem, state) = mixed_problem(&hand, &q, fixed);
+            let layout = Layout::new(&hand, &problem);
+            let mut ev = Evaluator::new(&hand);
+            let mut at = NormalEquations::new(layout.n_vars);
+            let mut scratch = NormalEquations::new(layout.n_vars);
+            let f0 = ev.objective_value(&hand, &problem, &layout, &state, objective, &mut at);
+            let (mut sp, mut sm) = (state.clone(), state.clone());
+            let h = 1e-7;
+            for i in 0..layout.n_vars {
+                let mut delta = vec![0.0; layout.n_vars];
+                delta[i] = h;
+                state.retract(&delta, &layout, &mut sp);
+                delta[i] = -h;
+                state.retract(&delta, &layout, &mut sm);
+                let fp = ev.objective_value(&hand, &problem, &layout, &sp, objective, &mut scratch);
+                let fm = ev.objective_value(&hand, &problem, &layout, &sm, objective, &mut scratch);
+                let fd = (fp - fm) / (2.0 * h);
+                // `at.jtr` holds Jᵀr of ½Σr² (objective_value is ½Σr²).
+                assert_relative_eq!(at.jtr[i], fd, epsilon = 1e-6 * (1.0 + f0), max_relative = 1e-4);
+            }
         }
     }
 }

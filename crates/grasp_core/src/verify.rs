@@ -30,13 +30,20 @@ pub struct Verification {
     pub contacts: Vec<ContactReport>,
     /// Mimic joints outside their limits.
     pub limit_violations: Vec<LimitViolation>,
+    /// How far (m) the wrist origin is outside the problem's box (0 inside or without one).
+    pub wrist_box_violation: f64,
+    /// The angle (rad) by which the approach axis is outside its cone (0 inside or without one).
+    pub approach_violation: f64,
 }
 
 impl Verification {
     /// Every condition holds.
     #[must_use]
     pub fn feasible(&self) -> bool {
-        self.limit_violations.is_empty() && self.contacts.iter().all(ContactReport::ok)
+        self.limit_violations.is_empty()
+            && self.contacts.iter().all(ContactReport::ok)
+            && self.wrist_box_violation <= WRIST_BOX_TOLERANCE
+            && self.approach_violation <= APPROACH_TOLERANCE
     }
 
     /// How far from feasible, in units of the tolerances (0 when feasible):
@@ -56,12 +63,19 @@ impl Verification {
                     worst.max((c.pad_dot - options.pad_max_dot) / options.orientation_tolerance);
             }
         }
+        worst = worst.max(self.wrist_box_violation / WRIST_BOX_TOLERANCE - 1.0);
+        worst = worst.max(self.approach_violation / APPROACH_TOLERANCE - 1.0);
         for v in &self.limit_violations {
             worst = worst.max(((v.value - v.upper).max(v.lower - v.value)) / 1e-3);
         }
         worst.max(0.0)
     }
 }
+
+/// Largest accepted distance (m) of the wrist origin outside its box.
+pub const WRIST_BOX_TOLERANCE: f64 = 1e-5;
+/// Largest accepted angle (rad) of the approach axis outside its cone.
+pub const APPROACH_TOLERANCE: f64 = 1e-4;
 
 /// Tolerance on mimic joint limits for rounding in `m q + o` (rad or m).
 const MIMIC_LIMIT_SLACK: f64 = 1e-9;
@@ -149,5 +163,7 @@ pub fn verify(
         dofs,
         contacts,
         limit_violations,
+        wrist_box_violation: problem.wrist_box.map_or(0.0, |b| b.violation(x_wh)),
+        approach_violation: problem.approach.map_or(0.0, |c| c.violation(x_wh)),
     }
 }

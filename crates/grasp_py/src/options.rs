@@ -2,10 +2,52 @@
 
 use std::time::Duration;
 
-use grasp_core::SolveOptions;
+use grasp_core::{Objective, SolveOptions};
 use pyo3::prelude::*;
 
 use crate::errors::{option_error, PyGraspError};
+
+/// The `objective` option: a name, or a mapping of weights.
+#[derive(Debug, Clone, FromPyObject)]
+pub(crate) enum ObjectiveArg {
+    /// "none", "joint_margin" or "force" (weight 1).
+    Name(String),
+    /// {"joint_margin": w, "force": w}.
+    Weights(std::collections::HashMap<String, f64>),
+}
+
+impl ObjectiveArg {
+    fn parse(&self) -> PyResult<Objective> {
+        let mut o = Objective::default();
+        let mut set = |name: &str, w: f64| -> PyResult<()> {
+            match name {
+                "joint_margin" => o.joint_margin = w,
+                "force" => o.force = w,
+                "none" => {}
+                other => {
+                    return Err(PyGraspError(grasp_core::Error::UnknownName {
+                        kind: "objective",
+                        name: other.to_owned(),
+                        known: "none, joint_margin, force".to_owned(),
+                    })
+                    .into())
+                }
+            }
+            Ok(())
+        };
+        match self {
+            Self::Name(n) => set(n, 1.0)?,
+            Self::Weights(m) => {
+                let mut names: Vec<_> = m.iter().collect();
+                names.sort_by(|a, b| a.0.cmp(b.0));
+                for (n, w) in names {
+                    set(n, *w)?;
+                }
+            }
+        }
+        Ok(o)
+    }
+}
 
 /// Settings of the penalty Levenberg-Marquardt solve and its verification.
 ///
@@ -42,6 +84,8 @@ impl PySolveOptions {
         exponent_cap = None,
         lambda_initial = None,
         time_budget = None,
+        objective = None,
+        refine_iterations = None,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -63,8 +107,9 @@ impl PySolveOptions {
         exponent_cap: Option<f64>,
         lambda_initial: Option<f64>,
         time_budget: Option<f64>,
+        objective: Option<ObjectiveArg>,
+        refine_iterations: Option<usize>,
     ) -> PyResult<Self> {
-        let d = SolveOptions::default();
         let time_budget = time_budget
             .map(|s| {
                 Duration::try_from_secs_f64(s).map_err(|_| {
@@ -75,26 +120,67 @@ impl PySolveOptions {
                 })
             })
             .transpose()?;
-        let inner = SolveOptions {
-            position_tolerance: position_tolerance.unwrap_or(d.position_tolerance),
-            orientation_tolerance: orientation_tolerance.unwrap_or(d.orientation_tolerance),
-            precision_max_axis_dot: precision_max_axis_dot.unwrap_or(d.precision_max_axis_dot),
-            pad_max_dot: pad_max_dot.unwrap_or(d.pad_max_dot),
-            direction_margin: direction_margin.unwrap_or(d.direction_margin),
-            precheck_reach: precheck_reach.unwrap_or(d.precheck_reach),
-            max_restarts: max_restarts.unwrap_or(d.max_restarts),
-            max_iterations: max_iterations.unwrap_or(d.max_iterations),
-            abandon_error: abandon_error.unwrap_or(d.abandon_error),
-            stage_iterations: stage_iterations.unwrap_or(d.stage_iterations),
-            max_stages: max_stages.unwrap_or(d.max_stages),
-            penalty_initial: penalty_initial.unwrap_or(d.penalty_initial),
-            penalty_growth: penalty_growth.unwrap_or(d.penalty_growth),
-            sharpness_initial: sharpness_initial.unwrap_or(d.sharpness_initial),
-            sharpness_growth: sharpness_growth.unwrap_or(d.sharpness_growth),
-            exponent_cap: exponent_cap.unwrap_or(d.exponent_cap),
-            lambda_initial: lambda_initial.unwrap_or(d.lambda_initial),
+        let mut inner = SolveOptions {
             time_budget,
+            ..SolveOptions::default()
         };
+        if let Some(v) = position_tolerance {
+            inner.position_tolerance = v;
+        }
+        if let Some(v) = orientation_tolerance {
+            inner.orientation_tolerance = v;
+        }
+        if let Some(v) = precision_max_axis_dot {
+            inner.precision_max_axis_dot = v;
+        }
+        if let Some(v) = pad_max_dot {
+            inner.pad_max_dot = v;
+        }
+        if let Some(v) = direction_margin {
+            inner.direction_margin = v;
+        }
+        if let Some(v) = precheck_reach {
+            inner.precheck_reach = v;
+        }
+        if let Some(v) = max_restarts {
+            inner.max_restarts = v;
+        }
+        if let Some(v) = max_iterations {
+            inner.max_iterations = v;
+        }
+        if let Some(v) = abandon_error {
+            inner.abandon_error = v;
+        }
+        if let Some(v) = stage_iterations {
+            inner.stage_iterations = v;
+        }
+        if let Some(v) = max_stages {
+            inner.max_stages = v;
+        }
+        if let Some(v) = penalty_initial {
+            inner.penalty_initial = v;
+        }
+        if let Some(v) = penalty_growth {
+            inner.penalty_growth = v;
+        }
+        if let Some(v) = sharpness_initial {
+            inner.sharpness_initial = v;
+        }
+        if let Some(v) = sharpness_growth {
+            inner.sharpness_growth = v;
+        }
+        if let Some(v) = exponent_cap {
+            inner.exponent_cap = v;
+        }
+        if let Some(v) = lambda_initial {
+            inner.lambda_initial = v;
+        }
+        if let Some(v) = refine_iterations {
+            inner.refine_iterations = v;
+        }
+        if let Some(o) = objective {
+            inner.objective = o.parse()?;
+        }
         inner.validate().map_err(PyGraspError)?;
         Ok(Self { inner })
     }
@@ -123,6 +209,20 @@ impl PySolveOptions {
     #[getter]
     fn direction_margin(&self) -> f64 {
         self.inner.direction_margin
+    }
+    /// The secondary objectives' weights: {"joint_margin": w, "force": w}.
+    #[getter]
+    fn objective(&self) -> std::collections::HashMap<&'static str, f64> {
+        [
+            ("joint_margin", self.inner.objective.joint_margin),
+            ("force", self.inner.objective.force),
+        ]
+        .into()
+    }
+    /// Iterations of the objective refinement.
+    #[getter]
+    fn refine_iterations(&self) -> usize {
+        self.inner.refine_iterations
     }
     /// Look for a proof that the contacts are out of reach before solving.
     #[getter]
@@ -202,7 +302,8 @@ impl PySolveOptions {
              precheck_reach={}, max_restarts={}, max_iterations={}, abandon_error={:?}, stage_iterations={}, \
              max_stages={}, \
              penalty_initial={:?}, penalty_growth={:?}, sharpness_initial={:?}, \
-             sharpness_growth={:?}, exponent_cap={:?}, lambda_initial={:?}, time_budget={budget})",
+             sharpness_growth={:?}, exponent_cap={:?}, lambda_initial={:?}, time_budget={budget}, \
+             objective={{'joint_margin': {:?}, 'force': {:?}}}, refine_iterations={})",
             o.position_tolerance,
             o.orientation_tolerance,
             o.precision_max_axis_dot,
@@ -220,6 +321,9 @@ impl PySolveOptions {
             o.sharpness_growth,
             o.exponent_cap,
             o.lambda_initial,
+            o.objective.joint_margin,
+            o.objective.force,
+            o.refine_iterations,
         )
     }
 }

@@ -87,6 +87,9 @@ pub(crate) struct PySolution {
     restarts: usize,
     penalty: f64,
     limit_violations: Vec<(String, f64, f64, f64)>,
+    criteria: grasp_core::Criteria,
+    wrist_box_violation: f64,
+    approach_violation: f64,
 }
 
 impl PySolution {
@@ -140,6 +143,9 @@ impl PySolution {
             restarts: s.restarts,
             penalty: s.penalty,
             limit_violations,
+            criteria: s.criteria.clone(),
+            wrist_box_violation: s.wrist_box_violation,
+            approach_violation: s.approach_violation,
         }
     }
 
@@ -155,6 +161,14 @@ impl PySolution {
         for (name, value) in &self.joints {
             d.set_item(name, value)?;
         }
+        Ok(d)
+    }
+
+    fn criteria_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("min_joint_margin", self.criteria.min_joint_margin)?;
+        d.set_item("mean_joint_margin", self.criteria.mean_joint_margin)?;
+        d.set_item("max_normal_force", self.criteria.max_normal_force.clone())?;
         Ok(d)
     }
 
@@ -262,6 +276,27 @@ impl PySolution {
         self.limit_violations.clone()
     }
 
+    /// Criteria of the configuration: "min_joint_margin" and "mean_joint_margin"
+    /// (normalised distance of the joints to their limits, in [0, 0.5]) and
+    /// "max_normal_force" (per contact, the largest force in N the finger can press
+    /// along the normal within its joint effort limits; inf when unlimited).
+    #[getter]
+    fn criteria<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.criteria_dict(py)
+    }
+
+    /// How far (m) the wrist origin is outside the `wrist_box` (0 inside or without one).
+    #[getter]
+    fn wrist_box_violation(&self) -> f64 {
+        self.wrist_box_violation
+    }
+
+    /// Angle (rad) by which the approach axis is outside its cone (0 inside or without one).
+    #[getter]
+    fn approach_violation(&self) -> f64 {
+        self.approach_violation
+    }
+
     /// A plain, JSON-serialisable dict of every field.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -301,6 +336,9 @@ impl PySolution {
             })
             .collect::<PyResult<_>>()?;
         d.set_item("limit_violations", violations)?;
+        d.set_item("criteria", self.criteria_dict(py)?)?;
+        d.set_item("wrist_box_violation", self.wrist_box_violation)?;
+        d.set_item("approach_violation", self.approach_violation)?;
         Ok(d)
     }
 

@@ -2,7 +2,8 @@
 
 use std::sync::Arc;
 
-use grasp_core::{Error, GraspProblem, GraspType, Initial, SolveOptions};
+use grasp_core::{ApproachCone, Error, GraspProblem, GraspType, Initial, SolveOptions, WristBox};
+use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::PyMapping;
 
@@ -125,15 +126,21 @@ fn initial_start(hand: &grasp_core::Hand, obj: Option<&Bound<'_, PyAny>>) -> PyR
     Ok(start)
 }
 
+/// `(name, value)` pairs borrowed from owned ones.
+fn named(v: &[(String, f64)]) -> Vec<(&str, f64)> {
+    v.iter().map(|(n, x)| (n.as_str(), *x)).collect()
+}
+
 /// Solve for a wrist pose and joint values that realise the contacts.
 #[pyfunction]
 #[pyo3(
     signature = (
         hand, points, normals, *, fingers=None, grasp=GraspArg::default(), seed=0, initial=None,
-        fixed_wrist=None, options=None
+        fixed_wrist=None, options=None, wrist_box=None, approach=None, hold=None, rest=None
     ),
     text_signature = "(hand, points, normals, *, fingers=None, grasp='pinch', seed=0, \
-                      initial=None, fixed_wrist=None, options=None)"
+                      initial=None, fixed_wrist=None, options=None, wrist_box=None, \
+                      approach=None, hold=None, rest=None)"
 )]
 #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
 pub(crate) fn solve(
@@ -147,7 +154,25 @@ pub(crate) fn solve(
     initial: Option<&Bound<'_, PyAny>>,
     fixed_wrist: Option<&Bound<'_, PyAny>>,
     options: Option<PyRef<'_, PySolveOptions>>,
+    wrist_box: Option<([f64; 3], [f64; 3])>,
+    approach: Option<([f64; 3], [f64; 3], f64)>,
+    hold: Option<std::collections::HashMap<String, f64>>,
+    rest: Option<std::collections::HashMap<String, f64>>,
 ) -> PyResult<PySolution> {
+    let wrist_box = wrist_box
+        .map(|(lo, hi)| WristBox::new(Vector3::from(lo), Vector3::from(hi)))
+        .transpose()
+        .map_err(PyGraspError)?;
+    let approach = approach
+        .map(|(axis, dir, angle)| ApproachCone::new(Vector3::from(axis), Vector3::from(dir), angle))
+        .transpose()
+        .map_err(PyGraspError)?;
+    let sorted = |m: Option<std::collections::HashMap<String, f64>>| {
+        let mut v: Vec<(String, f64)> = m.unwrap_or_default().into_iter().collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v
+    };
+    let (hold, rest) = (sorted(hold), sorted(rest));
     let points = rows3(points, "points")?;
     let normals = rows3(normals, "normals")?;
     let grasp = grasp.types()?;
@@ -163,6 +188,18 @@ pub(crate) fn solve(
         let mut problem = GraspProblem::new(&core, &points, &normals, &names, &grasp)?;
         if let Some(w) = fixed {
             problem = problem.with_fixed_wrist(w)?;
+        }
+        if let Some(b) = wrist_box {
+            problem = problem.with_wrist_box(b);
+        }
+        if let Some(c) = approach {
+            problem = problem.with_approach(c);
+        }
+        if !hold.is_empty() {
+            problem = problem.with_held_joints(&core, &named(&hold))?;
+        }
+        if !rest.is_empty() {
+            problem = problem.with_rest_posture(&core, &named(&rest))?;
         }
         grasp_core::solve(&core, &problem, &options, &start, seed)
     })?;

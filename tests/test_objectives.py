@@ -1,0 +1,76 @@
+"""Secondary objectives and wrist constraints from Python."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pinchgrasp as pg
+
+
+def _weakest(sol: pg.Solution) -> float:
+    return float(min(sol.criteria["max_normal_force"]))
+
+
+def test_joint_margin_objective_keeps_constraints_and_raises_margin(dlr: pg.Hand) -> None:
+    opts = pg.SolveOptions(objective="joint_margin")
+    assert opts.objective == {"joint_margin": 1.0, "force": 0.0}
+    for seed in range(5):
+        p = pg.generate_problem(dlr, ["thumb", "index"], "pinch", seed=seed)
+        plain = pg.solve(dlr, p["points"], p["normals"], fingers=p["fingers"], seed=seed)
+        best = pg.solve(
+            dlr, p["points"], p["normals"], fingers=p["fingers"], seed=seed, options=opts
+        )
+        assert best.feasible and plain.feasible
+        assert best.max_position_error <= 1e-3
+        assert best.criteria["min_joint_margin"] >= plain.criteria["min_joint_margin"] - 1e-9
+
+
+def test_force_objective_and_weights(dlr: pg.Hand) -> None:
+    opts = pg.SolveOptions(objective={"force": 1.0, "joint_margin": 0.1})
+    p = pg.generate_problem(dlr, ["thumb", "index", "middle"], "precision", seed=3)
+    plain = pg.solve(dlr, p["points"], p["normals"], fingers=p["fingers"], grasp="precision")
+    sol = pg.solve(
+        dlr, p["points"], p["normals"], fingers=p["fingers"], grasp="precision", options=opts
+    )
+    assert sol.feasible
+    assert len(sol.criteria["max_normal_force"]) == 3
+    assert _weakest(sol) > 0 and np.isfinite(_weakest(sol))
+    assert _weakest(sol) >= 0.9 * _weakest(plain)
+    with pytest.raises(pg.UnknownNameError, match="objective"):
+        pg.SolveOptions(objective="comfort")
+    with pytest.raises(pg.OptionError):
+        pg.SolveOptions(objective={"force": -1.0})
+
+
+def test_wrist_box_approach_hold_rest(dlr: pg.Hand) -> None:
+    p = pg.generate_problem(dlr, ["thumb", "index"], "pinch", seed=11)
+    t = p["wrist"][:3, 3]
+    palm_normal_w = p["wrist"][:3, 0]  # DLR palm frame: +x is the palmar normal
+    sol = pg.solve(
+        dlr,
+        p["points"],
+        p["normals"],
+        fingers=p["fingers"],
+        wrist_box=(t - 0.01, t + 0.01),
+        approach=((1.0, 0.0, 0.0), palm_normal_w, np.radians(20.0)),
+        hold={"thumb_abduction": p["joints"]["thumb_abduction"]},
+        rest={"ring_proximal_flexion": 1.0},
+    )
+    assert sol.feasible, sol.reason
+    assert np.all(sol.wrist[:3, 3] >= t - 0.01 - 1e-5) and np.all(
+        sol.wrist[:3, 3] <= t + 0.01 + 1e-5
+    )
+    angle = np.arccos(np.clip(sol.wrist[:3, 0] @ palm_normal_w, -1.0, 1.0))
+    assert angle <= np.radians(20.0) + 1e-4
+    assert sol.joints["thumb_abduction"] == p["joints"]["thumb_abduction"]
+    assert sol.joints["ring_proximal_flexion"] == 1.0
+    assert sol.wrist_box_violation == 0.0 or sol.wrist_box_violation <= 1e-5
+    with pytest.raises(pg.OptionError, match="hold"):
+        pg.solve(
+            dlr, p["points"], p["normals"], fingers=p["fingers"], hold={"thumb_abduction": 3.0}
+        )
+    with pytest.raises(pg.OptionError):
+        pg.solve(
+            dlr, p["points"], p["normals"], fingers=p["fingers"], wrist_box=((0, 0, 1), (0, 0, 0))
+        )
