@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 fn problems(hand: &Hand, grasp: GraspType, count: usize) -> Vec<GeneratedProblem> {
     let mut rng = ChaCha8Rng::seed_from_u64(2024);
     (0..count)
-        .map(|_| reachable(hand, &[0, 1, 2, 3], &[grasp; 4], &mut rng))
+        .map(|_| reachable(hand, &[0, 1, 2, 3], &[grasp; 4], &mut rng).expect("four fingers"))
         .collect()
 }
 

@@ -66,7 +66,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let (mut ok, mut iters, mut starts) = (0, 0, 0);
         for i in 0..n {
             let gen = if make {
-                reachable(&hand, &fingers, &vec![grasp; k], &mut rng)
+                reachable(&hand, &fingers, &vec![grasp; k], &mut rng)?
             } else {
                 unreachable(&hand, &fingers, &vec![grasp; k], &mut rng)?
             };

@@ -18,7 +18,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::Rng;
 
 use crate::hand::Hand;
-use crate::initial::{random_configuration, unit};
+use crate::initial::{lerp, random_configuration, unit};
 use crate::problem::GraspType;
 pub use crate::reach::reach_bound;
 
@@ -62,19 +62,37 @@ fn within_cone<R: Rng>(axis: &Vector3<f64>, max_angle: f64, rng: &mut R) -> Vect
 }
 
 /// A reachable problem for `fingers` with one grasp type per finger.
-#[must_use]
+///
+/// # Errors
+/// [`crate::Error::UnknownName`] for a finger index out of range,
+/// [`crate::Error::ShapeMismatch`] when `grasp` is not one per finger, and the
+/// errors of [`Hand::link_poses`] (non-finite joint values from unusable limits).
 pub fn reachable<R: Rng>(
     hand: &Hand,
     fingers: &[usize],
     grasp: &[GraspType],
     rng: &mut R,
-) -> GeneratedProblem {
+) -> crate::Result<GeneratedProblem> {
+    if let Some(&bad) = fingers.iter().find(|&&f| f >= hand.fingers().len()) {
+        return Err(crate::Error::UnknownName {
+            kind: "finger index",
+            name: bad.to_string(),
+            known: format!("0..{}", hand.fingers().len()),
+        });
+    }
+    if grasp.len() != fingers.len() {
+        return Err(crate::Error::ShapeMismatch {
+            what: "grasp".into(),
+            expected: format!("{} grasp types", fingers.len()),
+            got: grasp.len().to_string(),
+        });
+    }
     let dofs = random_full_range(hand, rng);
     let rotation =
         UnitQuaternion::from_scaled_axis(unit_vector(rng) * std::f64::consts::PI * unit(rng));
     let translation = unit_vector(rng) * hand.scale() * unit(rng);
     let wrist = Isometry3::from_parts(Translation3::from(translation), rotation);
-    let poses = hand.link_poses(&dofs).unwrap_or_default();
+    let poses = hand.link_poses(&dofs)?;
     let cone = 60f64.to_radians();
     let mut points = Vec::new();
     let mut normals = Vec::new();
@@ -109,14 +127,14 @@ pub fn reachable<R: Rng>(
         points.push((centre - normal * finger.spec.radius).into());
         normals.push(normal.into());
     }
-    GeneratedProblem {
+    Ok(GeneratedProblem {
         points,
         normals,
         fingers: fingers.to_vec(),
         grasp: grasp.to_vec(),
         wrist,
         dofs,
-    }
+    })
 }
 
 /// Uniform DOF values over the whole range of each DOF.
@@ -124,7 +142,7 @@ fn random_full_range<R: Rng>(hand: &Hand, rng: &mut R) -> Vec<f64> {
     let mut q = random_configuration(hand, rng);
     for (v, d) in q.iter_mut().zip(hand.dofs()) {
         if d.lower.is_finite() && d.upper.is_finite() {
-            *v = d.lower + (d.upper - d.lower) * unit(rng);
+            *v = lerp(d.lower, d.upper, unit(rng));
         }
     }
     q
@@ -148,7 +166,7 @@ pub fn unreachable<R: Rng>(
     if a == b {
         return Err(two_fingers());
     }
-    let mut p = reachable(hand, fingers, grasp, rng);
+    let mut p = reachable(hand, fingers, grasp, rng)?;
     let last = p.points.len() - 1;
     let (ra, rb) = (hand.fingers()[a].spec.radius, hand.fingers()[b].spec.radius);
     let c_a = Vector3::from(p.points[0]) + Vector3::from(p.normals[0]) * ra;

@@ -279,7 +279,8 @@ impl Hand {
             .iter()
             .map(|d| {
                 if d.lower.is_finite() && d.upper.is_finite() {
-                    0.5 * (d.lower + d.upper)
+                    // Halves first: `lower + upper` overflows for huge limits.
+                    0.5 * d.lower + 0.5 * d.upper
                 } else {
                     0.0
                 }

@@ -92,8 +92,7 @@ pub(crate) fn random_configuration<R: Rng>(hand: &Hand, rng: &mut R) -> Vec<f64>
         .map(|d| {
             let u: f64 = unit(rng);
             if d.lower.is_finite() && d.upper.is_finite() {
-                let r = d.upper - d.lower;
-                d.lower + r * (0.1 + 0.8 * u)
+                lerp(d.lower, d.upper, 0.1 + 0.8 * u)
             } else {
                 std::f64::consts::PI * (2.0 * u - 1.0)
             }
@@ -104,4 +103,9 @@ pub(crate) fn random_configuration<R: Rng>(hand: &Hand, rng: &mut R) -> Vec<f64>
 /// A uniform number in `[0, 1)` from 53 random bits.
 pub(crate) fn unit<R: Rng>(rng: &mut R) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// `a + (b − a) t` without overflow for huge `a`, `b` (finite for finite inputs, `t ∈ [0, 1]`).
+pub(crate) fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    a * (1.0 - t) + b * t
 }

@@ -169,7 +169,7 @@ pub(crate) fn add_objectives(
                 continue;
             }
             let half = 0.5 * (j.upper - j.lower);
-            let d = (j.value(&x.q) - 0.5 * (j.upper + j.lower)) / half;
+            let d = (j.value(&x.q) - (0.5 * j.upper + 0.5 * j.lower)) / half;
             let var = layout.dof_var[c.dof];
             let r = sw * d * d;
             let jac = sw * 2.0 * d * c.multiplier / half;

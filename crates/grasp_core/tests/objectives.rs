@@ -34,7 +34,7 @@ fn joint_margin_makes_different_starts_agree() {
     let (mut agreeing, mut close) = (0, 0);
     let total = 20;
     for _ in 0..total {
-        let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng);
+        let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
         let problem = problem_of(&hand, &g);
         let plain = solve(
             &hand,
@@ -115,7 +115,7 @@ fn force_objective_reports_the_jacobian_transpose_bound() {
     };
     let mut better = 0;
     for i in 0..10 {
-        let g = reachable(&hand, &[0, 1, 2], &[GraspType::Precision; 3], &mut rng);
+        let g = reachable(&hand, &[0, 1, 2], &[GraspType::Precision; 3], &mut rng).unwrap();
         let problem = problem_of(&hand, &g);
         let plain = solve(
             &hand,
@@ -175,7 +175,7 @@ fn wrist_box_cone_held_joints_and_rest_posture() {
     let (mut ok_plain, mut ok_box) = (0, 0);
     let palm_normal = Vector3::x(); // the DLR palm frame: +x is the palmar normal
     for i in 0..40 {
-        let g = reachable(&hand, &[0, 1, 2], &[GraspType::Pinch; 3], &mut rng);
+        let g = reachable(&hand, &[0, 1, 2], &[GraspType::Pinch; 3], &mut rng).unwrap();
         let t = g.wrist.translation.vector;
         let boxed = WristBox::new(t - Vector3::repeat(0.01), t + Vector3::repeat(0.01)).unwrap();
         let axis_w = g.wrist.rotation * palm_normal;
@@ -212,7 +212,7 @@ fn wrist_box_cone_held_joints_and_rest_posture() {
         "constrained {ok_box}/40 against plain {ok_plain}/40"
     );
 
-    let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng);
+    let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
     let hold = [("thumb_abduction", g.dofs[0])];
     let problem = problem_of(&hand, &g)
         .with_held_joints(&hand, &hold)

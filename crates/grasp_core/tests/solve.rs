@@ -40,7 +40,7 @@ fn reachable_success(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut ok = 0;
     for i in 0..count {
-        let g = reachable(hand, fingers, grasp, &mut rng);
+        let g = reachable(hand, fingers, grasp, &mut rng).unwrap();
         let sol = solve_generated(hand, &g, i as u64);
         if sol.feasible {
             assert_eq!(sol.termination, Termination::Verified);
@@ -113,7 +113,7 @@ fn same_seed_same_answer_bit_for_bit() {
     let hand = Hand::dlr_hand2();
     let mut rng = ChaCha8Rng::seed_from_u64(99);
     for _ in 0..10 {
-        let g = reachable(&hand, &[0, 1, 2, 3], &[GraspType::Pinch; 4], &mut rng);
+        let g = reachable(&hand, &[0, 1, 2, 3], &[GraspType::Pinch; 4], &mut rng).unwrap();
         let a = solve_generated(&hand, &g, 42);
         let b = solve_generated(&hand, &g, 42);
         assert_eq!(a, b);
@@ -125,7 +125,7 @@ fn the_generating_configuration_as_initial_verifies_at_once() {
     let hand = Hand::dlr_hand2();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for _ in 0..20 {
-        let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng);
+        let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
         let initial = Initial {
             wrist: Some(g.wrist),
             dofs: Some(g.dofs.clone()),
@@ -154,7 +154,7 @@ fn fixed_wrist_moves_only_the_fingers() {
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     let mut ok = 0;
     for i in 0..40 {
-        let g = reachable(&hand, &[0, 1, 2, 3], &[GraspType::Precision; 4], &mut rng);
+        let g = reachable(&hand, &[0, 1, 2, 3], &[GraspType::Precision; 4], &mut rng).unwrap();
         let problem = problem_of(&hand, &g).with_fixed_wrist(g.wrist).unwrap();
         let sol = solve(
             &hand,
@@ -184,7 +184,7 @@ fn a_one_finger_problem_and_coincident_contacts() {
     );
     // Two fingers on the same point with opposite normals (a zero-thickness sheet): the
     // offset contacts are two radii apart, which the thumb and index can reach.
-    let g = reachable(&hand, &[0, 1], &[GraspType::Precision; 2], &mut rng);
+    let g = reachable(&hand, &[0, 1], &[GraspType::Precision; 2], &mut rng).unwrap();
     let p = g.points[0];
     let n = Vector3::from(g.normals[0]);
     let problem = GraspProblem::new(
@@ -248,7 +248,7 @@ fn degenerate_hands_single_joint_locked_joint_continuous_millimetres() {
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let mut ok = 0;
         for i in 0..20 {
-            let g = reachable(&hand, &[0], &[GraspType::Pinch], &mut rng);
+            let g = reachable(&hand, &[0], &[GraspType::Pinch], &mut rng).unwrap();
             let sol = solve(
                 &hand,
                 &problem_of(&hand, &g),

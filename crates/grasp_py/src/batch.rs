@@ -13,7 +13,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayL
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 
-use crate::conv::rows3;
+use crate::conv::{count, non_negative, rows3};
 use crate::errors::{option_error, shape_error, PyGraspError};
 use crate::hand::PyHand;
 use crate::options::PySolveOptions;
@@ -204,11 +204,13 @@ pub(crate) fn solve_batch(
     normals: &Bound<'_, PyAny>,
     fingers: Option<FingersArg>,
     grasp: BatchGraspArg,
-    seed: u64,
-    threads: Option<usize>,
+    seed: i128,
+    threads: Option<i128>,
     options: Option<PyRef<'_, PySolveOptions>>,
     progress: Option<Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchResult> {
+    let seed = non_negative(seed, "seed")?;
+    let threads = threads.map(|t| count(t, "threads")).transpose()?;
     let points = read_sets(points, "points")?;
     let normals = read_sets(normals, "normals")?;
     let b = points.len();

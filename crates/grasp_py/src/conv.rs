@@ -13,7 +13,7 @@ use numpy::{
 };
 use pyo3::prelude::*;
 
-use crate::errors::{shape_error, PyGraspError};
+use crate::errors::{option_error, shape_error, PyGraspError};
 
 /// Reads any array-like of numbers as a float64 array, with its shape.
 fn read_array(
@@ -96,4 +96,27 @@ pub(crate) fn rows3_to_py<'py>(py: Python<'py>, rows: &[[f64; 3]]) -> Bound<'py,
 /// A vector as a fresh 1-D float64 array.
 pub(crate) fn vec_to_py<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
     v.to_vec().into_pyarray(py)
+}
+
+/// A non-negative integer argument (Python ints of any sign arrive here, so that a
+/// negative one gives `OptionError` instead of pyo3's `OverflowError`).
+///
+/// # Errors
+/// `OptionError` naming `what` for a value below 0 or above `u64::MAX`.
+pub(crate) fn non_negative(value: i128, what: &'static str) -> Result<u64, PyGraspError> {
+    u64::try_from(value).map_err(|_| {
+        option_error(
+            what,
+            format!("must be an integer in [0, 2**64), got {value}"),
+        )
+    })
+}
+
+/// As [`non_negative`], for counts (`usize`).
+///
+/// # Errors
+/// `OptionError` naming `what`.
+pub(crate) fn count(value: i128, what: &'static str) -> Result<usize, PyGraspError> {
+    usize::try_from(value)
+        .map_err(|_| option_error(what, format!("must be an integer >= 0, got {value}")))
 }

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::conv::{isometry_to_py, rows3_to_py};
+use crate::conv::{isometry_to_py, non_negative, rows3_to_py};
 use crate::errors::{shape_error, PyGraspError};
 use crate::hand::PyHand;
 use crate::run::run;
@@ -27,9 +27,10 @@ pub(crate) fn generate_problem<'py>(
     hand: &PyHand,
     fingers: Vec<String>,
     grasp: GraspArg,
-    seed: u64,
+    seed: i128,
     reachable: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let seed = non_negative(seed, "seed")?;
     let core = Arc::clone(&hand.inner);
     let mut indices = Vec::with_capacity(fingers.len());
     for name in &fingers {
@@ -68,7 +69,7 @@ pub(crate) fn generate_problem<'py>(
         run(py, move || {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let g = if reachable {
-                gen_reachable(&core, &indices, &grasp, &mut rng)
+                gen_reachable(&core, &indices, &grasp, &mut rng)?
             } else {
                 gen_unreachable(&core, &indices, &grasp, &mut rng)?
             };

@@ -5,6 +5,7 @@ use std::time::Duration;
 use grasp_core::{Objective, SolveOptions};
 use pyo3::prelude::*;
 
+use crate::conv::count;
 use crate::errors::{option_error, PyGraspError};
 
 /// The `objective` option: a name, or a mapping of weights.
@@ -95,11 +96,11 @@ impl PySolveOptions {
         pad_max_dot: Option<f64>,
         direction_margin: Option<f64>,
         precheck_reach: Option<bool>,
-        max_restarts: Option<usize>,
-        max_iterations: Option<usize>,
+        max_restarts: Option<i128>,
+        max_iterations: Option<i128>,
         abandon_error: Option<f64>,
-        stage_iterations: Option<usize>,
-        max_stages: Option<usize>,
+        stage_iterations: Option<i128>,
+        max_stages: Option<i128>,
         penalty_initial: Option<f64>,
         penalty_growth: Option<f64>,
         sharpness_initial: Option<f64>,
@@ -108,7 +109,7 @@ impl PySolveOptions {
         lambda_initial: Option<f64>,
         time_budget: Option<f64>,
         objective: Option<ObjectiveArg>,
-        refine_iterations: Option<usize>,
+        refine_iterations: Option<i128>,
     ) -> PyResult<Self> {
         let time_budget = time_budget
             .map(|s| {
@@ -143,19 +144,19 @@ impl PySolveOptions {
             inner.precheck_reach = v;
         }
         if let Some(v) = max_restarts {
-            inner.max_restarts = v;
+            inner.max_restarts = count(v, "max_restarts")?;
         }
         if let Some(v) = max_iterations {
-            inner.max_iterations = v;
+            inner.max_iterations = count(v, "max_iterations")?;
         }
         if let Some(v) = abandon_error {
             inner.abandon_error = v;
         }
         if let Some(v) = stage_iterations {
-            inner.stage_iterations = v;
+            inner.stage_iterations = count(v, "stage_iterations")?;
         }
         if let Some(v) = max_stages {
-            inner.max_stages = v;
+            inner.max_stages = count(v, "max_stages")?;
         }
         if let Some(v) = penalty_initial {
             inner.penalty_initial = v;
@@ -176,7 +177,7 @@ impl PySolveOptions {
             inner.lambda_initial = v;
         }
         if let Some(v) = refine_iterations {
-            inner.refine_iterations = v;
+            inner.refine_iterations = count(v, "refine_iterations")?;
         }
         if let Some(o) = objective {
             inner.objective = o.parse()?;

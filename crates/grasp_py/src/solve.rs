@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::PyMapping;
 
-use crate::conv::{isometry, rows3};
+use crate::conv::{isometry, non_negative, rows3};
 use crate::errors::{shape_error, PyGraspError};
 use crate::hand::{dofs_from_mapping, PyHand};
 use crate::options::PySolveOptions;
@@ -150,7 +150,7 @@ pub(crate) fn solve(
     normals: &Bound<'_, PyAny>,
     fingers: Option<Vec<String>>,
     grasp: GraspArg,
-    seed: u64,
+    seed: i128,
     initial: Option<&Bound<'_, PyAny>>,
     fixed_wrist: Option<&Bound<'_, PyAny>>,
     options: Option<PyRef<'_, PySolveOptions>>,
@@ -173,6 +173,7 @@ pub(crate) fn solve(
         v
     };
     let (hold, rest) = (sorted(hold), sorted(rest));
+    let seed = non_negative(seed, "seed")?;
     let points = rows3(points, "points")?;
     let normals = rows3(normals, "normals")?;
     let grasp = grasp.types()?;
