@@ -3,18 +3,13 @@
 
 mod common;
 
-use grasp_core::generate::{reachable, GeneratedProblem};
+use grasp_core::generate::reachable;
 use grasp_core::{
-    solve, ApproachCone, GraspProblem, GraspType, Hand, Initial, Objective, SolveOptions, WristBox,
+    solve, ApproachCone, GraspType, Hand, Initial, Objective, SolveOptions, WristBox,
 };
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-fn problem_of(hand: &Hand, g: &GeneratedProblem) -> GraspProblem {
-    let names: Vec<&str> = g.fingers.iter().map(|&f| hand.finger_names()[f]).collect();
-    GraspProblem::new(hand, &g.points, &g.normals, &names, &g.grasp).unwrap()
-}
 
 fn margin_options() -> SolveOptions {
     SolveOptions {
@@ -35,15 +30,8 @@ fn joint_margin_makes_different_starts_agree() {
     let total = 20;
     for _ in 0..total {
         let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
-        let problem = problem_of(&hand, &g);
-        let plain = solve(
-            &hand,
-            &problem,
-            &SolveOptions::default(),
-            &Initial::default(),
-            0,
-        )
-        .unwrap();
+        let problem = common::problem_of(&hand, &g);
+        let plain = common::solve_default(&hand, &problem, 0);
         let sols: Vec<_> = (0..5u64)
             .map(|seed| {
                 // Slightly different starting postures around a known answer, as in the
@@ -116,15 +104,8 @@ fn force_objective_reports_the_jacobian_transpose_bound() {
     let mut better = 0;
     for i in 0..10 {
         let g = reachable(&hand, &[0, 1, 2], &[GraspType::Precision; 3], &mut rng).unwrap();
-        let problem = problem_of(&hand, &g);
-        let plain = solve(
-            &hand,
-            &problem,
-            &SolveOptions::default(),
-            &Initial::default(),
-            i,
-        )
-        .unwrap();
+        let problem = common::problem_of(&hand, &g);
+        let plain = common::solve_default(&hand, &problem, i);
         let sol = solve(&hand, &problem, &options, &Initial::default(), i).unwrap();
         assert!(sol.feasible);
         // Independent: finite-difference Jacobian of the tip, torque limits from the URDF.
@@ -180,26 +161,12 @@ fn wrist_box_cone_held_joints_and_rest_posture() {
         let boxed = WristBox::new(t - Vector3::repeat(0.01), t + Vector3::repeat(0.01)).unwrap();
         let axis_w = g.wrist.rotation * palm_normal;
         let cone = ApproachCone::new(palm_normal, axis_w, 20f64.to_radians()).unwrap();
-        let plain = problem_of(&hand, &g);
-        let constrained = problem_of(&hand, &g)
+        let plain = common::problem_of(&hand, &g);
+        let constrained = common::problem_of(&hand, &g)
             .with_wrist_box(boxed)
             .with_approach(cone);
-        let a = solve(
-            &hand,
-            &plain,
-            &SolveOptions::default(),
-            &Initial::default(),
-            i,
-        )
-        .unwrap();
-        let b = solve(
-            &hand,
-            &constrained,
-            &SolveOptions::default(),
-            &Initial::default(),
-            i,
-        )
-        .unwrap();
+        let a = common::solve_default(&hand, &plain, i);
+        let b = common::solve_default(&hand, &constrained, i);
         ok_plain += usize::from(a.feasible);
         if b.feasible {
             ok_box += 1;
@@ -214,19 +181,12 @@ fn wrist_box_cone_held_joints_and_rest_posture() {
 
     let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
     let hold = [("thumb_abduction", g.dofs[0])];
-    let problem = problem_of(&hand, &g)
+    let problem = common::problem_of(&hand, &g)
         .with_held_joints(&hand, &hold)
         .unwrap()
         .with_rest_posture(&hand, &[("ring_proximal_flexion", 1.2)])
         .unwrap();
-    let sol = solve(
-        &hand,
-        &problem,
-        &SolveOptions::default(),
-        &Initial::default(),
-        0,
-    )
-    .unwrap();
+    let sol = common::solve_default(&hand, &problem, 0);
     let names = hand.joint_names();
     let at = |n: &str| sol.joints[names.iter().position(|x| *x == n).unwrap()];
     assert_eq!(at("thumb_abduction"), g.dofs[0]);
@@ -236,7 +196,7 @@ fn wrist_box_cone_held_joints_and_rest_posture() {
         "{}",
         sol.reason(&hand, &SolveOptions::default())
     );
-    assert!(problem_of(&hand, &g)
+    assert!(common::problem_of(&hand, &g)
         .with_held_joints(&hand, &[("thumb_abduction", 3.0)])
         .is_err());
 }

@@ -12,20 +12,8 @@ use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-fn problem_of(hand: &Hand, g: &GeneratedProblem) -> GraspProblem {
-    let names: Vec<&str> = g.fingers.iter().map(|&f| hand.finger_names()[f]).collect();
-    GraspProblem::new(hand, &g.points, &g.normals, &names, &g.grasp).unwrap()
-}
-
 fn solve_generated(hand: &Hand, g: &GeneratedProblem, seed: u64) -> Solution {
-    solve(
-        hand,
-        &problem_of(hand, g),
-        &SolveOptions::default(),
-        &Initial::default(),
-        seed,
-    )
-    .unwrap()
+    common::solve_default(hand, &common::problem_of(hand, g), seed)
 }
 
 /// Solves `count` reachable problems; returns how many verified, checking each
@@ -84,7 +72,7 @@ fn certified_unreachable_sets_are_never_feasible() {
     let grasps = [GraspType::Pinch, GraspType::Precision];
     for (i, grasp) in grasps.iter().cycle().take(40).enumerate() {
         let g = unreachable(&hand, &[0, 1, 2], &[*grasp; 3], &mut rng).unwrap();
-        let problem = problem_of(&hand, &g);
+        let problem = common::problem_of(&hand, &g);
         let sol = solve(&hand, &problem, &options, &Initial::default(), i as u64).unwrap();
         assert!(!sol.feasible);
         assert_eq!(sol.termination, Termination::RestartsExhausted);
@@ -132,7 +120,7 @@ fn the_generating_configuration_as_initial_verifies_at_once() {
         };
         let sol = solve(
             &hand,
-            &problem_of(&hand, &g),
+            &common::problem_of(&hand, &g),
             &SolveOptions::default(),
             &initial,
             0,
@@ -155,15 +143,10 @@ fn fixed_wrist_moves_only_the_fingers() {
     let mut ok = 0;
     for i in 0..40 {
         let g = reachable(&hand, &[0, 1, 2, 3], &[GraspType::Precision; 4], &mut rng).unwrap();
-        let problem = problem_of(&hand, &g).with_fixed_wrist(g.wrist).unwrap();
-        let sol = solve(
-            &hand,
-            &problem,
-            &SolveOptions::default(),
-            &Initial::default(),
-            i,
-        )
-        .unwrap();
+        let problem = common::problem_of(&hand, &g)
+            .with_fixed_wrist(g.wrist)
+            .unwrap();
+        let sol = common::solve_default(&hand, &problem, i);
         assert_eq!(sol.wrist, g.wrist, "the wrist must not move");
         if sol.feasible {
             common::independent_check(&hand, &sol, &g.points, &g.normals, &g.grasp, 1e-3).unwrap();
@@ -195,14 +178,7 @@ fn a_one_finger_problem_and_coincident_contacts() {
         &[GraspType::Pinch],
     )
     .unwrap();
-    let sol = solve(
-        &hand,
-        &problem,
-        &SolveOptions::default(),
-        &Initial::default(),
-        0,
-    )
-    .unwrap();
+    let sol = common::solve_default(&hand, &problem, 0);
     if sol.feasible {
         common::independent_check(
             &hand,
@@ -251,7 +227,7 @@ fn degenerate_hands_single_joint_locked_joint_continuous_millimetres() {
             let g = reachable(&hand, &[0], &[GraspType::Pinch], &mut rng).unwrap();
             let sol = solve(
                 &hand,
-                &problem_of(&hand, &g),
+                &common::problem_of(&hand, &g),
                 &options,
                 &Initial::default(),
                 i,

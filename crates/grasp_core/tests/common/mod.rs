@@ -1,9 +1,12 @@
 //! Shared helpers of the integration tests.
-#![allow(dead_code, unreachable_pub)]
+#![allow(dead_code, unreachable_pub, clippy::unwrap_used)]
 
 use std::path::PathBuf;
 
-use grasp_core::{ContactReport, GraspType, Hand, Solution};
+use grasp_core::generate::GeneratedProblem;
+use grasp_core::{
+    solve, ContactReport, GraspProblem, GraspType, Hand, Initial, Solution, SolveOptions,
+};
 use nalgebra::{Point3, Vector3};
 
 /// The project's shared assets: `$PINCHGRASP_SHARED` or `<repo>/../shared`.
@@ -86,4 +89,22 @@ pub fn independent_check(
         let _: &ContactReport = c;
     }
     Ok(())
+}
+
+/// The validated problem of a generated one.
+pub fn problem_of(hand: &Hand, g: &GeneratedProblem) -> GraspProblem {
+    let names: Vec<&str> = g.fingers.iter().map(|&f| hand.finger_names()[f]).collect();
+    GraspProblem::new(hand, &g.points, &g.normals, &names, &g.grasp).unwrap()
+}
+
+/// Solves with default options and no initial configuration.
+pub fn solve_default(hand: &Hand, problem: &GraspProblem, seed: u64) -> Solution {
+    solve(
+        hand,
+        problem,
+        &SolveOptions::default(),
+        &Initial::default(),
+        seed,
+    )
+    .unwrap()
 }
