@@ -51,23 +51,41 @@ pub(crate) enum BatchGraspArg {
 /// (NaN rows for bad inputs).
 #[pyclass(name = "BatchResult", module = "pinchgrasp", frozen)]
 pub(crate) struct PyBatchResult {
-    solutions: Vec<Option<Py<PySolution>>>,
-    errors: Vec<Option<Py<PyAny>>>,
-    feasible: Vec<bool>,
-    wrists: Array3<f64>,
-    joints: Array2<f64>,
-    joint_names: Vec<String>,
+    hand: Arc<grasp_core::Hand>,
+    options: SolveOptions,
+    /// The core answers; Python objects are made on access (the batch itself
+    /// stays parallel: nothing per problem is done under the GIL).
+    results: Vec<Result<grasp_core::Solution, Error>>,
+}
+
+impl PyBatchResult {
+    fn solution(&self, py: Python<'_>, i: usize) -> PyResult<Option<Py<PySolution>>> {
+        match &self.results[i] {
+            Ok(s) => Ok(Some(Py::new(
+                py,
+                PySolution::new(&self.hand, &self.options, s),
+            )?)),
+            Err(_) => Ok(None),
+        }
+    }
+
+    fn error(&self, py: Python<'_>, i: usize) -> Option<Py<PyAny>> {
+        self.results[i].as_ref().err().map(|e| {
+            let err: PyErr = PyGraspError(e.clone()).into();
+            err.value(py).clone().into_any().unbind()
+        })
+    }
 }
 
 #[pymethods]
 impl PyBatchResult {
     fn __len__(&self) -> usize {
-        self.solutions.len()
+        self.results.len()
     }
 
     /// The Solution of problem `index`; raises that problem's error if its input was bad.
     fn __getitem__(&self, py: Python<'_>, index: isize) -> PyResult<Py<PySolution>> {
-        let n = self.solutions.len();
+        let n = self.results.len();
         let i = if index < 0 {
             n.checked_sub(index.unsigned_abs())
         } else {
@@ -78,65 +96,91 @@ impl PyBatchResult {
                 "batch index {index} out of range for {n} problems"
             )));
         };
-        match (&self.solutions[i], &self.errors[i]) {
-            (Some(s), _) => Ok(s.clone_ref(py)),
-            (None, Some(e)) => Err(PyErr::from_value(e.bind(py).clone())),
-            (None, None) => Err(option_error("index", "no result in this slot").into()),
+        match &self.results[i] {
+            Ok(s) => Py::new(py, PySolution::new(&self.hand, &self.options, s)),
+            Err(e) => Err(PyGraspError(e.clone()).into()),
         }
     }
 
     /// One Solution per problem (None where the input was bad).
     #[getter]
     fn solutions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        PyList::new(
-            py,
-            self.solutions
-                .iter()
-                .map(|s| s.as_ref().map(|s| s.clone_ref(py))),
-        )
+        let items: PyResult<Vec<_>> = (0..self.results.len())
+            .map(|i| self.solution(py, i))
+            .collect();
+        PyList::new(py, items?)
     }
 
     /// One exception per problem (None where the input was good).
     #[getter]
     fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        PyList::new(
-            py,
-            self.errors
-                .iter()
-                .map(|e| e.as_ref().map(|e| e.clone_ref(py))),
-        )
+        PyList::new(py, (0..self.results.len()).map(|i| self.error(py, i)))
     }
 
     /// (B,) bool: verified answers.
     #[getter]
     fn feasible<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        PyArray1::from_slice(py, &self.feasible)
+        let f: Vec<bool> = self
+            .results
+            .iter()
+            .map(|r| r.as_ref().is_ok_and(|s| s.feasible))
+            .collect();
+        PyArray1::from_vec(py, f)
     }
 
     /// (B, 4, 4) wrist poses X_WH (world <- URDF root link), metres; NaN for bad inputs.
     #[getter]
     fn wrists<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        self.wrists.clone().into_pyarray(py)
+        let mut w = Array3::from_elem((self.results.len(), 4, 4), f64::NAN);
+        for (i, r) in self.results.iter().enumerate() {
+            if let Ok(s) = r {
+                let h = s.wrist.to_homogeneous();
+                for ((r, c), v) in w
+                    .slice_mut(numpy::ndarray::s![i, .., ..])
+                    .indexed_iter_mut()
+                {
+                    *v = h[(r, c)];
+                }
+            }
+        }
+        w.into_pyarray(py)
     }
 
     /// (B, n_joints) joint values in rad or m, `joint_names` order; NaN for bad inputs.
     #[getter]
     fn joints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        self.joints.clone().into_pyarray(py)
+        let n = self.hand.joint_names().len();
+        let mut j = Array2::from_elem((self.results.len(), n), f64::NAN);
+        for (i, r) in self.results.iter().enumerate() {
+            if let Ok(s) = r {
+                for (k, v) in s.joints.iter().enumerate() {
+                    j[[i, k]] = *v;
+                }
+            }
+        }
+        j.into_pyarray(py)
     }
 
     /// Names of the columns of `joints` (every movable joint, mimic included).
     #[getter]
     fn joint_names(&self) -> Vec<String> {
-        self.joint_names.clone()
+        self.hand
+            .joint_names()
+            .iter()
+            .map(|s| (*s).to_owned())
+            .collect()
     }
 
     fn __repr__(&self) -> String {
-        let bad = self.errors.iter().filter(|e| e.is_some()).count();
-        let ok = self.feasible.iter().filter(|f| **f).count();
+        let bad = self.results.iter().filter(|r| r.is_err()).count();
+        let ok = self
+            .results
+            .iter()
+            .filter(|r| r.as_ref().is_ok_and(|s| s.feasible))
+            .count();
         format!(
             "BatchResult({} problems, {ok} feasible, {bad} bad inputs)",
-            self.solutions.len()
+            self.results.len()
         )
     }
 }
@@ -258,24 +302,24 @@ pub(crate) fn solve_batch(
     let options: SolveOptions = options.map(|o| o.inner).unwrap_or_default();
     let pool = match threads {
         Some(0) => return Err(option_error("threads", "must be >= 1 (None: all cores)").into()),
-        Some(n) => Some(Arc::new(
+        Some(n) => Some(
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
                 .map_err(|e| option_error("threads", e.to_string()))?,
-        )),
+        ),
         None => None,
     };
     let mut results = Vec::with_capacity(b);
     for start in (0..b).step_by(CHUNK) {
-        let chunk = problems[start..(start + CHUNK).min(b)].to_vec();
-        let (core, pool) = (Arc::clone(&core), pool.clone());
+        let chunk = &problems[start..(start + CHUNK).min(b)];
         let batch = BatchOptions {
             seed: seed.wrapping_add(start as u64),
             ..BatchOptions::default()
         };
+        let (core, pool) = (&*core, pool.as_ref());
         let out = run(py, move || {
-            let go = || core_batch(&core, &chunk, &options, &batch);
+            let go = || core_batch(core, chunk, &options, &batch);
             match pool {
                 Some(p) => p.install(go),
                 None => go(),
@@ -287,52 +331,9 @@ pub(crate) fn solve_batch(
             cb.call1((results.len(), b))?;
         }
     }
-    collect(py, &core, &options, results)
-}
-
-fn collect(
-    py: Python<'_>,
-    core: &grasp_core::Hand,
-    options: &SolveOptions,
-    results: Vec<Result<grasp_core::Solution, Error>>,
-) -> PyResult<PyBatchResult> {
-    let b = results.len();
-    let joint_names: Vec<String> = core.joint_names().iter().map(|s| (*s).to_owned()).collect();
-    let mut wrists = Array3::from_elem((b, 4, 4), f64::NAN);
-    let mut joints = Array2::from_elem((b, joint_names.len()), f64::NAN);
-    let mut solutions = Vec::with_capacity(b);
-    let mut errors = Vec::with_capacity(b);
-    let mut feasible = Vec::with_capacity(b);
-    for (i, r) in results.into_iter().enumerate() {
-        match r {
-            Ok(s) => {
-                let h = s.wrist.to_homogeneous();
-                for r in 0..4 {
-                    for c in 0..4 {
-                        wrists[[i, r, c]] = h[(r, c)];
-                    }
-                }
-                for (j, v) in s.joints.iter().enumerate() {
-                    joints[[i, j]] = *v;
-                }
-                feasible.push(s.feasible);
-                solutions.push(Some(Py::new(py, PySolution::new(core, options, &s))?));
-                errors.push(None);
-            }
-            Err(e) => {
-                let err: PyErr = PyGraspError(e).into();
-                feasible.push(false);
-                solutions.push(None);
-                errors.push(Some(err.value(py).clone().into_any().unbind()));
-            }
-        }
-    }
     Ok(PyBatchResult {
-        solutions,
-        errors,
-        feasible,
-        wrists,
-        joints,
-        joint_names,
+        hand: core,
+        options,
+        results,
     })
 }
