@@ -168,12 +168,12 @@ for _name in ("dlr2", "allegro", "leap", "ability"):
 
 
 def make_cases(
-    hands: Sequence[str], counts: Sequence[int] = (2, 4), grasps: Sequence[str] = ("pinch", "precision")
+    hands: Sequence[str],
+    counts: Sequence[int] = (2, 4),
+    grasps: Sequence[str] = ("pinch", "precision"),
 ) -> list[Case]:
     """Return the cartesian product hands x grasps x finger counts as cases."""
-    return [
-        Case(h, FINGER_SETS[h][k], g) for h in hands for g in grasps for k in counts
-    ]
+    return [Case(h, FINGER_SETS[h][k], g) for h in hands for g in grasps for k in counts]
 
 
 @dataclass
@@ -225,7 +225,9 @@ def make_problems(hc: HandCase, case: Case, count: int) -> list[Problem]:
     base = case_seed(case)
     out = []
     for i in range(count):
-        d = pg.generate_problem(hc.hand, list(case.fingers), case.grasp, seed=base + i, reachable=True)
+        d = pg.generate_problem(
+            hc.hand, list(case.fingers), case.grasp, seed=base + i, reachable=True
+        )
         out.append(
             Problem(
                 np.asarray(d["points"], dtype=float),

@@ -9,7 +9,10 @@ the penalty form of eq. 10 / 11 / 13 / 16,
 * ``sqrt(p_e) * (u . n)`` (pinch axis perpendicular to the normal, eq. 3),
 * ``exp(p_b * g / 2)`` for every inequality ``g <= 0`` (so the squared residual is the paper's
   ``exp(p_b * g)``): joint limits (eq. 5), slide bounds ``0 <= l <= L`` (eq. 6, normalised by
-  ``L``), the pad facing the object ``pad . n < 0`` and, for precision, ``u . n <= 0`` (eq. 14);
+  ``L``), the pad facing the object ``pad . n < 0`` and, for precision, ``u . n <= 0``
+  (eq. 14). The joint-limit terms aim ``LIMIT_MARGIN`` inside the limits and the direction
+  terms ``DIRECTION_MARGIN`` inside theirs: with a finite ``p_b`` the answer otherwise ends a
+  few mrad outside;
 
 minimised by ``scipy.optimize.least_squares(method="lm")`` with its default finite-difference
 Jacobian, over a few penalty stages with growing ``p_e`` and ``p_b`` (penalty continuation).
@@ -29,18 +32,19 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from common import HandCase, Problem, verify
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
-
-from common import HandCase, Problem, verify
 
 Array = NDArray[np.float64]
 
 #: Penalty continuation: (p_e, p_b) per stage.
-STAGES: tuple[tuple[float, float], ...] = ((1.0, 10.0), (1e2, 30.0), (1e4, 100.0), (1e6, 300.0))
+STAGES: tuple[tuple[float, float], ...] = ((1.0, 10.0), (1e2, 50.0), (1e4, 200.0), (1e6, 1000.0))
+EXPONENT_CAP = 50.0  # bound-penalty exponents are capped here (no overflow far outside)
 POSITION_SCALE = 0.01  # m; position residuals are in units of this length
 DIRECTION_MARGIN = 0.01  # the pad / axis inequalities aim this far inside their bound
-STAGE_NFEV = 60  # function evaluations per LM stage, times (len(x) + 1)
+LIMIT_MARGIN = 0.01  # rad (or m); joint-limit penalties aim this far inside the URDF limits
+STAGE_NFEV = 30  # function evaluations per LM stage, times (len(x) + 1)
 
 
 def rpy_matrix(rpy: Sequence[float]) -> Array:
@@ -105,6 +109,17 @@ class Joint:
     lower: float
     upper: float
     mimic: tuple[str, float, float] | None
+
+    def __post_init__(self) -> None:
+        a = self.axis
+        self._K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        self._aa = np.outer(a, a)
+        self._I = np.eye(3)
+
+    def rotation(self, q: float) -> Array:
+        """Return the rotation (3, 3) of a revolute / continuous joint at ``q`` (rad)."""
+        c, s = np.cos(q), np.sin(q)
+        return c * self._I + s * self._K + (1.0 - c) * self._aa
 
     def motion(self, q: float) -> Array:
         """Return ``X_JC``, the child frame in the joint frame at value ``q`` (rad or m)."""
@@ -267,7 +282,9 @@ class PaperSolver:
         self.dofs = used
         self.lo = np.array([self.kin.joints[d].lower for d in used])
         self.hi = np.array([self.kin.joints[d].upper for d in used])
+        self.finite = np.isfinite(self.lo)
         self.seg = [(np.asarray(s.segment[0]), np.asarray(s.segment[1])) for s in self.specs]
+        self.pads = [np.asarray(s.pad, dtype=float) for s in self.specs]
         self.length = np.array([np.linalg.norm(b - a) for a, b in self.seg])
         self.n_slides = len(self.fingers) if grasp == "pinch" else 0
         # Mimic joints on the chains (value = mult * source + offset) still carry limits.
@@ -278,16 +295,20 @@ class PaperSolver:
         ]
 
     # -- kinematics -------------------------------------------------------------------------
-    def _distal_poses(self, q: Array) -> list[Array]:
+    def _distal_poses(self, q: Array) -> list[tuple[Array, Array]]:
+        """Return ``(R_HL, t_HL)`` of each contact's distal link (t in m)."""
         dofs = dict(zip(self.dofs, q))
         out = []
         for ch in self.chains:
-            X = np.eye(4)
+            R, t = np.eye(3), np.zeros(3)
             for j in ch:
-                X = X @ j.origin
-                if j.type != "fixed":
-                    X = X @ j.motion(self.kin.value(j, dofs))
-            out.append(X)
+                t = R @ j.origin[:3, 3] + t
+                R = R @ j.origin[:3, :3]
+                if j.type in ("revolute", "continuous"):
+                    R = R @ j.rotation(self.kin.value(j, dofs))
+                elif j.type == "prismatic":
+                    t = t + R @ (j.axis * self.kin.value(j, dofs))
+            out.append((R, t))
         return out
 
     def _segments(self, x: Array) -> list[tuple[Array, Array, Array]]:
@@ -295,13 +316,14 @@ class PaperSolver:
         R_WH = rotvec_matrix(x[3:6])
         t_WH = x[:3]
         out = []
-        for X, (a, b), spec in zip(self._distal_poses(x[6 : 6 + len(self.dofs)]), self.seg, self.specs):
-            R = R_WH @ X[:3, :3]
-            t = R_WH @ X[:3, 3] + t_WH
+        poses = self._distal_poses(x[6 : 6 + len(self.dofs)])
+        for (R_HL, t_HL), (a, b), pad_l in zip(poses, self.seg, self.pads):
+            R = R_WH @ R_HL
+            t = R_WH @ t_HL + t_WH
             A = R @ a + t
             u = R @ (b - a)
             u /= np.linalg.norm(u)
-            pad = R @ np.asarray(spec.pad, dtype=float)
+            pad = R @ pad_l
             pad = pad - (pad @ u) * u
             pad /= np.linalg.norm(pad)
             out.append((A, u, pad))
@@ -323,31 +345,28 @@ class PaperSolver:
         nd = len(self.dofs)
         q = x[6 : 6 + nd]
         slides = x[6 + nd :]
-        res: list[float] = []
-        spe = np.sqrt(pe)
-        hb = 0.5 * pb
+        eq: list[float] = []  # equality residuals (unweighted)
+        ex: list[float] = []  # inequality functions g (want g <= 0)
         for i, (A, u, pad) in enumerate(self._segments(x)):
             if self.grasp == "pinch":
-                tip = A + slides[i] * u
-                res.extend(spe * (tip - c[i]) / POSITION_SCALE)
-                res.append(spe * float(u @ n[i]))
-                res.append(np.exp(hb * (float(pad @ n[i]) + DIRECTION_MARGIN)))
                 L = self.length[i]
-                res.append(np.exp(hb * (-slides[i] / L)))
-                res.append(np.exp(hb * (slides[i] - L) / L))
+                eq.extend((A + slides[i] * u - c[i]) / POSITION_SCALE)
+                eq.append(float(u @ n[i]))
+                ex.extend(
+                    (float(pad @ n[i]) + DIRECTION_MARGIN, -slides[i] / L, (slides[i] - L) / L)
+                )
             else:
-                tip = A + self.length[i] * u
-                res.extend(spe * (tip - c[i]) / POSITION_SCALE)
-                res.append(np.exp(hb * (float(u @ n[i]) + DIRECTION_MARGIN)))
-        fin = np.isfinite(self.lo)
-        res.extend(np.exp(hb * (self.lo[fin] - q[fin])))
-        res.extend(np.exp(hb * (q[fin] - self.hi[fin])))
+                eq.extend((A + self.length[i] * u - c[i]) / POSITION_SCALE)
+                ex.append(float(u @ n[i]) + DIRECTION_MARGIN)
+        fin = self.finite
+        ex.extend(self.lo[fin] + LIMIT_MARGIN - q[fin])
+        ex.extend(q[fin] - self.hi[fin] + LIMIT_MARGIN)
         dofs = dict(zip(self.dofs, q))
         for src, mult, off, lo, hi in self.mimic_limits:
             v = mult * dofs[src] + off
-            res.append(np.exp(hb * (lo - v)))
-            res.append(np.exp(hb * (v - hi)))
-        return np.minimum(np.asarray(res), 1e150)
+            ex.extend((lo + LIMIT_MARGIN - v, v - hi + LIMIT_MARGIN))
+        bound = np.exp(np.minimum(0.5 * pb * np.asarray(ex), EXPONENT_CAP))
+        return np.concatenate((np.sqrt(pe) * np.asarray(eq), bound))
 
     # -- start and solve ----------------------------------------------------------------------
     def start(self, c: Array, q0: Array) -> Array:
@@ -355,9 +374,9 @@ class PaperSolver:
         x = np.zeros(6 + len(self.dofs) + self.n_slides)
         x[6 : 6 + len(self.dofs)] = q0
         tips = []
-        for X, (a, b) in zip(self._distal_poses(q0), self.seg):
+        for (R, t), (a, b) in zip(self._distal_poses(q0), self.seg):
             local = 0.5 * (a + b) if self.grasp == "pinch" else b
-            tips.append(X[:3, :3] @ local + X[:3, 3])
+            tips.append(R @ local + t)
         X_WH = kabsch(np.array(tips), c)
         x[:3] = X_WH[:3, 3]
         x[3:6] = _matrix_rotvec(X_WH[:3, :3])
@@ -402,7 +421,9 @@ class PaperSolver:
             if k == 0:
                 q0 = q_mid
             else:
-                q0 = np.where(fin, rng.uniform(np.where(fin, self.lo, -1), np.where(fin, self.hi, 1)), 0.0)
+                q0 = np.where(
+                    fin, rng.uniform(np.where(fin, self.lo, -1), np.where(fin, self.hi, 1)), 0.0
+                )
             x = self.start(c, q0)
             for pe, pb in STAGES:
                 r = least_squares(
@@ -411,15 +432,15 @@ class PaperSolver:
                     method="lm",
                     args=(c, n, pe, pb),
                     max_nfev=STAGE_NFEV * (len(x) + 1),
-                    xtol=1e-10,
-                    ftol=1e-10,
+                    xtol=1e-8,
+                    ftol=1e-8,
                 )
                 x = r.x
                 nfev += int(r.nfev)
-            wrist, joints = self.answer(x)
-            ans = Answer(wrist, joints, restarts=k, nfev=nfev)
-            if verify(self.hc, problem, wrist, joints).ok:
-                break
+                wrist, joints = self.answer(x)
+                ans = Answer(wrist, joints, restarts=k, nfev=nfev)
+                if verify(self.hc, problem, wrist, joints).ok:
+                    return ans
         return ans
 
 

@@ -1,0 +1,434 @@
+"""Run the grasp-solver peers side by side on the same problems: ``python benchmarks/run.py``.
+
+Methods: pinchgrasp (``pg.solve`` in a loop on one thread, ``solve_batch(threads=1)``,
+``solve_batch(threads=None)``), the SciPy transcription of the paper (``scipy_paper.py``,
+subset) and Drake IK (``drake_ik.py``, subset, if pydrake imports). Every answer is judged by
+``common.verify``. Writes ``results.md``, ``results.json`` and ``success_vs_time.png`` to
+``--out``. Times are wall-clock seconds per problem (``time.perf_counter``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import common  # noqa: E402
+import drake_ik  # noqa: E402
+import numpy as np  # noqa: E402
+import scipy_paper  # noqa: E402
+from common import Case, HandCase, Problem, verify  # noqa: E402
+
+import pinchgrasp as pg  # noqa: E402
+
+METHODS = {
+    "pg_loop": "pinchgrasp solve() loop, 1 thread",
+    "pg_batch1": "pinchgrasp solve_batch, threads=1",
+    "pg_batchN": "pinchgrasp solve_batch, all threads",
+    "scipy": "SciPy paper (LM, finite differences)",
+    "drake": "Drake IK (SNOPT)",
+}
+BATCH_METHODS = ("pg_batch1", "pg_batchN")
+
+
+@dataclass
+class Config:
+    """Sizes of a run (problems per case and method, memory-run size)."""
+
+    n_pg: int
+    n_scipy: int
+    n_drake: int
+    scipy_restarts: int
+    drake_restarts: int
+    mem_total: int
+    mem_batch: int
+    counts: tuple[int, ...] = (2, 4)
+    hands: tuple[str, ...] = ("dlr2", "allegro", "leap", "ability")
+
+
+QUICK = Config(
+    n_pg=300, n_scipy=3, n_drake=20, scipy_restarts=1, drake_restarts=20,
+    mem_total=30_000, mem_batch=5_000,
+)  # fmt: skip
+FULL = Config(
+    n_pg=1000, n_scipy=10, n_drake=50, scipy_restarts=2, drake_restarts=20,
+    mem_total=200_000, mem_batch=10_000,
+)  # fmt: skip
+
+
+@dataclass
+class Record:
+    """Raw figures of one method on one case.
+
+    Attributes
+    ----------
+    times : list of float
+        Seconds per problem (batch methods: the batch wall time divided by the batch size,
+        repeated per problem).
+    ok : list of bool
+        Verdict of ``common.verify`` per problem.
+    claimed : list of bool or None
+        The method's own feasibility flag per problem (pinchgrasp only).
+    failures : list of str
+        ``"seed: reason"`` of the first rejected answers.
+    """
+
+    times: list[float] = field(default_factory=list)
+    ok: list[bool] = field(default_factory=list)
+    claimed: list[bool] | None = None
+    failures: list[str] = field(default_factory=list)
+    wall: float = 0.0
+    note: str = ""
+
+    def summary(self) -> dict[str, Any]:
+        """Return success rate, median / p90 time (s), problems per second and counts."""
+        t = np.asarray(self.times)
+        n = len(self.ok)
+        out: dict[str, Any] = {
+            "n": n,
+            "success": float(np.mean(self.ok)) if n else float("nan"),
+            "median_s": float(np.median(t)) if n else float("nan"),
+            "mean_s": float(np.mean(t)) if n else float("nan"),
+            "p90_s": float(np.percentile(t, 90)) if n else float("nan"),
+            "per_s": n / self.wall if self.wall > 0 else float("nan"),
+            "note": self.note,
+        }
+        if self.claimed is not None:
+            out["claimed_not_verified"] = int(
+                sum(c and not o for c, o in zip(self.claimed, self.ok))
+            )
+            out["verified_not_claimed"] = int(
+                sum(o and not c for c, o in zip(self.claimed, self.ok))
+            )
+        return out
+
+
+def judge(rec: Record, hc: HandCase, pr: Problem, wrist: Any, joints: Any) -> None:
+    """Verify one answer and append the verdict (and failure reason) to ``rec``."""
+    v = verify(hc, pr, wrist, joints)
+    rec.ok.append(v.ok)
+    if not v.ok and len(rec.failures) < 10:
+        rec.failures.append(f"seed {pr.seed}: {v.reason}")
+
+
+def run_pg_loop(hc: HandCase, problems: Sequence[Problem]) -> tuple[Record, list[Any]]:
+    """``pg.solve`` per problem (seed i for problem i, as ``solve_batch(seed=0)`` does)."""
+    rec = Record(claimed=[])
+    sols = []
+    t_all = time.perf_counter()
+    for i, pr in enumerate(problems):
+        sol, dt = common.timed(
+            pg.solve, hc.hand, pr.points, pr.normals, fingers=pr.fingers, grasp=pr.grasp, seed=i
+        )
+        rec.times.append(dt)
+        sols.append(sol)
+    rec.wall = time.perf_counter() - t_all
+    for pr, sol in zip(problems, sols):
+        assert rec.claimed is not None
+        rec.claimed.append(bool(sol.feasible))
+        judge(rec, hc, pr, sol.wrist, sol.joints)
+        if sol.feasible and not rec.ok[-1]:
+            rec.failures.append(f"FEASIBLE BUT REJECTED seed {pr.seed}: {sol.reason}")
+    return rec, sols
+
+
+def run_pg_batch(
+    hc: HandCase, problems: Sequence[Problem], threads: int | None
+) -> tuple[Record, Any]:
+    """``pg.solve_batch`` over all problems of a case; time per problem = wall / B."""
+    P = np.stack([p.points for p in problems])
+    N = np.stack([p.normals for p in problems])
+    fingers, grasp = problems[0].fingers, problems[0].grasp
+    res, dt = common.timed(
+        pg.solve_batch, hc.hand, P, N, fingers=fingers, grasp=grasp, seed=0, threads=threads
+    )
+    rec = Record(claimed=[], wall=dt, note="time = batch wall / B")
+    rec.times = [dt / len(problems)] * len(problems)
+    names = res.joint_names
+    feas = res.feasible
+    for i, pr in enumerate(problems):
+        joints = dict(zip(names, res.joints[i].tolist()))
+        assert rec.claimed is not None
+        rec.claimed.append(bool(feas[i]))
+        judge(rec, hc, pr, res.wrists[i], joints)
+        if feas[i] and not rec.ok[-1]:
+            rec.failures.append(f"FEASIBLE BUT REJECTED seed {pr.seed}: {res[i].reason}")
+    return rec, res
+
+
+def run_peer(module: Any, hc: HandCase, problems: Sequence[Problem], restarts: int) -> Record:
+    """Run ``module.solve_problems`` (scipy_paper or drake_ik) and verify its answers."""
+    rec = Record()
+    t0 = time.perf_counter()
+    out = module.solve_problems(hc, problems, restarts=restarts)
+    rec.wall = sum(dt for _, dt in out)  # solving only (plant / parser set-up excluded)
+    rec.note = f"restarts <= {restarts}; set-up {time.perf_counter() - t0 - rec.wall:.2f} s untimed"
+    for pr, (ans, dt) in zip(problems, out):
+        rec.times.append(dt)
+        judge(rec, hc, pr, ans.wrist, ans.joints)
+    return rec
+
+
+def memory_run(hc: HandCase, case: Case, total: int, batch: int) -> dict[str, Any]:
+    """Solve ``total`` problems in batches of ``batch`` (all threads); record VmRSS (MiB)."""
+    problems = common.make_problems(hc, case, batch)
+    P = np.stack([p.points for p in problems])
+    N = np.stack([p.normals for p in problems])
+    rss = [common.rss_mib()]
+    feasible = 0
+    t0 = time.perf_counter()
+    done = 0
+    while done < total:
+        res = pg.solve_batch(hc.hand, P, N, fingers=list(case.fingers), grasp=case.grasp, seed=done)
+        feasible += int(res.feasible.sum())
+        done += batch
+        del res
+        rss.append(common.rss_mib())
+    wall = time.perf_counter() - t0
+    return {
+        "case": case.label,
+        "solves": done,
+        "batch": batch,
+        "feasible": feasible,
+        "wall_s": wall,
+        "rss_before_mib": rss[0],
+        "rss_after_warmup_mib": rss[1],
+        "rss_end_mib": rss[-1],
+        "rss_max_mib": max(rss),
+        "rss_series_mib": rss,
+    }
+
+
+def fmt_time(s: float) -> str:
+    """Format seconds with a unit (µs, ms, s)."""
+    if not np.isfinite(s):
+        return "—"
+    if s < 1e-3:
+        return f"{s * 1e6:.0f} µs"
+    if s < 1.0:
+        return f"{s * 1e3:.1f} ms"
+    return f"{s:.2f} s"
+
+
+def markdown(results: dict[str, dict[str, dict[str, Any]]], meta: dict[str, Any]) -> str:
+    """Return the Markdown report: one table row per case and method."""
+    lines = [
+        "# pinchgrasp benchmark",
+        "",
+        f"{meta['mode']} run, {meta['machine']}; pinchgrasp {meta['pinchgrasp']}; "
+        f"drake: {meta['drake']}.",
+        "Every answer is checked by `common.verify` (success = verified). Batch times are the "
+        "batch wall time / B (so their median = p90 = mean). ratio = median / pinchgrasp loop "
+        "median (same case); compare batch rows with the loop's mean. "
+        "claimed-but-rejected: pinchgrasp said feasible, the verifier said no.",
+        "",
+        "| case | method | n | success | median | p90 | mean | problems/s | ratio | "
+        "claimed-but-rejected |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for label, per in results.items():
+        base = per.get("pg_loop", {}).get("median_s", float("nan"))
+        for m, s in per.items():
+            ratio = s["median_s"] / base if base and np.isfinite(base) else float("nan")
+            bad = s.get("claimed_not_verified")
+            lines.append(
+                f"| {label} | {m} | {s['n']} | {100 * s['success']:.1f}% | "
+                f"{fmt_time(s['median_s'])} | {fmt_time(s['p90_s'])} | {fmt_time(s['mean_s'])} | "
+                f"{s['per_s']:.3g} | "
+                f"{ratio:.3g} | {'—' if bad is None else bad} |"
+            )
+    mem = meta.get("memory")
+    if mem:
+        lines += [
+            "",
+            f"Memory ({mem['case']}, {mem['solves']} solves in batches of {mem['batch']}, all "
+            f"threads, {mem['wall_s']:.1f} s): VmRSS {mem['rss_before_mib']:.1f} MiB before, "
+            f"{mem['rss_after_warmup_mib']:.1f} MiB after the first batch, "
+            f"{mem['rss_end_mib']:.1f} MiB at the end (max {mem['rss_max_mib']:.1f} MiB).",
+        ]
+    lines += ["", "Methods: " + "; ".join(f"`{k}` = {v}" for k, v in METHODS.items()) + "."]
+    for note in meta.get("notes", []):
+        lines.append(f"- {note}")
+    return "\n".join(lines) + "\n"
+
+
+def plot(results: dict[str, dict[str, dict[str, Any]]], path: Path) -> None:
+    """Write success rate against median time per problem (log x), a marker per method/case."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    colours = {"pg_loop": "C0", "pg_batch1": "C2", "pg_batchN": "C1", "scipy": "C3", "drake": "C4"}
+    markers = {"dlr2": "o", "allegro": "s", "leap": "^", "ability": "D"}
+    fig, ax = plt.subplots(figsize=(11, 5.5))
+    for label, per in results.items():
+        hand, grasp, nf = label.split("/")
+        for m, s in per.items():
+            if not np.isfinite(s["median_s"]):
+                continue
+            filled = grasp == "pinch"
+            ax.scatter(
+                s["median_s"],
+                100 * s["success"],
+                marker=markers.get(hand, "x"),
+                s=40 if nf == "2f" else 90,
+                facecolors=colours[m] if filled else "none",
+                edgecolors=colours[m],
+                linewidths=1.4,
+                alpha=0.85,
+            )
+    ax.set_xscale("log")
+    ax.set_xlabel("median wall time per problem [s] (log scale)")
+    ax.set_ylabel("verified success rate [%]")
+    ax.set_title("Grasp solvers on the same reachable problems (common verifier)")
+    ax.grid(True, which="both", alpha=0.3)
+    lo = min(100 * s["success"] for per in results.values() for s in per.values())
+    ax.set_ylim(max(0.0, lo - 5.0), 101.5)
+    short = {
+        "pg_loop": "pinchgrasp solve loop, 1 thr",
+        "pg_batch1": "pinchgrasp batch, 1 thr",
+        "pg_batchN": "pinchgrasp batch, all thr",
+        "scipy": "SciPy paper (LM, FD)",
+        "drake": "Drake IK (SNOPT)",
+    }
+    h1 = [Line2D([], [], color=colours[m], marker="o", ls="", label=short[m]) for m in colours]
+    h2 = [
+        Line2D([], [], color="k", marker=mk, ls="", mfc="none", label=h)
+        for h, mk in markers.items()
+    ]
+    h3 = [
+        Line2D([], [], color="k", marker="o", ls="", label="filled: pinch"),
+        Line2D([], [], color="k", marker="o", ls="", mfc="none", label="hollow: precision"),
+        Line2D([], [], color="k", marker="o", ls="", ms=5, label="small: 2 fingers"),
+        Line2D([], [], color="k", marker="o", ls="", ms=9, label="large: 4 fingers"),
+    ]
+    kw: dict[str, Any] = {"fontsize": 8, "title_fontsize": 8}
+    fig.subplots_adjust(left=0.07, right=0.72, bottom=0.1, top=0.93)
+    fig.legend(handles=h1, loc="upper left", bbox_to_anchor=(0.735, 0.93), title="method", **kw)
+    fig.legend(handles=h2 + h3, loc="lower left", bbox_to_anchor=(0.735, 0.1), title="case", **kw)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark; see ``--help``."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes (< ~3 min on 2 cores)")
+    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "out")
+    ap.add_argument("--no-scipy", action="store_true", help="skip the SciPy version")
+    ap.add_argument("--no-drake", action="store_true", help="skip Drake")
+    ap.add_argument("--hands", nargs="+", help="subset of dlr2 allegro leap ability")
+    ap.add_argument(
+        "--replot", action="store_true", help="only redraw the PNG from <out>/results.json"
+    )
+    args = ap.parse_args(argv)
+    if args.replot:
+        data = json.loads((args.out / "results.json").read_text())
+        plot(data["results"], args.out / "success_vs_time.png")
+        return 0
+    cfg = QUICK if args.quick else FULL
+    if args.hands:
+        cfg.hands = tuple(args.hands)
+    args.out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    hands = common.load_hands(cfg.hands)
+    cases = common.make_cases(cfg.hands, cfg.counts)
+    use_drake = drake_ik.HAVE_DRAKE and not args.no_drake
+    notes = [
+        f"pinchgrasp: {cfg.n_pg} problems per case; SciPy: the first {cfg.n_scipy} of them "
+        f"(1 start + up to {cfg.scipy_restarts} restarts); Drake: the first {cfg.n_drake} "
+        f"(1 start + up to {cfg.drake_restarts} restarts).",
+        "SciPy and Drake restart only while the common verifier rejects their answer "
+        "(the verifier is their stopping test); pinchgrasp uses its own default options.",
+    ]
+    if not use_drake:
+        notes.append(
+            "Drake skipped: "
+            + (drake_ik.DRAKE_IMPORT_ERROR if not drake_ik.HAVE_DRAKE else "--no-drake")
+        )
+    raw: dict[str, Any] = {}
+    results: dict[str, dict[str, dict[str, Any]]] = {}
+    for case in cases:
+        hc = hands[case.hand]
+        problems = common.make_problems(hc, case, cfg.n_pg)
+        recs: dict[str, Record] = {}
+        recs["pg_loop"], sols = run_pg_loop(hc, problems)
+        recs["pg_batch1"], res1 = run_pg_batch(hc, problems, threads=1)
+        recs["pg_batchN"], _ = run_pg_batch(hc, problems, threads=None)
+        mismatch = sum(
+            bool(s.feasible) != bool(f) or not np.allclose(s.wrist, w, atol=1e-12)
+            for s, f, w in zip(sols, res1.feasible, res1.wrists)
+        )
+        if mismatch:
+            notes.append(
+                f"{case.label}: solve() loop and solve_batch differ on {mismatch} problems"
+            )
+        if not args.no_scipy and cfg.n_scipy:
+            recs["scipy"] = run_peer(scipy_paper, hc, problems[: cfg.n_scipy], cfg.scipy_restarts)
+        if use_drake and cfg.n_drake:
+            try:
+                recs["drake"] = run_peer(drake_ik, hc, problems[: cfg.n_drake], cfg.drake_restarts)
+            except RuntimeError as exc:  # parser rejected the URDF: skip this hand for Drake
+                notes.append(f"Drake skipped for {case.label}: {exc}")
+        results[case.label] = {m: r.summary() for m, r in recs.items()}
+        raw[case.label] = {
+            m: {"summary": r.summary(), "times_s": r.times, "ok": r.ok, "failures": r.failures}
+            for m, r in recs.items()
+        }
+        line = ", ".join(
+            f"{m} {100 * s['success']:.0f}% {fmt_time(s['median_s'])}"
+            for m, s in results[case.label].items()
+        )
+        print(f"[{time.perf_counter() - t_start:6.1f} s] {case.label}: {line}", flush=True)
+        for m, r in recs.items():
+            for f in r.failures:
+                if f.startswith("FEASIBLE BUT REJECTED"):
+                    notes.append(f"{case.label} {m}: {f}")
+    mem_case = common.make_cases(cfg.hands[:1], (2,), ("pinch",))[0]
+    memory = memory_run(hands[mem_case.hand], mem_case, cfg.mem_total, cfg.mem_batch)
+    meta = {
+        "mode": "quick" if args.quick else "full",
+        "machine": (
+            f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+        ),
+        "pinchgrasp": pg.__version__,
+        "drake": _drake_version() if use_drake else "not used",
+        "memory": memory,
+        "notes": notes,
+        "config": cfg.__dict__,
+        "total_wall_s": time.perf_counter() - t_start,
+    }
+    md = markdown(results, meta)
+    (args.out / "results.md").write_text(md)
+    (args.out / "results.json").write_text(
+        json.dumps({"meta": meta, "results": results, "raw": raw}, indent=1)
+    )
+    plot(results, args.out / "success_vs_time.png")
+    print(md)
+    print(f"wrote {args.out}/results.md, results.json, success_vs_time.png "
+          f"({meta['total_wall_s']:.0f} s)")  # fmt: skip
+    return 0
+
+
+def _drake_version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("drake")
+    except Exception:  # noqa: BLE001 - only for the report
+        return "unknown"
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
