@@ -11,7 +11,9 @@ use std::sync::OnceLock;
 
 use arbitrary::Arbitrary;
 use grasp_core::generate::reachable;
-use grasp_core::{solve, verify, GraspProblem, GraspType, Hand, Initial, SolveOptions};
+use grasp_core::{
+    solve, verify, GraspProblem, GraspType, Hand, Initial, SolveOptions, Termination,
+};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rand::SeedableRng;
@@ -88,6 +90,8 @@ enum Scene {
         renormalise: bool,
         /// Start at the configuration the problem was read off.
         start_at_answer: bool,
+        /// Hold the wrist where the problem was read off.
+        fix_at_answer: bool,
         /// Replace this contact's finger name by an unknown one.
         unknown: Option<u8>,
     },
@@ -124,6 +128,8 @@ struct Options {
     sharpness_growth: Option<Num>,
     exponent_cap: Option<Num>,
     lambda_initial: Option<Num>,
+    /// Skip the reach certificate.
+    no_precheck: bool,
     max_restarts: u8,
     max_iterations: u8,
     stage_iterations: u8,
@@ -138,6 +144,7 @@ impl Options {
             max_iterations: usize::from(self.max_iterations % 41),
             stage_iterations: usize::from(self.stage_iterations % 21),
             max_stages: usize::from(self.max_stages % 5),
+            precheck_reach: !self.no_precheck,
             ..SolveOptions::default()
         };
         let set = |field: &mut f64, v: Option<Num>| {
@@ -173,6 +180,13 @@ struct Input {
     seed: u64,
 }
 
+/// `FUZZ_STATS=1` prints one line per solve that ran, to see how often inputs
+/// get past validation and how often they verify.
+fn stats() -> bool {
+    static STATS: OnceLock<bool> = OnceLock::new();
+    *STATS.get_or_init(|| std::env::var_os("FUZZ_STATS").is_some())
+}
+
 const NAMES: [&str; 5] = ["thumb", "index", "middle", "ring", "pinky"];
 
 fn hand() -> &'static Hand {
@@ -186,6 +200,11 @@ struct Built {
     fingers: Vec<&'static str>,
     grasp: Vec<GraspType>,
     initial: Initial,
+    /// The wrist pose to hold, if any.
+    fixed_wrist: Option<Isometry3<f64>>,
+    /// A generated problem left as generated (not perturbed, names kept): it
+    /// is reachable by construction, so no certificate may call it unreachable.
+    pristine: bool,
 }
 
 fn grasp_of(precision: bool) -> GraspType {
@@ -201,11 +220,11 @@ fn normalised(v: [f64; 3]) -> [f64; 3] {
     (n / n.norm()).into()
 }
 
-fn build(hand: &Hand, scene: &Scene) -> Built {
+fn build(hand: &Hand, scene: &Scene) -> Option<Built> {
     match scene {
         Scene::Raw(contacts) => {
             let contacts = &contacts[..contacts.len().min(6)];
-            Built {
+            Some(Built {
                 points: contacts.iter().map(|c| c.point.map(Num::get)).collect(),
                 normals: contacts
                     .iter()
@@ -224,7 +243,9 @@ fn build(hand: &Hand, scene: &Scene) -> Built {
                     .collect(),
                 grasp: contacts.iter().map(|c| grasp_of(c.precision)).collect(),
                 initial: Initial::default(),
-            }
+                fixed_wrist: None,
+                pristine: false,
+            })
         }
         Scene::Generated {
             seed,
@@ -233,6 +254,7 @@ fn build(hand: &Hand, scene: &Scene) -> Built {
             perturb,
             renormalise,
             start_at_answer,
+            fix_at_answer,
             unknown,
         } => {
             let fingers: Vec<usize> = fingers
@@ -244,7 +266,8 @@ fn build(hand: &Hand, scene: &Scene) -> Built {
                 .map(|i| grasp_of(precision.get(i).copied().unwrap_or(false)))
                 .collect();
             let mut rng = ChaCha8Rng::seed_from_u64(*seed);
-            let g = reachable(hand, &fingers, &grasp, &mut rng);
+            // An empty finger list is refused (an error, not a panic).
+            let g = reachable(hand, &fingers, &grasp, &mut rng).ok()?;
             let (mut points, mut normals) = (g.points, g.normals);
             let n = points.len();
             for p in perturb.iter().take(8) {
@@ -262,11 +285,14 @@ fn build(hand: &Hand, scene: &Scene) -> Built {
             if *renormalise {
                 normals = normals.into_iter().map(normalised).collect();
             }
+            let mut pristine = perturb.is_empty();
             let mut names: Vec<&'static str> = fingers.iter().map(|&f| NAMES[f]).collect();
             if let (Some(u), false) = (unknown, names.is_empty()) {
+                pristine = false;
                 let i = usize::from(*u) % names.len();
                 names[i] = NAMES[4];
             }
+            let fixed_wrist = fix_at_answer.then_some(g.wrist);
             let initial = if *start_at_answer {
                 Initial {
                     wrist: Some(g.wrist),
@@ -275,13 +301,15 @@ fn build(hand: &Hand, scene: &Scene) -> Built {
             } else {
                 Initial::default()
             };
-            Built {
+            Some(Built {
                 points,
                 normals,
                 fingers: names,
                 grasp,
                 initial,
-            }
+                fixed_wrist,
+                pristine,
+            })
         }
     }
 }
@@ -321,7 +349,9 @@ fn check_feasible(
 
 fuzz_target!(|input: Input| {
     let hand = hand();
-    let built = build(hand, &input.scene);
+    let Some(built) = build(hand, &input.scene) else {
+        return;
+    };
     let grasp = match input.single_grasp {
         Some(p) => vec![grasp_of(p)],
         None => built.grasp.clone(),
@@ -331,8 +361,16 @@ fuzz_target!(|input: Input| {
     else {
         return;
     };
-    if let Some(w) = &input.fixed_wrist {
-        match problem.clone().with_fixed_wrist(w.isometry()) {
+    let mut pristine = built.pristine;
+    let fixed = match (&input.fixed_wrist, built.fixed_wrist) {
+        (Some(w), _) => {
+            pristine = false;
+            Some(w.isometry())
+        }
+        (None, answer) => answer,
+    };
+    if let Some(w) = fixed {
+        match problem.clone().with_fixed_wrist(w) {
             Ok(p) => problem = p,
             Err(_) => return,
         }
@@ -350,7 +388,39 @@ fuzz_target!(|input: Input| {
     };
     assert_eq!(sol.dofs.len(), hand.n_dofs());
     assert_eq!(sol.contacts.len(), problem.contacts().len());
-    assert_eq!(sol.feasible, sol.termination.was_successful());
+    assert_eq!(
+        sol.feasible,
+        sol.termination.was_successful(),
+        "termination {:?} with feasible = {}: {}",
+        sol.termination,
+        sol.feasible,
+        sol.reason(hand, &options)
+    );
+    if sol.termination == Termination::Unreachable {
+        // The certificate must be sound: without it, the solve cannot verify.
+        let unchecked = SolveOptions {
+            precheck_reach: false,
+            ..options
+        };
+        if let Ok(again) = solve(hand, &problem, &unchecked, &initial, input.seed) {
+            assert!(
+                !again.feasible,
+                "certified unreachable ({}), yet a solve without the check verifies",
+                sol.reason(hand, &options)
+            );
+        }
+    }
+    if pristine {
+        assert_ne!(
+            sol.termination,
+            Termination::Unreachable,
+            "a generated (reachable) problem was certified unreachable: {}",
+            sol.reason(hand, &options)
+        );
+    }
+    if stats() {
+        eprintln!("STAT solved feasible={}", sol.feasible);
+    }
     if sol.feasible {
         check_feasible(hand, &problem, &options, &sol);
     } else {

@@ -36,7 +36,9 @@ fn exercise(hand: &Hand, seed: u64) {
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for grasp in [GraspType::Pinch, GraspType::Precision] {
-        let g = reachable(hand, &[0], &[grasp], &mut rng);
+        let Ok(g) = reachable(hand, &[0], &[grasp], &mut rng) else {
+            continue;
+        };
         let Ok(problem) = GraspProblem::new(hand, &g.points, &g.normals, &["f"], &[grasp]) else {
             continue;
         };

@@ -16,6 +16,9 @@ use crate::problem::{GraspProblem, GraspType};
 use crate::solution::Solution;
 use crate::solve::{solve, Initial};
 
+/// Largest accepted thread count of a batch.
+pub const MAX_THREADS: usize = 1024;
+
 /// One problem of a batch, as raw input (validated per slot).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchProblem {
@@ -90,6 +93,10 @@ pub fn solve_batch(
         Some(0) => Err(Error::InvalidOption {
             option: "threads",
             message: "must be >= 1".into(),
+        }),
+        Some(n) if n > MAX_THREADS => Err(Error::InvalidOption {
+            option: "threads",
+            message: format!("{n} exceeds the limit of {MAX_THREADS}"),
         }),
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()

@@ -58,6 +58,6 @@ pub use options::SolveOptions;
 pub use problem::{Contact, GraspProblem, GraspType};
 pub use reach::Unreachability;
 pub use solution::{ContactReport, LimitViolation, Solution, Termination};
-pub use solve::{solve, Initial};
+pub use solve::{solve, Initial, MAX_VARIABLES};
 pub use verify::{verify, Verification};
 pub use wrist_limits::{ApproachCone, WristBox};

@@ -54,6 +54,8 @@ impl LmWorkspace {
 
 /// The fixed context of a solve.
 pub(crate) struct Context<'a> {
+    /// When set, LM stages stop at this instant (the solve's time budget).
+    pub(crate) deadline: Option<std::time::Instant>,
     pub(crate) hand: &'a Hand,
     pub(crate) problem: &'a GraspProblem,
     pub(crate) options: &'a SolveOptions,
@@ -96,6 +98,9 @@ pub(crate) fn run_stage(
     let n = ctx.layout.n_vars;
     let mut nu = 2.0;
     for iter in 1..=max_iters {
+        if ctx.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return (StageEnd::Done, iter - 1);
+        }
         let solved = damped_solve(
             &ws.current,
             &ctx.layout.first,

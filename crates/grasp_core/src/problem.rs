@@ -76,6 +76,10 @@ pub struct GraspProblem {
     pub(crate) rest: Option<Vec<f64>>,
 }
 
+/// Largest accepted contact coordinate (m): beyond it the rounding of `f64`
+/// positions (~1e-16 relative) approaches the micrometres a tolerance needs.
+pub const MAX_COORDINATE: f64 = 1e6;
+
 /// Tolerance on the length of a given normal before it is refused (it is
 /// renormalised within it).
 pub const NORMAL_LENGTH_TOLERANCE: f64 = 1e-3;
@@ -135,6 +139,15 @@ impl GraspProblem {
         if points.iter().flatten().any(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
                 what: "points".into(),
+            });
+        }
+        if points.iter().flatten().any(|v| v.abs() > MAX_COORDINATE) {
+            return Err(Error::InvalidOption {
+                option: "points",
+                message: format!(
+                    "a coordinate beyond {MAX_COORDINATE:e} m from the world origin: too far for \
+                     millimetre tolerances in double precision (move the world origin nearer)"
+                ),
             });
         }
         if normals.iter().flatten().any(|v| !v.is_finite()) {

@@ -29,6 +29,10 @@ const FIRST_DIRECTION_WEIGHT: f64 = 0.15;
 /// Range of that weight drawn for restarts, for diversity.
 const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 
+/// Largest number of unknowns (wrist, DOF, slides) of one solve: its dense
+/// buffers take about `3 · 8 · n²` bytes (100 MB at the limit).
+pub const MAX_VARIABLES: usize = 2048;
+
 /// A start given by the caller (as when a grasp is tracked or refined online).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Initial {
@@ -99,7 +103,18 @@ pub fn solve(
     }
     let started = Instant::now();
     let layout = Layout::new(hand, problem);
+    if layout.n_vars > MAX_VARIABLES {
+        return Err(Error::InvalidOption {
+            option: "hand",
+            message: format!(
+                "{} unknowns exceed the solver's limit of {MAX_VARIABLES} (memory grows as the \
+                 square, time as the cube of the unknowns)",
+                layout.n_vars
+            ),
+        });
+    }
     let ctx = Context {
+        deadline: options.time_budget.map(|b| started + b),
         hand,
         problem,
         options,
@@ -134,8 +149,8 @@ pub fn solve(
         let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
         let (found, used) = run_start(&ctx, ws, &mut x);
         iterations += used;
-        let is_better = best.as_ref().is_none_or(|b| found.violation < b.violation);
         let verified = found.verification.feasible();
+        let is_better = verified || best.as_ref().is_none_or(|b| found.violation < b.violation);
         if is_better {
             best = Some(found);
         }
@@ -185,10 +200,11 @@ fn finish(
         .collect();
     Solution {
         feasible,
-        termination: if feasible {
-            Termination::Verified
-        } else {
-            termination
+        // The termination follows the answer returned, never the other way round.
+        termination: match (feasible, termination) {
+            (true, _) => Termination::Verified,
+            (false, Termination::Verified) => Termination::RestartsExhausted,
+            (false, t) => t,
         },
         wrist: c.wrist,
         joints,

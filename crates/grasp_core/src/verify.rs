@@ -46,11 +46,15 @@ impl Verification {
             && self.approach_violation <= APPROACH_TOLERANCE
     }
 
-    /// How far from feasible, in units of the tolerances (0 when feasible):
-    /// used to rank infeasible answers.
+    /// How far from feasible, in units of the tolerances: 0 exactly when
+    /// feasible, positive otherwise (infinite when a figure is NaN). Ranks
+    /// infeasible answers.
     #[must_use]
     pub fn violation(&self, options: &SolveOptions) -> f64 {
-        let mut worst: f64 = 0.0;
+        if self.feasible() {
+            return 0.0;
+        }
+        let mut worst: f64 = f64::MIN_POSITIVE;
         for c in &self.contacts {
             worst = worst.max(c.position_error / options.position_tolerance - 1.0);
             let orientation = match c.grasp {
@@ -68,7 +72,18 @@ impl Verification {
         for v in &self.limit_violations {
             worst = worst.max(((v.value - v.upper).max(v.lower - v.value)) / 1e-3);
         }
-        worst.max(0.0)
+        // `f64::max` skips NaN: a NaN figure must not look like a near miss.
+        let nan = self
+            .contacts
+            .iter()
+            .any(|c| c.position_error.is_nan() || c.axis_dot.is_nan() || c.pad_dot.is_nan())
+            || self.wrist_box_violation.is_nan()
+            || self.approach_violation.is_nan();
+        if nan {
+            f64::INFINITY
+        } else {
+            worst
+        }
     }
 }
 

@@ -87,3 +87,49 @@ fn mid_configuration_overflows_for_huge_limits() {
     );
     hand.link_poses(&q).unwrap();
 }
+
+/// Bug: `solve` discarded a start that verified and returned an earlier,
+/// unverified candidate labelled `Termination::Verified` (so
+/// `feasible == false` while `termination.was_successful()`; Python:
+/// `sol.termination == "verified"`, `sol.feasible == False`, reason "... stopped:
+/// verified"). The best candidate is replaced only when `found.violation <
+/// best.violation`, and `Verification::violation` is 0 for some infeasible
+/// configurations: here `pad · n == pad_max_dot` exactly (the pad check is
+/// strict, `pad_dot < pad_max_dot`), likewise a NaN error, which `f64::max`
+/// drops. A later start that verifies also has violation 0, is "not better",
+/// and is thrown away. Found by the `solve` fuzz target; this reproducer is a
+/// plain generated problem with `pad_max_dot = -1`.
+#[test]
+fn solve_discards_verified_start_and_reports_infeasible_as_verified() {
+    let hand = Hand::dlr_hand2();
+    let index = hand.finger_index("index").unwrap();
+    let options = SolveOptions {
+        pad_max_dot: -1.0,
+        max_restarts: 2,
+        ..SolveOptions::default()
+    };
+    for seed in [76, 81, 134, 230] {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let g = reachable(&hand, &[index], &[GraspType::Pinch], &mut rng).unwrap();
+        let problem = GraspProblem::new(
+            &hand,
+            &g.points,
+            &g.normals,
+            &["index"],
+            &[GraspType::Pinch],
+        )
+        .unwrap();
+        let sol = grasp_core::solve(&hand, &problem, &options, &Initial::default(), seed).unwrap();
+        let reason = sol.reason(&hand, &options);
+        assert_eq!(
+            sol.feasible,
+            sol.termination.was_successful(),
+            "seed {seed}: feasible {} but termination {:?}: {reason}",
+            sol.feasible,
+            sol.termination
+        );
+        // A start verified (that is how the termination became Verified): its
+        // configuration must be the answer.
+        assert!(sol.feasible, "seed {seed}: {reason}");
+    }
+}

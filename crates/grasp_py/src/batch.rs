@@ -302,6 +302,12 @@ pub(crate) fn solve_batch(
     let options: SolveOptions = options.map(|o| o.inner).unwrap_or_default();
     let pool = match threads {
         Some(0) => return Err(option_error("threads", "must be >= 1 (None: all cores)").into()),
+        Some(n) if n > grasp_core::batch::MAX_THREADS => {
+            let limit = grasp_core::batch::MAX_THREADS;
+            return Err(
+                option_error("threads", format!("{n} exceeds the limit of {limit}")).into(),
+            );
+        }
         Some(n) => Some(
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)

@@ -120,3 +120,15 @@ pub(crate) fn count(value: i128, what: &'static str) -> Result<usize, PyGraspErr
     usize::try_from(value)
         .map_err(|_| option_error(what, format!("must be an integer >= 0, got {value}")))
 }
+
+/// A 3-vector array-like.
+///
+/// # Errors
+/// `ShapeError` naming `what` for another shape.
+pub(crate) fn vec3(obj: &Bound<'_, PyAny>, what: &str) -> Result<[f64; 3], PyGraspError> {
+    let (shape, values) = read_array(obj, what, "(3,)")?;
+    <[f64; 3]>::try_from(values.as_slice())
+        .ok()
+        .filter(|_| shape == [3])
+        .ok_or_else(|| shape_error(what, "(3,)", shape_str(&shape)))
+}

@@ -3,6 +3,9 @@
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 
+use crate::conv::{rows3, vec3};
+use crate::errors::shape_error;
+
 /// Contact geometry of one finger, in the frame of its distal link.
 ///
 /// The distal link is a cylinder of radius `radius` around the segment from
@@ -26,20 +29,29 @@ impl PyFingerSpec {
     fn new(
         name: String,
         link: String,
-        segment: ([f64; 3], [f64; 3]),
-        pad: [f64; 3],
+        segment: &Bound<'_, PyAny>,
+        pad: &Bound<'_, PyAny>,
         radius: f64,
-    ) -> Self {
-        Self {
+    ) -> PyResult<Self> {
+        let ends = rows3(segment, "segment")?;
+        let [start, end] = ends.as_slice() else {
+            return Err(shape_error(
+                "segment",
+                "(2, 3): start and end",
+                format!("({}, 3)", ends.len()),
+            )
+            .into());
+        };
+        Ok(Self {
             inner: grasp_core::FingerSpec::new(
                 name,
                 link,
-                Vector3::from(segment.0),
-                Vector3::from(segment.1),
-                Vector3::from(pad),
+                Vector3::from(*start),
+                Vector3::from(*end),
+                Vector3::from(vec3(pad, "pad")?),
                 radius,
             ),
-        }
+        })
     }
 
     /// Unique finger name.

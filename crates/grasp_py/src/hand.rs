@@ -88,6 +88,13 @@ impl PyHand {
         sidecar: Option<PathBuf>,
     ) -> PyResult<Self> {
         let fingers = fingers.map(|f| specs(&f));
+        if !path.is_file() {
+            return Err(PyGraspError(Error::Io {
+                path: path.display().to_string(),
+                message: "no such file".into(),
+            })
+            .into());
+        }
         let hand = run(py, move || match (fingers, sidecar) {
             (Some(f), _) => Hand::from_urdf_file(&path, f),
             (None, Some(s)) => Hand::from_sidecar_file(&s, Some(&path)),
