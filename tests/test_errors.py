@@ -300,7 +300,7 @@ def test_missing_files(tmp_path: Path) -> None:
         pg.Hand.from_urdf(tmp_path / "missing.urdf", [SPEC])
     with raises(pg.HandFileError, "missing.hand.toml"):
         pg.Hand.from_sidecar(tmp_path / "missing.hand.toml")
-    with raises(pg.SidecarError, "missing2.hand.toml"):
+    with raises(pg.HandFileError, "missing2.urdf"):
         pg.Hand.from_urdf(tmp_path / "missing2.urdf")
 
 
