@@ -122,3 +122,16 @@ def check_solution(
     for joint, value in sol.joints.items():
         lower, upper = limits[joint]
         assert lower - 1e-9 <= value <= upper + 1e-9, (joint, value, lower, upper)
+
+
+def solve_generated(hand: pg.Hand, problem: dict, seed: int, **kwargs: object) -> pg.Solution:
+    """Solve a problem dict of `pg.generate_problem` with its fingers and grasp types."""
+    return pg.solve(
+        hand,
+        problem["points"],
+        problem["normals"],
+        fingers=problem["fingers"],
+        grasp=problem["grasp"],
+        seed=seed,
+        **kwargs,  # type: ignore[arg-type]
+    )

@@ -10,7 +10,7 @@ import pytest
 
 import pinchgrasp as pg
 
-from conftest import THIRD_PARTY_KEYS, check_solution, load_third_party
+from conftest import THIRD_PARTY_KEYS, check_solution, load_third_party, solve_generated
 
 SEEDS = range(6)
 DLR_SETS = [
@@ -18,18 +18,6 @@ DLR_SETS = [
     ["thumb", "index", "middle"],
     ["thumb", "index", "middle", "ring"],
 ]
-
-
-def solve_generated(hand: pg.Hand, problem: dict, seed: int, **kwargs: object) -> pg.Solution:
-    return pg.solve(
-        hand,
-        problem["points"],
-        problem["normals"],
-        fingers=problem["fingers"],
-        grasp=problem["grasp"],
-        seed=seed,
-        **kwargs,  # type: ignore[arg-type]
-    )
 
 
 def check_generated(hand: pg.Hand, problem: dict, sol: pg.Solution) -> None:

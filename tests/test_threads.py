@@ -16,6 +16,8 @@ import pytest
 
 import pinchgrasp as pg
 
+from conftest import solve_generated
+
 FINGERS = ["thumb", "index", "middle", "ring"]
 N_PROBLEMS = 50
 SEED = 1234
@@ -40,15 +42,7 @@ def problems(dlr: pg.Hand) -> list[dict[str, Any]]:
 
 def solve_one(hand: pg.Hand, problem: dict[str, Any], i: int) -> pg.Solution:
     # solve_batch gives problem i the seed SEED + i; use the same here.
-    return pg.solve(
-        hand,
-        problem["points"],
-        problem["normals"],
-        fingers=problem["fingers"],
-        grasp=problem["grasp"],
-        seed=SEED + i,
-        options=OPTIONS,
-    )
+    return solve_generated(hand, problem, SEED + i, options=OPTIONS)
 
 
 Key = tuple[bytes, tuple[tuple[str, bytes], ...], bytes, bool, int, int]
