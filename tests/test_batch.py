@@ -2,6 +2,13 @@
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -74,3 +81,41 @@ def test_bad_batch_arguments(dlr: pg.Hand) -> None:
         pg.solve_batch(dlr, points, normals, threads=0)
     with pytest.raises(pg.ShapeError, match="one per problem"):
         pg.solve_batch(dlr, points, normals, fingers=[FINGERS])
+
+
+def test_ctrl_c_stops_a_long_batch_promptly(tmp_path: Path) -> None:
+    # A batch of about 10 s (unreachable sets with the reach pre-check off spend every
+    # restart), interrupted after it has started: KeyboardInterrupt well before the end.
+    script = tmp_path / "long_batch.py"
+    script.write_text(
+        textwrap.dedent(
+            """
+            import sys, time
+            import numpy as np
+            import pinchgrasp as pg
+            hand = pg.Hand.dlr_hand2()
+            p = pg.generate_problem(hand, ["thumb", "index"], seed=0, reachable=False)
+            points = np.repeat(p["points"][None], 4000, axis=0)
+            normals = np.repeat(p["normals"][None], 4000, axis=0)
+            opts = pg.SolveOptions(precheck_reach=False)
+            print("start", flush=True)
+            try:
+                pg.solve_batch(hand, points, normals, fingers=p["fingers"], options=opts)
+            except KeyboardInterrupt:
+                print("interrupted", flush=True)
+                sys.exit(3)
+            print("finished", flush=True)
+            """
+        )
+    )
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(0.5)
+    sent = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    waited = time.perf_counter() - sent
+    assert proc.returncode == 3, out
+    assert "interrupted" in out
+    assert waited < 3.0, f"took {waited:.2f} s to stop"
