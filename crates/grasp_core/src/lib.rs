@@ -15,7 +15,7 @@
 //! joint exponential ones ([`penalty`]); their sum is minimised as nonlinear
 //! least squares by Levenberg-Marquardt with analytic Jacobians (`kinematics`,
 //! `residuals`), the penalties increasing stage by stage. Every answer is
-//! re-checked by [`verify`], independently of the penalty value, on the
+//! re-checked by [`verify()`], independently of the penalty value, on the
 //! configuration clamped into the joint limits.
 //!
 //! Units: metres and radians throughout.

@@ -91,7 +91,7 @@ pub struct LimitViolation {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
     /// True only when every contact report is ok and every joint is within its
-    /// limits (DOF clamped, mimic joints checked), by [`crate::verify`].
+    /// limits (DOF clamped, mimic joints checked), by [`crate::verify()`].
     pub feasible: bool,
     /// Why the solve stopped.
     pub termination: Termination,
