@@ -37,6 +37,7 @@ pub mod problem;
 pub mod reach;
 mod refine;
 mod residuals;
+mod schur;
 pub mod sidecar;
 pub mod solution;
 mod solve;

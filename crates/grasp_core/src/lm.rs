@@ -34,6 +34,8 @@ pub(crate) struct LmWorkspace {
     pub(crate) candidate: NormalEquations,
     pub(crate) factor: Vec<f64>,
     pub(crate) step: Vec<f64>,
+    /// Scratch of the block elimination (`schur`).
+    pub(crate) ys: Vec<f64>,
     pub(crate) trial: State,
     pub(crate) evaluator: Evaluator,
 }
@@ -46,6 +48,7 @@ impl LmWorkspace {
             candidate: NormalEquations::new(n),
             factor: vec![0.0; n * n],
             step: vec![0.0; n],
+            ys: vec![0.0; crate::schur::scratch_len(n)],
             trial: state.clone(),
             evaluator: Evaluator::new(hand),
         }
@@ -101,13 +104,7 @@ pub(crate) fn run_stage(
         if ctx.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             return (StageEnd::Done, iter - 1);
         }
-        let solved = damped_solve(
-            &ws.current,
-            &ctx.layout.first,
-            *lambda,
-            &mut ws.factor,
-            &mut ws.step,
-        );
+        let solved = solve_normal_equations(ctx, ws, *lambda);
         if !solved {
             *lambda *= nu;
             nu *= 2.0;
@@ -146,6 +143,28 @@ pub(crate) fn run_stage(
         }
     }
     (StageEnd::Done, max_iters)
+}
+
+/// The damped step into `ws.step`: by block elimination when the layout is an
+/// arrowhead, else by the envelope Cholesky. False when not positive definite.
+pub(crate) fn solve_normal_equations(ctx: &Context<'_>, ws: &mut LmWorkspace, lambda: f64) -> bool {
+    match &ctx.layout.blocks {
+        Some(blocks) => crate::schur::arrowhead_solve(
+            &ws.current,
+            blocks,
+            lambda,
+            DIAGONAL_FLOOR,
+            &mut ws.ys,
+            &mut ws.step,
+        ),
+        None => damped_solve(
+            &ws.current,
+            &ctx.layout.first,
+            lambda,
+            &mut ws.factor,
+            &mut ws.step,
+        ),
+    }
 }
 
 /// `½ δᵀ(λ D δ − Jᵀr)`: the decrease the damped linear model predicts.

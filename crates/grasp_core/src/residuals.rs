@@ -91,6 +91,8 @@ pub(crate) struct Layout {
     pub(crate) contact_cols: Vec<ContactColumns>,
     /// First structurally non-zero column of each row of the normal matrix.
     pub(crate) first: Vec<usize>,
+    /// The arrowhead blocks, when no DOF is shared between contacts' fingers.
+    pub(crate) blocks: Option<crate::schur::Blocks>,
     /// DOF held at a value (equal limits, held joints, DOF that move no contact's finger).
     pub(crate) frozen: Vec<bool>,
     /// The value of each frozen DOF (rad or m).
@@ -211,6 +213,7 @@ impl Layout {
             wrist_var,
             slide_var,
             contact_cols,
+            blocks: crate::schur::Blocks::from_envelope(&first, wrist_var),
             first,
             frozen,
             frozen_value,
