@@ -125,9 +125,8 @@ def test_chain_at_the_link_limit_loads() -> None:
 def test_solve_on_a_long_chain_is_bounded() -> None:
     """One LM iteration on a 1000-DOF finger: dense (n x n) normal equations, O(n^3) per step.
 
-    Measured ~0.3 s and ~25 MiB here; 2000 DOF took ~3 s. A 20 000-DOF finger (which loads,
-    see above) would need about 3 x 3.2 GB of buffers and hours per iteration: there is no
-    cap on the DOF count of a solve (reported; no test runs it).
+    Measured ~0.3 s and ~25 MiB here; 2000 DOF took ~3 s. Larger hands are refused by the
+    solver's cap on unknowns (see the next test).
     """
     n = 1000
     hand = _build(chain_urdf(n), [tip_spec(n)])
@@ -146,6 +145,20 @@ def test_solve_on_a_long_chain_is_bounded() -> None:
     )
     assert sol.iterations <= 1
     assert elapsed < 15.0, elapsed
+
+
+def test_solve_refuses_more_unknowns_than_its_cap() -> None:
+    """A 3000-DOF finger loads, but a solve would need ~200 MB and minutes per iteration."""
+    n = 3000
+    hand = _build(chain_urdf(n), [tip_spec(n)])
+    with pytest.raises(pg.OptionError, match="unknowns exceed"):
+        pg.solve(
+            hand,
+            [[0.3 * n * 1e-3, 0.0, 0.9 * n * 1e-3]],
+            [[0.0, 0.0, 1.0]],
+            fingers=["f"],
+            grasp="precision",
+        )
 
 
 def tiny_batch(hand: pg.Hand, n: int) -> tuple[np.ndarray, np.ndarray]:
