@@ -92,7 +92,7 @@ pub(crate) struct Layout {
     /// First structurally non-zero column of each row of the normal matrix.
     pub(crate) first: Vec<usize>,
     /// The arrowhead blocks, when no DOF is shared between contacts' fingers.
-    pub(crate) blocks: Option<crate::schur::Blocks>,
+    pub(crate) blocks: Option<crate::schur::Arrowhead>,
     /// DOF held at a value (equal limits, held joints, DOF that move no contact's finger).
     pub(crate) frozen: Vec<bool>,
     /// The value of each frozen DOF (rad or m).
@@ -142,6 +142,7 @@ impl Layout {
             }
         }
         let wrist_var = next;
+        let n_shared = users.iter().filter(|&&u| u > 1).count();
         let n_vars = next + WRIST_VARS;
         let wrist_free = problem.fixed_wrist.is_none();
         let contact_cols: Vec<ContactColumns> = problem
@@ -213,7 +214,7 @@ impl Layout {
             wrist_var,
             slide_var,
             contact_cols,
-            blocks: crate::schur::Blocks::from_envelope(&first, wrist_var),
+            blocks: crate::schur::Arrowhead::from_envelope(&first, wrist_var - n_shared),
             first,
             frozen,
             frozen_value,

@@ -21,29 +21,33 @@
 // Dense kernels over several arrays at once: index loops are the clear form.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{Cholesky, Matrix6, Vector6};
-
-use crate::residuals::{NormalEquations, WRIST_VARS};
+use crate::residuals::NormalEquations;
 
 /// Largest block handled here (a finger's own DOF plus its slide); larger ones
 /// take the envelope path.
 pub(crate) const MAX_BLOCK: usize = 12;
+/// Largest global part (the six wrist unknowns plus DOF shared between contacts'
+/// fingers, such as a URDF's own wrist joints).
+pub(crate) const MAX_GLOBAL: usize = 16;
 
-/// The block structure of a layout: `(start, len)` of each block before the wrist.
+/// The block structure of a layout: `(start, len)` of each block before the
+/// global part `[global, n)`.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) struct Blocks {
+pub(crate) struct Arrowhead {
     pub(crate) blocks: Vec<(usize, usize)>,
-    /// Index of the first wrist unknown (`n − 6`).
-    pub(crate) wrist: usize,
+    /// Index of the first global unknown.
+    pub(crate) global: usize,
+    /// Number of unknowns.
+    pub(crate) n: usize,
 }
 
-impl Blocks {
-    /// The blocks from the envelope `first` (row `i` is zero left of `first[i]`),
-    /// or `None` when some row before the wrist reaches outside its block
-    /// (DOF shared between contacts) or a block is too large.
-    pub(crate) fn from_envelope(first: &[usize], wrist: usize) -> Option<Self> {
+impl Arrowhead {
+    /// The blocks from the envelope `first` (row `i` is zero left of `first[i]`)
+    /// with the global part starting at `global`, or `None` when some row before
+    /// it reaches outside its block, or a block or the global part is too large.
+    pub(crate) fn from_envelope(first: &[usize], global: usize) -> Option<Self> {
         let mut blocks: Vec<(usize, usize)> = Vec::new();
-        for (i, &f) in first.iter().enumerate().take(wrist) {
+        for (i, &f) in first.iter().enumerate().take(global) {
             if f == i {
                 blocks.push((i, 1));
             } else {
@@ -54,54 +58,54 @@ impl Blocks {
                 last.1 += 1;
             }
         }
-        if blocks.iter().any(|b| b.1 > MAX_BLOCK) || first.len() != wrist + WRIST_VARS {
+        let n = first.len();
+        if blocks.iter().any(|b| b.1 > MAX_BLOCK) || n < global || n - global > MAX_GLOBAL {
             return None;
         }
-        Some(Self { blocks, wrist })
+        Some(Self { blocks, global, n })
     }
 }
 
-/// Scratch values kept per block: `Y` (len × 6), `y` (len), `L` (len × len).
+/// Scratch values kept per block: `Y` (len × g), `y` (len), `L` (len × len).
 fn block_storage(len: usize) -> usize {
-    len * (WRIST_VARS + 1) + len * len
+    len * (MAX_GLOBAL + 1) + len * len
 }
 
 /// Size of the scratch buffer `ys` for `n` unknowns.
 pub(crate) fn scratch_len(n: usize) -> usize {
-    n * (WRIST_VARS + 1 + MAX_BLOCK)
+    n * (MAX_GLOBAL + 1 + MAX_BLOCK)
 }
 
 /// Solves `(JᵀJ + λD) δ = −Jᵀr` as in `lm::damped_solve`; false when not positive definite.
 pub(crate) fn arrowhead_solve(
     eq: &NormalEquations,
-    layout: &Blocks,
+    layout: &Arrowhead,
     lambda: f64,
     floor: f64,
     ys: &mut [f64],
     step: &mut [f64],
 ) -> bool {
-    let n = layout.wrist + WRIST_VARS;
-    let w = layout.wrist;
+    let n = layout.n;
+    let w = layout.global;
+    let g = n - w;
     let damped = |i: usize| {
         let d = eq.jtj[i * n + i];
         d + lambda * d.max(floor)
     };
-    // S and its right-hand side as fixed arrays (lower triangle of S), so that the
-    // 6-wide loops below are unrolled without bounds checks.
-    let mut s = [[0.0; WRIST_VARS]; WRIST_VARS];
-    let mut rhs = [0.0; WRIST_VARS];
-    for r in 0..WRIST_VARS {
+    // S (lower triangle) and its right-hand side in fixed arrays.
+    let mut s = [[0.0; MAX_GLOBAL]; MAX_GLOBAL];
+    let mut rhs = [0.0; MAX_GLOBAL];
+    for r in 0..g {
         rhs[r] = -eq.jtr[w + r];
         for c in 0..r {
             s[r][c] = eq.jtj[(w + r) * n + w + c];
         }
         s[r][r] = damped(w + r);
     }
-    // `ys` holds, per block, Y (len × 6, row-major) then y (len).
     let mut l = [0.0; MAX_BLOCK * MAX_BLOCK];
     let mut base = 0;
     for &(start, len) in &layout.blocks {
-        // Cholesky of the block, L in `l` (row-major len × len, lower).
+        // Cholesky of the block, L in `l` (row-major, lower).
         for i in 0..len {
             for j in 0..=i {
                 let mut v = if i == j {
@@ -122,16 +126,16 @@ pub(crate) fn arrowhead_solve(
                 }
             }
         }
-        let (y_mat, rest) = ys[base..].split_at_mut(len * WRIST_VARS);
-        let y_vec = &mut rest[..len];
+        let (y_mat, rest) = ys[base..].split_at_mut(len * MAX_GLOBAL);
+        let (y_vec, tail) = rest.split_at_mut(len);
         // Y = L⁻¹ Cᵀ with C[r][i] = jtj[(w + r), start + i]; y = L⁻¹ g.
         for i in 0..len {
-            for r in 0..WRIST_VARS {
+            for r in 0..g {
                 let mut v = eq.jtj[(w + r) * n + start + i];
                 for k in 0..i {
-                    v -= l[i * MAX_BLOCK + k] * y_mat[k * WRIST_VARS + r];
+                    v -= l[i * MAX_BLOCK + k] * y_mat[k * MAX_GLOBAL + r];
                 }
-                y_mat[i * WRIST_VARS + r] = v / l[i * MAX_BLOCK + i];
+                y_mat[i * MAX_GLOBAL + r] = v / l[i * MAX_BLOCK + i];
             }
             let mut v = -eq.jtr[start + i];
             for k in 0..i {
@@ -140,17 +144,15 @@ pub(crate) fn arrowhead_solve(
             y_vec[i] = v / l[i * MAX_BLOCK + i];
         }
         for (i, &yi) in y_vec.iter().enumerate() {
-            let row = <[f64; WRIST_VARS]>::try_from(&y_mat[i * WRIST_VARS..(i + 1) * WRIST_VARS])
-                .unwrap_or([0.0; WRIST_VARS]);
-            for r in 0..WRIST_VARS {
+            let row = &y_mat[i * MAX_GLOBAL..i * MAX_GLOBAL + g];
+            for r in 0..g {
                 rhs[r] -= row[r] * yi;
                 for c in 0..=r {
                     s[r][c] -= row[r] * row[c];
                 }
             }
         }
-        // Keep L for the back substitution (len² values after y).
-        let tail = &mut ys[base + len * (WRIST_VARS + 1)..base + block_storage(len)];
+        // Keep L for the back substitution.
         for i in 0..len {
             for j in 0..len {
                 tail[i * len + j] = if j <= i { l[i * MAX_BLOCK + j] } else { 0.0 };
@@ -158,24 +160,49 @@ pub(crate) fn arrowhead_solve(
         }
         base += block_storage(len);
     }
-    let full = Matrix6::from_fn(|r, c| if c <= r { s[r][c] } else { s[c][r] });
-    let Some(chol) = Cholesky::new(full) else {
-        return false;
-    };
-    let dg = chol.solve(&Vector6::from(rhs));
-    for r in 0..WRIST_VARS {
-        step[w + r] = dg[r];
+    // S = M Mᵀ in place, then M z = rhs, Mᵀ δ_G = z.
+    for i in 0..g {
+        for j in 0..=i {
+            let mut v = s[i][j];
+            for k in 0..j {
+                v -= s[i][k] * s[j][k];
+            }
+            if i == j {
+                if !(v > 0.0 && v.is_finite()) {
+                    return false;
+                }
+                s[i][i] = v.sqrt();
+            } else {
+                s[i][j] = v / s[j][j];
+            }
+        }
     }
+    let mut dg = [0.0; MAX_GLOBAL];
+    for i in 0..g {
+        let mut v = rhs[i];
+        for k in 0..i {
+            v -= s[i][k] * dg[k];
+        }
+        dg[i] = v / s[i][i];
+    }
+    for i in (0..g).rev() {
+        let mut v = dg[i];
+        for k in (i + 1)..g {
+            v -= s[k][i] * dg[k];
+        }
+        dg[i] = v / s[i][i];
+    }
+    step[w..n].copy_from_slice(&dg[..g]);
     let mut base = 0;
     for &(start, len) in &layout.blocks {
-        let y_mat = &ys[base..base + len * WRIST_VARS];
-        let y_vec = &ys[base + len * WRIST_VARS..base + len * (WRIST_VARS + 1)];
-        let lt = &ys[base + len * (WRIST_VARS + 1)..base + len * (WRIST_VARS + 1) + len * len];
+        let y_mat = &ys[base..base + len * MAX_GLOBAL];
+        let y_vec = &ys[base + len * MAX_GLOBAL..base + len * (MAX_GLOBAL + 1)];
+        let lt = &ys[base + len * (MAX_GLOBAL + 1)..base + block_storage(len)];
         // Lᵀ δ = y − Y δ_G, backwards.
         for i in (0..len).rev() {
             let mut v = y_vec[i];
-            for r in 0..WRIST_VARS {
-                v -= y_mat[i * WRIST_VARS + r] * dg[r];
+            for r in 0..g {
+                v -= y_mat[i * MAX_GLOBAL + r] * dg[r];
             }
             for k in (i + 1)..len {
                 v -= lt[k * len + i] * step[start + k];
@@ -261,11 +288,90 @@ mod tests {
         }
     }
 
+    /// A hand whose own wrist joint moves both fingers: a DOF shared between contacts.
+    const SHARED_WRIST: &str = r#"<robot name="shared">
+      <link name="palm"/><link name="hub"/><link name="a1"/><link name="a2"/><link name="b1"/><link name="b2"/>
+      <joint name="wrist" type="revolute"><parent link="palm"/><child link="hub"/><axis xyz="1 0 0"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="a_base" type="revolute"><parent link="hub"/><child link="a1"/><origin xyz="0 0.02 0.05"/>
+        <axis xyz="0 -1 0"/><limit lower="-0.5" upper="1.5" effort="1" velocity="1"/></joint>
+      <joint name="a_tip" type="revolute"><parent link="a1"/><child link="a2"/><origin xyz="0 0 0.04"/>
+        <axis xyz="0 -1 0"/><limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>
+      <joint name="b_base" type="revolute"><parent link="hub"/><child link="b1"/><origin xyz="0 -0.02 0.05"/>
+        <axis xyz="0 1 0"/><limit lower="-0.5" upper="1.5" effort="1" velocity="1"/></joint>
+      <joint name="b_tip" type="revolute"><parent link="b1"/><child link="b2"/><origin xyz="0 0 0.04"/>
+        <axis xyz="0 1 0"/><limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>
+    </robot>"#;
+
     #[test]
-    fn shared_dof_layouts_are_not_arrowheads() {
-        // Row 3 reaches back to column 0 across the block [2, 3): a shared DOF.
-        assert!(Blocks::from_envelope(&[0, 0, 2, 0, 0, 0, 0, 0, 0, 0], 4).is_none());
-        let b = Blocks::from_envelope(&[0, 0, 2, 2, 0, 0, 0, 0, 0, 0], 4).unwrap();
+    fn shared_dof_go_into_the_global_part() {
+        let spec = |name: &str, link: &str, pad: f64| {
+            crate::FingerSpec::new(
+                name,
+                link,
+                nalgebra::Vector3::zeros(),
+                nalgebra::Vector3::new(0.0, 0.0, 0.03),
+                nalgebra::Vector3::new(pad, 0.0, 0.0),
+                0.008,
+            )
+        };
+        let hand = Hand::from_urdf_str(
+            SHARED_WRIST,
+            vec![spec("a", "a2", 1.0), spec("b", "b2", -1.0)],
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
+        let problem =
+            GraspProblem::new(&hand, &g.points, &g.normals, &["a", "b"], &g.grasp).unwrap();
+        let layout = Layout::new(&hand, &problem);
+        let blocks = layout
+            .blocks
+            .clone()
+            .expect("shared DOF sit in the global part");
+        assert_eq!(
+            layout.n_vars - blocks.global,
+            7,
+            "six wrist unknowns and the shared wrist joint"
+        );
+        let state = State {
+            wrist: g.wrist,
+            q: hand.mid_configuration(),
+            slides: vec![0.01; 2],
+        };
+        let mut eq = NormalEquations::new(layout.n_vars);
+        let weights = Weights {
+            equality: 10.0,
+            sharpness: 50.0,
+            objective: Objective::default(),
+        };
+        Evaluator::new(&hand).evaluate(
+            &hand,
+            &problem,
+            &SolveOptions::default(),
+            &layout,
+            &state,
+            weights,
+            &mut eq,
+        );
+        let n = layout.n_vars;
+        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+        let mut factor = vec![0.0; n * n];
+        let mut ys = vec![0.0; scratch_len(n)];
+        assert!(damped_solve(&eq, &layout.first, 1e-3, &mut factor, &mut a));
+        assert!(arrowhead_solve(&eq, &blocks, 1e-3, 1e-9, &mut ys, &mut b));
+        let scale = a.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-9 * scale.max(1e-12), "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn rows_reaching_outside_their_block_are_not_arrowheads() {
+        // Row 3 reaches back to column 0 across the block [2, 3): a shared DOF left before the global part.
+        assert!(Arrowhead::from_envelope(&[0, 0, 2, 0, 0, 0, 0, 0, 0, 0], 4).is_none());
+        let b = Arrowhead::from_envelope(&[0, 0, 2, 2, 0, 0, 0, 0, 0, 0], 4).unwrap();
+        assert_eq!(b.global, 4);
         assert_eq!(b.blocks, vec![(0, 2), (2, 2)]);
     }
 }

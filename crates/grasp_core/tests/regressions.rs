@@ -131,6 +131,9 @@ fn solve_discards_verified_start_and_reports_infeasible_as_verified() {
         // `pad · n < −1` holds only by rounding, so whether a start verifies depends
         // on the last bits of the arithmetic; what must hold either way is the
         // consistency above and, when infeasible, a reason that names the pad.
-        assert!(sol.feasible || reason.contains("pad.n"), "seed {seed}: {reason}");
+        assert!(
+            sol.feasible || reason.contains("pad.n"),
+            "seed {seed}: {reason}"
+        );
     }
 }
