@@ -225,66 +225,69 @@ mod tests {
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
+    /// Solves the normal equations of a reachable problem of `fingers` at mid-range
+    /// joints both ways; returns the size of the global part.
+    fn assert_same_step(hand: &Hand, fingers: &[usize], grasp: GraspType, seed: u64) -> usize {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let g = reachable(hand, fingers, &vec![grasp; fingers.len()], &mut rng).unwrap();
+        let names: Vec<&str> = fingers.iter().map(|&f| hand.finger_names()[f]).collect();
+        let problem = GraspProblem::new(hand, &g.points, &g.normals, &names, &g.grasp).unwrap();
+        let layout = Layout::new(hand, &problem);
+        let blocks = layout.blocks.clone().expect("an arrowhead layout");
+        let state = State {
+            wrist: g.wrist,
+            q: hand.mid_configuration(),
+            slides: vec![0.01; fingers.len()],
+        };
+        let mut eq = NormalEquations::new(layout.n_vars);
+        let weights = Weights {
+            equality: 10.0,
+            sharpness: 50.0,
+            objective: Objective::default(),
+        };
+        Evaluator::new(hand).evaluate(
+            hand,
+            &problem,
+            &SolveOptions::default(),
+            &layout,
+            &state,
+            weights,
+            &mut eq,
+        );
+        let n = layout.n_vars;
+        for lambda in [1e-6, 1e-2, 10.0] {
+            let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+            let mut factor = vec![0.0; n * n];
+            let mut ys = vec![0.0; scratch_len(n)];
+            assert!(damped_solve(
+                &eq,
+                &layout.first,
+                lambda,
+                &mut factor,
+                &mut a
+            ));
+            assert!(arrowhead_solve(&eq, &blocks, lambda, 1e-9, &mut ys, &mut b));
+            let scale = a.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    (x - y).abs() <= 1e-9 * scale.max(1e-12),
+                    "{x} vs {y} (lambda {lambda})"
+                );
+            }
+        }
+        n - blocks.global
+    }
+
     #[test]
     fn block_elimination_matches_the_envelope_cholesky() {
         let hand = Hand::dlr_hand2();
-        let mut rng = ChaCha8Rng::seed_from_u64(9);
         for (k, grasp) in [
             (2, GraspType::Pinch),
             (3, GraspType::Precision),
             (4, GraspType::Pinch),
         ] {
             let fingers: Vec<usize> = (0..k).collect();
-            let g = reachable(&hand, &fingers, &vec![grasp; k], &mut rng).unwrap();
-            let names: Vec<&str> = fingers.iter().map(|&f| hand.finger_names()[f]).collect();
-            let problem =
-                GraspProblem::new(&hand, &g.points, &g.normals, &names, &g.grasp).unwrap();
-            let layout = Layout::new(&hand, &problem);
-            let blocks = layout
-                .blocks
-                .clone()
-                .expect("the DLR layout is an arrowhead");
-            let state = State {
-                wrist: g.wrist,
-                q: hand.mid_configuration(),
-                slides: vec![0.01; k],
-            };
-            let mut eq = NormalEquations::new(layout.n_vars);
-            let weights = Weights {
-                equality: 10.0,
-                sharpness: 50.0,
-                objective: Objective::default(),
-            };
-            Evaluator::new(&hand).evaluate(
-                &hand,
-                &problem,
-                &SolveOptions::default(),
-                &layout,
-                &state,
-                weights,
-                &mut eq,
-            );
-            let n = layout.n_vars;
-            for lambda in [1e-6, 1e-2, 10.0] {
-                let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
-                let mut factor = vec![0.0; n * n];
-                let mut ys = vec![0.0; scratch_len(n)];
-                assert!(damped_solve(
-                    &eq,
-                    &layout.first,
-                    lambda,
-                    &mut factor,
-                    &mut a
-                ));
-                assert!(arrowhead_solve(&eq, &blocks, lambda, 1e-9, &mut ys, &mut b));
-                let scale = a.iter().map(|v| v.abs()).fold(0.0, f64::max);
-                for (x, y) in a.iter().zip(&b) {
-                    assert!(
-                        (x - y).abs() <= 1e-9 * scale.max(1e-12),
-                        "{x} vs {y} (lambda {lambda})"
-                    );
-                }
-            }
+            assert_eq!(assert_same_step(&hand, &fingers, grasp, 9 + k as u64), 6);
         }
     }
 
@@ -320,50 +323,8 @@ mod tests {
             vec![spec("a", "a2", 1.0), spec("b", "b2", -1.0)],
         )
         .unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
-        let problem =
-            GraspProblem::new(&hand, &g.points, &g.normals, &["a", "b"], &g.grasp).unwrap();
-        let layout = Layout::new(&hand, &problem);
-        let blocks = layout
-            .blocks
-            .clone()
-            .expect("shared DOF sit in the global part");
-        assert_eq!(
-            layout.n_vars - blocks.global,
-            7,
-            "six wrist unknowns and the shared wrist joint"
-        );
-        let state = State {
-            wrist: g.wrist,
-            q: hand.mid_configuration(),
-            slides: vec![0.01; 2],
-        };
-        let mut eq = NormalEquations::new(layout.n_vars);
-        let weights = Weights {
-            equality: 10.0,
-            sharpness: 50.0,
-            objective: Objective::default(),
-        };
-        Evaluator::new(&hand).evaluate(
-            &hand,
-            &problem,
-            &SolveOptions::default(),
-            &layout,
-            &state,
-            weights,
-            &mut eq,
-        );
-        let n = layout.n_vars;
-        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
-        let mut factor = vec![0.0; n * n];
-        let mut ys = vec![0.0; scratch_len(n)];
-        assert!(damped_solve(&eq, &layout.first, 1e-3, &mut factor, &mut a));
-        assert!(arrowhead_solve(&eq, &blocks, 1e-3, 1e-9, &mut ys, &mut b));
-        let scale = a.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        for (x, y) in a.iter().zip(&b) {
-            assert!((x - y).abs() <= 1e-9 * scale.max(1e-12), "{x} vs {y}");
-        }
+        // Six wrist unknowns and the shared wrist joint.
+        assert_eq!(assert_same_step(&hand, &[0, 1], GraspType::Pinch, 3), 7);
     }
 
     #[test]
