@@ -29,13 +29,27 @@ if ! cargo fuzz --version >/dev/null 2>&1; then
 fi
 cargo fuzz build --release --sanitizer "$sanitizer" || exit 2
 
+# Seeds: the small hand-written ones committed in seeds/, plus the project's own
+# hand files and, when present, the third-party URDFs in the shared assets (not
+# copied into the repository).
+seed_root=$(mktemp -d)
+trap 'rm -rf "$seed_root"' EXIT
+mkdir -p "$seed_root/urdf" "$seed_root/sidecar" "$seed_root/solve"
+cp seeds/urdf/* "$seed_root/urdf/" 2>/dev/null || true
+cp ../crates/grasp_core/data/dlr_hand2/*.urdf "$seed_root/urdf/"
+cp ../crates/grasp_core/data/dlr_hand2/*.toml ../tests/data/hands/*.toml "$seed_root/sidecar/"
+shared=${PINCHGRASP_SHARED:-$here/../../shared}
+if [ -d "$shared/assets/hands" ]; then
+    cp "$shared"/assets/hands/*/urdf/*.urdf "$seed_root/urdf/"
+fi
+
 mkdir -p logs
 status=0
 printf '%-8s %12s %10s %8s  %s\n' target executions exec/s seconds result
 for t in "${targets[@]}"; do
     mkdir -p "corpus/$t" "artifacts/$t"
     dirs=("corpus/$t")
-    [ -d "seeds/$t" ] && dirs+=("seeds/$t")
+    [ -n "$(ls -A "$seed_root/$t" 2>/dev/null)" ] && dirs+=("$seed_root/$t")
     dict=()
     [ -f "$t.dict" ] && dict=("-dict=$t.dict")
     found_before=$(find "artifacts/$t" -type f | wc -l)
