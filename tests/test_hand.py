@@ -212,3 +212,15 @@ segment_end = [0.0, 0.0, 0.03]
 pad = [1.0, 0.0, 0.0]
 radius = 0.01
 """
+
+
+def test_builtin_hand_exposes_its_urdf_text(dlr: pg.Hand) -> None:
+    assert dlr.urdf_path is None
+    text = dlr.urdf_text
+    assert text.lstrip().startswith("<?xml") and "index_distal_flexion" in text
+    spec_list = list(dlr.finger_specs)
+    again = pg.Hand.from_urdf_string(text, spec_list)
+    assert again.joint_names == dlr.joint_names
+    np.testing.assert_array_equal(
+        again.link_poses()["index_distal"], dlr.link_poses()["index_distal"]
+    )

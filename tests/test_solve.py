@@ -213,3 +213,27 @@ def test_third_party_reachable_all_fingers(shared_hands: Path, key: str) -> None
             solved += 1
             check_generated(hand, problem, sol)
     assert solved >= n // 2, f"{key}: {solved}/{n} solved"
+
+
+def test_solution_json_round_trip_is_lossless(dlr: pg.Hand, tmp_path: Path) -> None:
+    p = pg.generate_problem(dlr, ["thumb", "index", "middle"], "pinch", seed=2)
+    sol = solve_generated(dlr, p, 0, options=pg.SolveOptions(objective="force"))
+    path = tmp_path / "solution.json"
+    path.write_text(json.dumps(sol.to_dict()))
+    back = pg.Solution.from_dict(json.loads(path.read_text()))
+    assert back.to_dict() == sol.to_dict()
+    np.testing.assert_array_equal(back.wrist, sol.wrist)
+    assert back.joints == sol.joints and back.slides == sol.slides
+    assert back.criteria == sol.criteria and back.reason == sol.reason
+    broken = sol.to_dict()
+    del broken["contacts"]
+    with pytest.raises(pg.OptionError, match="contacts"):
+        pg.Solution.from_dict(broken)
+
+
+def test_from_dict_refuses_a_wrist_that_disagrees_with_its_quaternion(dlr: pg.Hand) -> None:
+    p = pg.generate_problem(dlr, ["thumb", "index"], "pinch", seed=3)
+    d = solve_generated(dlr, p, 0).to_dict()
+    d["wrist_quaternion"] = [0.0, 0.0, 0.0, 1.0]
+    with pytest.raises(pg.OptionError, match="disagree"):
+        pg.Solution.from_dict(d)

@@ -220,6 +220,9 @@ class Hand:
     def urdf_path(self) -> str | None:
         """The URDF file the hand was read from; None for built-in hands and URDF text."""
     @property
+    def urdf_text(self) -> str:
+        """The URDF text the hand was built from (also for built-in hands)."""
+    @property
     def joint_limits(self) -> dict[str, tuple[float, float]]:
         """Joint name -> (lower, upper) in rad or m; +-inf for continuous joints."""
     def mid_configuration(self) -> NDArray[np.float64]:
@@ -485,6 +488,9 @@ class Solution:
     @property
     def limit_violations(self) -> list[tuple[str, float, float, float]]:
         """``(joint, value, lower, upper)`` of each joint outside its limits."""
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> Solution:
+        """Rebuild the Solution a ``to_dict()`` came from (results read back from JSON)."""
     def to_dict(self) -> dict[str, Any]:
         """Return every field as a plain, JSON-serialisable dict."""
 

@@ -205,6 +205,12 @@ impl PyHand {
         self.inner.urdf_path().map(|p| p.display().to_string())
     }
 
+    /// The URDF text the hand was built from (also for built-in hands).
+    #[getter]
+    fn urdf_text(&self) -> &str {
+        self.inner.urdf_text()
+    }
+
     /// Joint name -> (lower, upper) in rad or m, every movable joint; +-inf for continuous joints.
     #[getter]
     fn joint_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

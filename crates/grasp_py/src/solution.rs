@@ -6,7 +6,8 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::conv::{isometry_to_py, vec_to_py};
+use crate::conv::{isometry, isometry_to_py, vec_to_py};
+use crate::errors::option_error;
 
 /// The verification figures of one contact (from the configuration clamped into the limits).
 #[pyclass(name = "ContactReport", module = "pinchgrasp", frozen, get_all)]
@@ -297,6 +298,124 @@ impl PySolution {
         self.approach_violation
     }
 
+    /// The Solution a `to_dict()` came from (for results read back from JSON).
+    ///
+    /// Raises
+    /// ------
+    /// OptionError
+    ///     For a missing key or a value of the wrong kind; TransformError for a
+    ///     wrist that is not a rigid transform.
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let get = |key: &'static str| -> PyResult<Bound<'_, PyAny>> {
+            d.get_item(key)?
+                .ok_or_else(|| option_error("solution dict", format!("missing key '{key}'")).into())
+        };
+        let named =
+            |key: &'static str, text: &str, choices: &[&'static str]| -> PyResult<&'static str> {
+                choices
+                    .iter()
+                    .find(|c| **c == text)
+                    .copied()
+                    .ok_or_else(|| {
+                        option_error("solution dict", format!("unknown {key} '{text}'")).into()
+                    })
+            };
+        let mut wrist = isometry(&get("wrist")?, "solution wrist")?;
+        if let Some(q) = d.get_item("wrist_quaternion")? {
+            let [x, y, z, w]: [f64; 4] = q.extract()?;
+            let quaternion = nalgebra::Quaternion::new(w, x, y, z);
+            if (quaternion.norm() - 1.0).abs() > 1e-9 {
+                return Err(option_error(
+                    "solution dict",
+                    "'wrist_quaternion' is not a unit quaternion",
+                )
+                .into());
+            }
+            let exact = nalgebra::UnitQuaternion::new_unchecked(quaternion);
+            if exact.angle_to(&wrist.rotation) > 1e-9 {
+                return Err(option_error(
+                    "solution dict",
+                    "'wrist' and 'wrist_quaternion' disagree",
+                )
+                .into());
+            }
+            wrist.rotation = exact;
+        }
+        let joints_dict = get("joints")?;
+        let joints_dict = joints_dict
+            .cast::<PyDict>()
+            .map_err(|_| option_error("solution dict", "'joints' must be a dict"))?;
+        let mut joints = Vec::with_capacity(joints_dict.len());
+        for (k, v) in joints_dict.iter() {
+            joints.push((k.extract::<String>()?, v.extract::<f64>()?));
+        }
+        let mut contacts = Vec::new();
+        for c in get("contacts")?.try_iter()? {
+            let c = c?;
+            let c = c
+                .cast::<PyDict>()
+                .map_err(|_| option_error("solution dict", "each contact must be a dict"))?;
+            let field = |key: &'static str| -> PyResult<Bound<'_, PyAny>> {
+                c.get_item(key)?.ok_or_else(|| {
+                    option_error("solution dict", format!("contact lacks '{key}'")).into()
+                })
+            };
+            let grasp: String = field("grasp")?.extract()?;
+            contacts.push(PyContactReport {
+                finger: field("finger")?.extract()?,
+                grasp: named("grasp", &grasp, &["pinch", "precision"])?,
+                position_error: field("position_error")?.extract()?,
+                axis_dot: field("axis_dot")?.extract()?,
+                pad_dot: field("pad_dot")?.extract()?,
+                slide: field("slide")?.extract()?,
+                position_ok: field("position_ok")?.extract()?,
+                orientation_ok: field("orientation_ok")?.extract()?,
+                pad_ok: field("pad_ok")?.extract()?,
+                ok: field("ok")?.extract()?,
+            });
+        }
+        let termination: String = get("termination")?.extract()?;
+        let criteria = get("criteria")?;
+        let criteria = criteria
+            .cast::<PyDict>()
+            .map_err(|_| option_error("solution dict", "'criteria' must be a dict"))?;
+        let crit = |key: &'static str| -> PyResult<Bound<'_, PyAny>> {
+            criteria.get_item(key)?.ok_or_else(|| {
+                option_error("solution dict", format!("criteria lack '{key}'")).into()
+            })
+        };
+        Ok(Self {
+            feasible: get("feasible")?.extract()?,
+            wrist,
+            joints,
+            dofs: get("dofs")?.extract()?,
+            contacts,
+            reason: get("reason")?.extract()?,
+            termination: named(
+                "termination",
+                &termination,
+                &[
+                    "verified",
+                    "restarts_exhausted",
+                    "time_budget",
+                    "unreachable",
+                ],
+            )?,
+            iterations: get("iterations")?.extract()?,
+            restarts: get("restarts")?.extract()?,
+            penalty: get("penalty")?.extract()?,
+            limit_violations: get("limit_violations")?.extract()?,
+            criteria: grasp_core::Criteria {
+                min_joint_margin: crit("min_joint_margin")?.extract()?,
+                mean_joint_margin: crit("mean_joint_margin")?.extract()?,
+                max_normal_force: crit("max_normal_force")?.extract()?,
+            },
+            wrist_box_violation: get("wrist_box_violation")?.extract()?,
+            approach_violation: get("approach_violation")?.extract()?,
+        })
+    }
+
     /// A plain, JSON-serialisable dict of every field.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -306,6 +425,9 @@ impl PySolution {
             .map(|i| (0..4).map(|j| h[(i, j)]).collect())
             .collect();
         d.set_item("wrist", rows)?;
+        // The exact internal rotation (x, y, z, w), so that `from_dict` is lossless.
+        let q = self.wrist.rotation.coords;
+        d.set_item("wrist_quaternion", vec![q.x, q.y, q.z, q.w])?;
         d.set_item("joints", self.joints_dict(py)?)?;
         d.set_item("dofs", self.dofs.clone())?;
         d.set_item("slides", self.slides_dict(py)?)?;
