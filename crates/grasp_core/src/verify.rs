@@ -138,39 +138,35 @@ pub fn verify(
             let n = contact.normal.into_inner();
             let axis_dot = axis.dot(&n);
             let pad_dot = pad.dot(&n);
-            match contact.grasp {
+            let (error, slide, orientation_ok) = match contact.grasp {
                 GraspType::Pinch => {
                     let slide = (contact.target - start.coords)
                         .dot(&axis)
                         .clamp(0.0, finger.geometry.length);
                     let error = (start.coords + axis * slide - contact.target).norm();
-                    ContactReport {
-                        finger: contact.finger,
-                        grasp: contact.grasp,
-                        position_error: error,
-                        axis_dot,
-                        pad_dot,
-                        slide: Some(slide),
-                        position_ok: error <= options.position_tolerance,
-                        orientation_ok: axis_dot.abs() <= options.orientation_tolerance,
-                        pad_ok: pad_dot < options.pad_max_dot,
-                    }
+                    (
+                        error,
+                        Some(slide),
+                        axis_dot.abs() <= options.orientation_tolerance,
+                    )
                 }
                 GraspType::Precision => {
                     let end = pose * nalgebra::Point3::from(finger.spec.segment_end);
                     let error = (end.coords - contact.target).norm();
-                    ContactReport {
-                        finger: contact.finger,
-                        grasp: contact.grasp,
-                        position_error: error,
-                        axis_dot,
-                        pad_dot,
-                        slide: None,
-                        position_ok: error <= options.position_tolerance,
-                        orientation_ok: axis_dot <= options.precision_max_axis_dot,
-                        pad_ok: true,
-                    }
+                    (error, None, axis_dot <= options.precision_max_axis_dot)
                 }
+            };
+            ContactReport {
+                finger: contact.finger,
+                grasp: contact.grasp,
+                position_error: error,
+                axis_dot,
+                pad_dot,
+                slide,
+                position_ok: error <= options.position_tolerance,
+                orientation_ok,
+                // The pad side is a pinch condition only.
+                pad_ok: contact.grasp == GraspType::Precision || pad_dot < options.pad_max_dot,
             }
         })
         .collect();
