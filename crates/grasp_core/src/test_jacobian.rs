@@ -91,6 +91,22 @@ fn check_columns(hand: &Hand, x_wh: &Isometry3<f64>, q: &[f64]) {
     }
 }
 
+/// Central differences of `f` along each unknown of `layout` at `state` (step 1e-7).
+fn fd_gradient(layout: &Layout, state: &State, mut f: impl FnMut(&State) -> f64) -> Vec<f64> {
+    let h = 1e-7;
+    let (mut sp, mut sm) = (state.clone(), state.clone());
+    (0..layout.n_vars)
+        .map(|i| {
+            let mut delta = vec![0.0; layout.n_vars];
+            delta[i] = h;
+            state.retract(&delta, layout, &mut sp);
+            delta[i] = -h;
+            state.retract(&delta, layout, &mut sm);
+            (f(&sp) - f(&sm)) / (2.0 * h)
+        })
+        .collect()
+}
+
 /// `Jᵀr` against the central difference of the cost along each unknown.
 fn check_gradient(hand: &Hand, problem: &GraspProblem, state: &State, weights: Weights) {
     let options = SolveOptions::default();
@@ -98,19 +114,12 @@ fn check_gradient(hand: &Hand, problem: &GraspProblem, state: &State, weights: W
     let mut ev = Evaluator::new(hand);
     let mut at = NormalEquations::new(layout.n_vars);
     ev.evaluate(hand, problem, &options, &layout, state, weights, &mut at);
-    let mut plus = NormalEquations::new(layout.n_vars);
-    let mut minus = NormalEquations::new(layout.n_vars);
-    let (mut sp, mut sm) = (state.clone(), state.clone());
-    let h = 1e-7;
-    for i in 0..layout.n_vars {
-        let mut delta = vec![0.0; layout.n_vars];
-        delta[i] = h;
-        state.retract(&delta, &layout, &mut sp);
-        delta[i] = -h;
-        state.retract(&delta, &layout, &mut sm);
-        ev.evaluate(hand, problem, &options, &layout, &sp, weights, &mut plus);
-        ev.evaluate(hand, problem, &options, &layout, &sm, weights, &mut minus);
-        let fd = (plus.cost - minus.cost) / (2.0 * h);
+    let mut scratch = NormalEquations::new(layout.n_vars);
+    let fd = fd_gradient(&layout, state, |s| {
+        ev.evaluate(hand, problem, &options, &layout, s, weights, &mut scratch);
+        scratch.cost
+    });
+    for (i, fd) in fd.into_iter().enumerate() {
         assert_relative_eq!(
             at.jtr[i],
             fd,
@@ -224,17 +233,10 @@ proptest! {
             let mut at = NormalEquations::new(layout.n_vars);
             let mut scratch = NormalEquations::new(layout.n_vars);
             let f0 = ev.objective_value(&hand, &problem, &layout, &state, objective, &mut at);
-            let (mut sp, mut sm) = (state.clone(), state.clone());
-            let h = 1e-7;
-            for i in 0..layout.n_vars {
-                let mut delta = vec![0.0; layout.n_vars];
-                delta[i] = h;
-                state.retract(&delta, &layout, &mut sp);
-                delta[i] = -h;
-                state.retract(&delta, &layout, &mut sm);
-                let fp = ev.objective_value(&hand, &problem, &layout, &sp, objective, &mut scratch);
-                let fm = ev.objective_value(&hand, &problem, &layout, &sm, objective, &mut scratch);
-                let fd = (fp - fm) / (2.0 * h);
+            let fd = fd_gradient(&layout, &state, |s| {
+                ev.objective_value(&hand, &problem, &layout, s, objective, &mut scratch)
+            });
+            for (i, fd) in fd.into_iter().enumerate() {
                 // `at.jtr` holds Jᵀr of ½Σr² (objective_value is ½Σr²).
                 assert_relative_eq!(at.jtr[i], fd, epsilon = 1e-6 * (1.0 + f0), max_relative = 1e-4);
             }
