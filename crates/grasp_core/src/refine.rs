@@ -15,7 +15,7 @@
 //!
 //! It stops when no step is accepted or the objective stops decreasing.
 
-use crate::lm::{damped_solve, run_stage, Context, LmWorkspace};
+use crate::lm::{run_stage, solve_normal_equations, Context, LmWorkspace};
 use crate::objectives::Objective;
 use crate::problem::GraspType;
 use crate::residuals::{State, Weights};
@@ -73,24 +73,23 @@ pub(crate) fn refine(
     let mut merit = merit_of(ctx, ws, x);
     let mut trial = x.clone();
     let mut step = vec![0.0; n];
+    let mut scaled = vec![0.0; n];
     let mut best = None;
     let mut used = 0;
     for _ in 0..options.refine_iterations {
         ctx.evaluate(&mut ws.evaluator, x, step_weights, &mut ws.current);
         used += 1;
-        if !damped_solve(
-            &ws.current,
-            &ctx.layout.first,
-            STEP_LAMBDA,
-            &mut ws.factor,
-            &mut step,
-        ) {
+        if !solve_normal_equations(ctx, ws, STEP_LAMBDA) {
             break;
         }
+        // Kept apart: the projection below reuses `ws.step`.
+        step.copy_from_slice(&ws.step);
         let mut accepted = false;
         let mut alpha = 1.0;
         for _ in 0..HALVINGS {
-            let scaled: Vec<f64> = step.iter().map(|s| s * alpha).collect();
+            for (d, s) in scaled.iter_mut().zip(&step) {
+                *d = s * alpha;
+            }
             x.retract(&scaled, ctx.layout, &mut trial);
             ctx.evaluate(&mut ws.evaluator, &trial, projection, &mut ws.current);
             let mut lambda = options.lambda_initial;
