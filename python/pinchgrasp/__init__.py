@@ -50,6 +50,7 @@ from pinchgrasp._core import (
     solve,
     solve_batch,
 )
+from pinchgrasp.mesh import Mesh
 
 __all__ = [
     "BatchResult",
@@ -63,6 +64,7 @@ __all__ = [
     "InternalError",
     "JointLimitsError",
     "JointValueError",
+    "Mesh",
     "MimicError",
     "NonFiniteError",
     "NormalError",
