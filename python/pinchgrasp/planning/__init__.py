@@ -5,12 +5,17 @@ link). Units: metres and radians.
 """
 
 from pinchgrasp.planning.contacts import ContactSets, candidate_contact_sets
+from pinchgrasp.planning.plan import Collision, PlannedGrasp, PlanResult, plan
 from pinchgrasp.planning.quality import contact_wrenches, ferrari_canny, is_force_closure
 
 __all__ = [
+    "Collision",
     "ContactSets",
+    "PlanResult",
+    "PlannedGrasp",
     "candidate_contact_sets",
     "contact_wrenches",
     "ferrari_canny",
     "is_force_closure",
+    "plan",
 ]

@@ -128,6 +128,7 @@ def contact_sets_on(
     samples: int = 2000,
     min_separation: float = DEFAULT_MIN_SEPARATION,
     max_span: float | None = None,
+    side_spacing: float | None = None,
     edges: int = DEFAULT_EDGES,
     contact_radius: float = DEFAULT_CONTACT_RADIUS,
 ) -> ContactSets:
@@ -144,6 +145,10 @@ def contact_sets_on(
     max_span : float, optional
         Largest distance between the anchor contact and any other, metres (for
         example what the hand can span); None for no bound.
+    side_spacing : float, optional
+        Three or more contacts: smallest distance between the side-by-side
+        contacts 1..n-1 (fingers next to each other, e.g. two fingertip radii),
+        metres; None: `min_separation`.
     edges, contact_radius
         Friction-cone edges and soft-contact radius (metres) of the quality.
 
@@ -166,7 +171,8 @@ def contact_sets_on(
     if n_contacts == MIN_CONTACTS:
         index_sets = _antipodal_pairs(surf, anchors, friction, min_separation, span, rng)
     else:
-        index_sets = _opposed_sets(surf, anchors, n_contacts, min_separation, span, rng)
+        spacing = min_separation if side_spacing is None else max(side_spacing, min_separation)
+        index_sets = _opposed_sets(surf, anchors, n_contacts, min_separation, spacing, span, rng)
     index_sets = _unique_rows(index_sets)
     points = surf.points[index_sets]
     normals = surf.normals[index_sets]
@@ -241,6 +247,7 @@ def _opposed_sets(
     anchors: NDArray[np.int64],
     n_contacts: int,
     min_separation: float,
+    spacing: float,
     span: float,
     rng: np.random.Generator,
 ) -> NDArray[np.int64]:
@@ -260,7 +267,7 @@ def _opposed_sets(
             weights = np.where(ok, toward, 0.0)
             j = int(_gumbel_pick(weights[None, :], rng)[0])
             chosen.append(j)
-            ok &= np.linalg.norm(surf.points - surf.points[j], axis=1) >= min_separation
+            ok &= np.linalg.norm(surf.points - surf.points[j], axis=1) >= spacing
         if len(chosen) == n_contacts - 1:
             sets.append([int(a), *_side_by_side(surf.points, chosen)])
     if not sets:
