@@ -124,6 +124,14 @@ pub enum Error {
     /// The batch was cancelled before this problem started.
     #[error("cancelled before this problem was started")]
     Cancelled,
+    /// A triangle mesh that cannot be used (no triangle, bad index, unreadable file).
+    #[error("mesh '{name}': {message}")]
+    InvalidMesh {
+        /// The mesh's name or file.
+        name: String,
+        /// What is wrong.
+        message: String,
+    },
     /// Reading a file failed.
     #[error("cannot read {path}: {message}")]
     Io {

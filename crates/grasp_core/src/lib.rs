@@ -22,6 +22,7 @@
 
 pub mod batch;
 mod builtin;
+pub mod collision;
 pub mod error;
 pub mod finger;
 pub mod generate;

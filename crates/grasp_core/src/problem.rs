@@ -6,7 +6,11 @@
 //! finger's tip: for a pinch it must lie on the distal segment, for a precision
 //! grasp at its end (the fingertip sphere centre).
 
+use std::sync::Arc;
+
 use nalgebra::{Isometry3, Unit, Vector3};
+
+use crate::collision::CollisionScene;
 
 use crate::error::{Error, Result};
 use crate::hand::Hand;
@@ -74,6 +78,8 @@ pub struct GraspProblem {
     pub(crate) held: Vec<(usize, f64)>,
     /// Values of the DOF that move no contact's finger (rad or m); `None`: mid range.
     pub(crate) rest: Option<Vec<f64>>,
+    /// Obstacles to check against (and avoid, if the scene says so).
+    pub(crate) collision: Option<Arc<CollisionScene>>,
 }
 
 /// Largest accepted contact coordinate (m): beyond it the rounding of `f64`
@@ -186,6 +192,7 @@ impl GraspProblem {
             approach: None,
             held: Vec::new(),
             rest: None,
+            collision: None,
         })
     }
 
@@ -246,7 +253,22 @@ impl GraspProblem {
         Ok(self)
     }
 
-    /// The contacts.
+    /// Checks the answer against the obstacles of `scene` (and avoids them
+    /// during the solve when `scene.settings().avoid`). The scene's model must
+    /// have been built for the hand that solves.
+    #[must_use]
+    pub fn with_collision_scene(mut self, scene: Arc<CollisionScene>) -> Self {
+        self.collision = Some(scene);
+        self
+    }
+
+    /// The collision scene, if any.
+    #[must_use]
+    pub fn collision_scene(&self) -> Option<&CollisionScene> {
+        self.collision.as_deref()
+    }
+
+    /// The contacts, in input order.
     #[must_use]
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts

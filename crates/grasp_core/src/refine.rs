@@ -63,11 +63,13 @@ pub(crate) fn refine(
         equality: QP_PENALTY,
         sharpness,
         objective: options.objective,
+        collision: 0.0,
     };
     let projection = Weights {
         equality: PROJECTION_PENALTY,
         sharpness,
         objective: Objective::default(),
+        collision: 0.0,
     };
     let n = ctx.layout.n_vars;
     let mut merit = merit_of(ctx, ws, x);
@@ -116,6 +118,7 @@ pub(crate) fn refine(
                     verification: v,
                     wrist: x.wrist,
                     penalty: PROJECTION_PENALTY,
+                    sharpness: base.sharpness,
                     violation,
                 });
                 accepted = decrease > CONVERGED * merit.abs().max(f64::MIN_POSITIVE);

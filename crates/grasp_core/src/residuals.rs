@@ -30,6 +30,7 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
+use crate::collision::avoid::{add_avoidance_rows, AvoidanceBuffers, AvoidanceLayout};
 use crate::hand::Hand;
 use crate::kinematics::{finger_state, FingerState};
 use crate::objectives::{add_objectives, Objective};
@@ -98,6 +99,8 @@ pub(crate) struct Layout {
     /// The value of each frozen DOF (rad or m).
     pub(crate) frozen_value: Vec<f64>,
     joint_bounds: Vec<BoundTerm>,
+    /// Variables of the avoidance rows, when the problem avoids collisions.
+    pub(crate) avoidance: Option<AvoidanceLayout>,
 }
 
 /// Range below which a DOF counts as fixed (rad or m).
@@ -207,7 +210,22 @@ impl Layout {
                 inv_range: 1.0 / (j.upper - j.lower).max(1e-9),
             });
         }
+        let avoidance = problem
+            .collision
+            .as_deref()
+            .filter(|scene| scene.settings().avoid)
+            .map(|scene| {
+                AvoidanceLayout::new(
+                    hand,
+                    scene,
+                    &dof_var,
+                    &frozen,
+                    &first,
+                    wrist_free.then_some(wrist_var),
+                )
+            });
         Self {
+            avoidance,
             n_vars,
             wrist_free,
             dof_var,
@@ -268,6 +286,8 @@ pub(crate) struct Weights {
     pub(crate) sharpness: f64,
     /// Secondary objectives (zero while the constraints are being met).
     pub(crate) objective: Objective,
+    /// Weight of the collision-avoidance rows (0: off), like `equality`.
+    pub(crate) collision: f64,
 }
 
 /// The normal equations at a point: `JᵀJ` (row-major, lower triangle) and `Jᵀr`.
@@ -299,6 +319,7 @@ pub(crate) struct Evaluator {
     dir_cols: Vec<Vector3<f64>>,
     pad_cols: Vec<Vector3<f64>>,
     rows: Vec<f64>,
+    avoidance: AvoidanceBuffers,
 }
 
 impl Evaluator {
@@ -311,6 +332,7 @@ impl Evaluator {
             dir_cols: vec![Vector3::zeros(); max_dofs],
             pad_cols: vec![Vector3::zeros(); max_dofs],
             rows: vec![0.0; MAX_CONTACT_ROWS * max_cols],
+            avoidance: AvoidanceBuffers::default(),
         }
     }
 
@@ -504,6 +526,24 @@ impl Evaluator {
             );
         }
         cost += add_wrist_terms(problem, layout, x, kappa, cap, hand.scale, out);
+        if let (true, Some(avoid), Some(scene)) = (
+            weights.collision > 0.0,
+            &layout.avoidance,
+            problem.collision.as_deref(),
+        ) {
+            let sw = weights.collision.sqrt() / options.position_tolerance;
+            cost += add_avoidance_rows(
+                hand,
+                problem,
+                scene,
+                avoid,
+                &x.wrist,
+                &x.q,
+                sw,
+                &mut self.avoidance,
+                out,
+            );
+        }
         if !weights.objective.is_none() {
             cost += add_objectives(
                 hand,

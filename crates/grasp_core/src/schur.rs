@@ -244,6 +244,7 @@ mod tests {
             equality: 10.0,
             sharpness: 50.0,
             objective: Objective::default(),
+            collision: 0.0,
         };
         Evaluator::new(hand).evaluate(
             hand,

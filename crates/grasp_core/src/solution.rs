@@ -119,6 +119,10 @@ pub struct Solution {
     pub unreachable: Option<crate::Unreachability>,
     /// Joint margins and finger forces of the reported configuration.
     pub criteria: crate::Criteria,
+    /// Collisions of the returned configuration with the problem's obstacles
+    /// and between the hand's links; `None` when the problem has no collision
+    /// scene.
+    pub collisions: Option<crate::collision::CollisionReport>,
 }
 
 impl Solution {

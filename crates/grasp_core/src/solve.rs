@@ -8,6 +8,7 @@ use nalgebra::Isometry3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::collision::{check_collisions, CollisionScene};
 use crate::error::{Error, Result};
 use crate::hand::Hand;
 use crate::initial::{random_configuration, rigid_fit, unit};
@@ -29,6 +30,11 @@ const FIRST_DIRECTION_WEIGHT: f64 = 0.15;
 /// Range of that weight drawn for restarts, for diversity.
 const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 
+/// Stages of collision repair after a verified but colliding start, and the
+/// growth of the collision weight between them.
+const REPAIR_STAGES: usize = 3;
+const REPAIR_GROWTH: f64 = 10.0;
+
 /// Largest number of unknowns (wrist, DOF, slides) of one solve: its dense
 /// buffers take about `3 · 8 · n²` bytes (100 MB at the limit).
 pub const MAX_VARIABLES: usize = 2048;
@@ -47,6 +53,8 @@ pub(crate) struct Candidate {
     pub(crate) verification: Verification,
     pub(crate) wrist: Isometry3<f64>,
     pub(crate) penalty: f64,
+    /// `pᵇ` of the stage that produced it.
+    pub(crate) sharpness: f64,
     pub(crate) violation: f64,
 }
 
@@ -135,45 +143,97 @@ pub fn solve(
             verification,
             wrist: x.wrist,
             penalty: 0.0,
+            sharpness: 0.0,
             violation,
         };
         let mut sol = finish(hand, problem, start, Termination::Unreachable, 0, 0);
         sol.unreachable = Some(certificate);
         return Ok(sol);
     }
+    let avoid = problem
+        .collision
+        .as_deref()
+        .filter(|scene| scene.settings().avoid);
     let mut best: Option<Candidate> = None;
+    // Verified but colliding (avoidance on): kept while restarts look for better.
+    let mut colliding: Option<(Candidate, f64)> = None;
     let mut iterations = 0;
     let mut workspace: Option<LmWorkspace> = None;
     for start in 0..=options.max_restarts {
         let mut x = start_state(hand, problem, initial, start, &layout, &mut rng);
         let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
-        let (found, used) = run_start(&ctx, ws, &mut x);
+        let (mut found, used) = run_start(&ctx, ws, &mut x);
         iterations += used;
         let verified = found.verification.feasible();
-        let is_better = verified || best.as_ref().is_none_or(|b| found.violation < b.violation);
-        if is_better {
-            best = Some(found);
+        if verified && !options.objective.is_none() {
+            let (refined, used) = refine(&ctx, ws, &mut x, &found);
+            iterations += used;
+            if let Some(r) = refined {
+                found = r;
+            }
+        }
+        if !verified {
+            if best.as_ref().is_none_or(|b| found.violation < b.violation) {
+                best = Some(found);
+            }
+        } else if let Some(scene) = avoid {
+            let depth = collision_depth(hand, problem, scene, &found);
+            if depth <= 0.0 {
+                return Ok(finish(
+                    hand,
+                    problem,
+                    found,
+                    Termination::Verified,
+                    iterations,
+                    start,
+                ));
+            }
+            let (repaired, used) = repair(&ctx, ws, &mut x, &found, scene);
+            iterations += used;
+            if let Some(r) = repaired {
+                return Ok(finish(
+                    hand,
+                    problem,
+                    r,
+                    Termination::Verified,
+                    iterations,
+                    start,
+                ));
+            }
+            if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
+                colliding = Some((found, depth));
+            }
+        } else {
+            return Ok(finish(
+                hand,
+                problem,
+                found,
+                Termination::Verified,
+                iterations,
+                start,
+            ));
         }
         let out_of_time = options
             .time_budget
             .is_some_and(|budget| started.elapsed() >= budget);
-        if verified || out_of_time || start == options.max_restarts {
-            let termination = if verified {
-                Termination::Verified
-            } else if out_of_time {
+        if out_of_time || start == options.max_restarts {
+            let termination = if out_of_time {
                 Termination::TimeBudget
             } else {
                 Termination::RestartsExhausted
             };
-            if let Some(mut b) = best.take() {
-                if verified && !options.objective.is_none() {
-                    let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
-                    let (refined, used) = refine(&ctx, ws, &mut x, &b);
-                    iterations += used;
-                    if let Some(r) = refined {
-                        b = r;
-                    }
-                }
+            // A verified answer that collides beats one that does not verify.
+            if let Some((c, _)) = colliding.take() {
+                return Ok(finish(
+                    hand,
+                    problem,
+                    c,
+                    Termination::Verified,
+                    iterations,
+                    start,
+                ));
+            }
+            if let Some(b) = best.take() {
                 return Ok(finish(hand, problem, b, termination, iterations, start));
             }
         }
@@ -198,6 +258,16 @@ fn finish(
         .movable_joints()
         .map(|j| hand.joint_value(j, &c.verification.dofs))
         .collect();
+    let collisions = problem.collision.as_deref().and_then(|scene| {
+        check_collisions(
+            hand,
+            scene,
+            &c.wrist,
+            &c.verification.dofs,
+            &problem.contacts,
+        )
+        .ok()
+    });
     Solution {
         feasible,
         // The termination follows the answer returned, never the other way round.
@@ -218,7 +288,86 @@ fn finish(
         penalty: c.penalty,
         unreachable: None,
         criteria,
+        collisions,
     }
+}
+
+/// The deepest collision (m) of a candidate, 0 when collision-free.
+fn collision_depth(
+    hand: &Hand,
+    problem: &GraspProblem,
+    scene: &CollisionScene,
+    c: &Candidate,
+) -> f64 {
+    check_collisions(
+        hand,
+        scene,
+        &c.wrist,
+        &c.verification.dofs,
+        &problem.contacts,
+    )
+    .map_or(f64::INFINITY, |r| r.max_depth())
+}
+
+/// Stages with the avoidance rows on, from a verified but colliding `x`, with
+/// the collision weight growing tenfold per stage; the first configuration that
+/// verifies and is collision-free ends it.
+fn repair(
+    ctx: &Context<'_>,
+    ws: &mut LmWorkspace,
+    x: &mut State,
+    from: &Candidate,
+    scene: &CollisionScene,
+) -> (Option<Candidate>, usize) {
+    let options = ctx.options;
+    let mut weights = Weights {
+        equality: from.penalty.max(options.penalty_initial),
+        sharpness: from.sharpness.max(options.sharpness_initial),
+        objective: Objective::default(),
+        collision: from.penalty.max(options.penalty_initial),
+    };
+    let mut lambda = options.lambda_initial;
+    let mut used = 0;
+    let mut accepted: Option<(Verification, Isometry3<f64>)> = None;
+    for _ in 0..REPAIR_STAGES {
+        ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
+        let mut check = |s: &State| {
+            let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
+            let ok = v.feasible()
+                && check_collisions(ctx.hand, scene, &s.wrist, &v.dofs, &ctx.problem.contacts)
+                    .is_ok_and(|r| r.collision_free());
+            if ok {
+                accepted = Some((v, s.wrist));
+            }
+            ok
+        };
+        let (end, iters) = run_stage(
+            ctx,
+            ws,
+            x,
+            weights,
+            &mut lambda,
+            options.stage_iterations,
+            &mut check,
+        );
+        used += iters;
+        if end == StageEnd::Accepted {
+            break;
+        }
+        weights.collision *= REPAIR_GROWTH;
+        lambda = lambda.max(options.lambda_initial);
+    }
+    let candidate = accepted.map(|(verification, wrist)| {
+        let violation = verification.violation(options);
+        Candidate {
+            verification,
+            wrist,
+            penalty: weights.equality,
+            sharpness: weights.sharpness,
+            violation,
+        }
+    });
+    (candidate, used)
 }
 
 /// The state of start number `start`: the caller's or mid-range for the first,
@@ -282,6 +431,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
         equality: options.penalty_initial,
         sharpness: options.sharpness_initial,
         objective: Objective::default(),
+        collision: 0.0,
     };
     let mut lambda = options.lambda_initial;
     let mut used = 0;
@@ -330,6 +480,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
             verification,
             wrist,
             penalty: weights.equality,
+            sharpness: weights.sharpness,
             violation,
         },
         used,

@@ -1,0 +1,139 @@
+//! The collision check after a solve (paper section 3: "checked afterwards with
+//! fast collision detection"): every hand shape against every obstacle through
+//! the mesh's BVH, and non-adjacent links against each other.
+
+use nalgebra::{Isometry3, Vector3};
+
+use super::query::{deepest_on_mesh, link_pair_depth, Exclusion};
+use super::scene::CollisionScene;
+use crate::error::Result;
+use crate::hand::Hand;
+use crate::problem::Contact;
+
+/// What a link collides with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CollisionOther {
+    /// Obstacle index in the scene.
+    Object(usize),
+    /// Another link of the hand (index in [`Hand::links`]).
+    Link(usize),
+}
+
+/// One colliding link.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionHit {
+    /// Link index in [`Hand::links`].
+    pub link: usize,
+    /// What it collides with.
+    pub other: CollisionOther,
+    /// Penetration depth (m), above the scene's tolerance.
+    pub depth: f64,
+    /// A witness point on the link, world frame (m).
+    pub point: Vector3<f64>,
+}
+
+/// The collisions of one configuration: one hit per (link, other), the deepest.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CollisionReport {
+    /// The hits, by link then other.
+    pub hits: Vec<CollisionHit>,
+}
+
+impl CollisionReport {
+    /// True when nothing collides.
+    #[must_use]
+    pub fn collision_free(&self) -> bool {
+        self.hits.is_empty()
+    }
+
+    /// The deepest penetration (m), 0 when collision-free.
+    #[must_use]
+    pub fn max_depth(&self) -> f64 {
+        self.hits.iter().map(|h| h.depth).fold(0.0, f64::max)
+    }
+}
+
+/// The ball around link `link`'s intended contact, if a contact's finger ends on it.
+pub(crate) fn contact_exclusion(
+    hand: &Hand,
+    contacts: &[Contact],
+    link: usize,
+    region: f64,
+) -> Exclusion {
+    contacts
+        .iter()
+        .find(|c| hand.fingers()[c.finger].link == link)
+        .map(|c| (c.point, region))
+}
+
+/// Checks the hand at wrist `X_WH` and DOF values `q` against the scene.
+/// `contacts` are the intended contacts (their regions are not collisions).
+///
+/// # Errors
+/// [`crate::Error::ShapeMismatch`] or [`crate::Error::NonFinite`] for a bad `q`.
+pub fn check_collisions(
+    hand: &Hand,
+    scene: &CollisionScene,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+    contacts: &[Contact],
+) -> Result<CollisionReport> {
+    let x_wl: Vec<Isometry3<f64>> = hand.link_poses(q)?.iter().map(|x| x_wh * x).collect();
+    let model = &scene.model;
+    let settings = &scene.settings;
+    let mut hits = Vec::new();
+    for link in 0..hand.links().len() {
+        let shapes = model.link_shapes(link);
+        if shapes.is_empty() {
+            continue;
+        }
+        let exclude = contact_exclusion(hand, contacts, link, settings.contact_region);
+        for (oi, obstacle) in scene.obstacles.iter().enumerate() {
+            let mut deepest: Option<(f64, Vector3<f64>)> = None;
+            for &s in shapes {
+                let shape = &model.shapes()[s];
+                let x_ws = model.shape_pose(shape, &x_wl);
+                let Some(hit) = deepest_on_mesh(
+                    &*shape.shape,
+                    &x_ws,
+                    &obstacle.mesh,
+                    &obstacle.pose,
+                    0.0,
+                    exclude,
+                ) else {
+                    continue;
+                };
+                let depth = -hit.dist;
+                if depth > settings.tolerance && deepest.is_none_or(|(d, _)| depth > d) {
+                    deepest = Some((depth, hit.point));
+                }
+            }
+            if let Some((depth, point)) = deepest {
+                hits.push(CollisionHit {
+                    link,
+                    other: CollisionOther::Object(oi),
+                    depth,
+                    point,
+                });
+            }
+        }
+        if settings.self_collision {
+            for other in link + 1..hand.links().len() {
+                if model.is_disabled(link, other) || model.link_shapes(other).is_empty() {
+                    continue;
+                }
+                if let Some((depth, point)) =
+                    link_pair_depth(model, link, other, &x_wl, settings.tolerance)
+                {
+                    hits.push(CollisionHit {
+                        link,
+                        other: CollisionOther::Link(other),
+                        depth,
+                        point,
+                    });
+                }
+            }
+        }
+    }
+    Ok(CollisionReport { hits })
+}

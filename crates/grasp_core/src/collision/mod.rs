@@ -1,0 +1,33 @@
+//! Hand–object and hand–self collisions with parry3d (f64).
+//!
+//! * [`ObjectMesh`]: an object's triangles in its frame `O` with a BVH; placed
+//!   in the world by `X_WO` as an [`Obstacle`].
+//! * [`HandCollision`]: the URDF `<collision>` shapes of every link (boxes,
+//!   cylinders, spheres, meshes as convex hulls), or fallback capsules.
+//! * [`check_collisions`]: after a solve, each link against each obstacle
+//!   (triangles inside the shape's bounding box only) and non-adjacent links
+//!   against each other; penetration up to a tolerance, and any touch of a
+//!   finger's distal link near its intended contact, is contact, not collision.
+//! * Avoidance (`avoid`): the signed distance below a clearance margin becomes a
+//!   penalty residual in the same Levenberg-Marquardt problem (see the module
+//!   docs of `avoid.rs` for its Jacobian); solutions that verify but still
+//!   collide send the solve on to further restarts, which prefer collision-free
+//!   answers.
+//!
+//! Frames: world `W`, hand root `H` (`X_WH` is the wrist pose), link `L`,
+//! shape `S`, object `O`. Lengths in metres.
+
+pub(crate) mod avoid;
+mod check;
+mod convert;
+mod hand_shapes;
+mod mesh_file;
+mod object;
+mod query;
+mod scene;
+
+pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
+pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
+pub use mesh_file::{read_mesh_file, MeshData};
+pub use object::{ObjectMesh, MAX_TRIANGLES};
+pub use scene::{CollisionScene, CollisionSettings, Obstacle};

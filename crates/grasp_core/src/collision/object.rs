@@ -1,0 +1,138 @@
+//! Object meshes: triangles in the object frame `O` with a bounding-volume
+//! hierarchy (parry's [`TriMesh`]), placed in the world by a pose `X_WO`.
+
+use nalgebra::{Isometry3, Vector3};
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+
+use super::convert::{from_vector, to_vector};
+use crate::error::{Error, Result};
+
+/// Largest accepted number of triangles. parry's mesh with its BVH takes
+/// about 150 bytes per triangle, so the limit bounds one mesh near 3 GB.
+pub const MAX_TRIANGLES: usize = 20_000_000;
+
+/// A triangle mesh of an object, in its own frame `O` (metres).
+///
+/// The triangles should wind counter-clockwise seen from outside. When the mesh
+/// is closed and consistently oriented, points inside it are recognised (a link
+/// buried in the object counts as colliding even without crossing a triangle);
+/// otherwise only crossings of the surface are found.
+#[derive(Clone)]
+pub struct ObjectMesh {
+    name: String,
+    mesh: TriMesh,
+    /// Pseudo-normals were computed: inside tests are meaningful.
+    oriented: bool,
+}
+
+impl std::fmt::Debug for ObjectMesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ObjectMesh")
+            .field("name", &self.name)
+            .field("triangles", &self.mesh.num_triangles())
+            .field("oriented", &self.oriented)
+            .finish()
+    }
+}
+
+impl ObjectMesh {
+    /// Builds a mesh from vertices (object frame, m) and triangles (vertex indices).
+    ///
+    /// # Errors
+    /// [`Error::InvalidMesh`] for no triangle, an index out of range, more than
+    /// [`MAX_TRIANGLES`] triangles, or only degenerate triangles;
+    /// [`Error::NonFinite`] for a NaN or infinite coordinate.
+    pub fn new(name: &str, vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> Result<Self> {
+        let invalid = |message: String| Error::InvalidMesh {
+            name: name.to_owned(),
+            message,
+        };
+        if triangles.is_empty() {
+            return Err(invalid("no triangle".into()));
+        }
+        if triangles.len() > MAX_TRIANGLES {
+            return Err(invalid(format!(
+                "{} triangles exceed the limit of {MAX_TRIANGLES}",
+                triangles.len()
+            )));
+        }
+        if vertices.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
+            return Err(Error::NonFinite {
+                what: format!("vertices of mesh '{name}'"),
+            });
+        }
+        if let Some(bad) = triangles
+            .iter()
+            .flatten()
+            .find(|&&i| i as usize >= vertices.len())
+        {
+            return Err(invalid(format!(
+                "triangle index {bad} out of range for {} vertices",
+                vertices.len()
+            )));
+        }
+        let points: Vec<_> = vertices.iter().map(to_vector).collect();
+        let oriented_flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
+        let (mesh, oriented) =
+            match TriMesh::with_flags(points.clone(), triangles.to_vec(), oriented_flags) {
+                Ok(m) => (m, true),
+                Err(_) => (
+                    TriMesh::new(points, triangles.to_vec())
+                        .map_err(|e| invalid(format!("{e:?}")))?,
+                    false,
+                ),
+            };
+        Ok(Self {
+            name: name.to_owned(),
+            mesh,
+            oriented,
+        })
+    }
+
+    /// The mesh's name (used in collision reports).
+    #[must_use]
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of triangles.
+    #[must_use]
+    pub fn n_triangles(&self) -> usize {
+        self.mesh.num_triangles()
+    }
+
+    /// True when inside tests are available (closed, consistently oriented mesh).
+    #[must_use]
+    pub fn is_oriented(&self) -> bool {
+        self.oriented
+    }
+
+    /// The parry mesh (object frame).
+    #[must_use]
+    pub fn trimesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// Signed distance of a world point to the surface of the mesh placed at
+    /// `X_WO` (m): negative inside (when [`Self::is_oriented`]), with the
+    /// closest surface point in the world.
+    #[must_use]
+    pub fn signed_distance(
+        &self,
+        x_wo: &Isometry3<f64>,
+        p_w: &Vector3<f64>,
+    ) -> (f64, Vector3<f64>) {
+        let local = x_wo.inverse_transform_point(&(*p_w).into()).coords;
+        let pt = to_vector(&local);
+        let proj = self.mesh.project_local_point(pt, false);
+        let closest = from_vector(proj.point);
+        let d = (closest - local).norm();
+        let world = (x_wo * nalgebra::Point3::from(closest)).coords;
+        if self.oriented && self.mesh.contains_local_point(pt) {
+            (-d, world)
+        } else {
+            (d, world)
+        }
+    }
+}

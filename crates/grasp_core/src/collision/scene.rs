@@ -1,0 +1,147 @@
+//! A collision scene: the hand's collision model, the obstacles placed in the
+//! world, and how collisions are judged and avoided.
+
+use std::sync::Arc;
+
+use nalgebra::Isometry3;
+
+use super::hand_shapes::HandCollision;
+use super::object::ObjectMesh;
+use crate::error::{Error, Result};
+use crate::hand::Hand;
+
+/// An object mesh placed in the world by `X_WO` (world ← object).
+#[derive(Debug, Clone)]
+pub struct Obstacle {
+    /// The mesh (object frame).
+    pub mesh: Arc<ObjectMesh>,
+    /// `X_WO`.
+    pub pose: Isometry3<f64>,
+}
+
+/// How collisions are judged and avoided (metres).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionSettings {
+    /// Push the hand out of the obstacles during the solve (a penalty on the
+    /// penetration, with restarts preferring collision-free answers).
+    pub avoid: bool,
+    /// Test the hand's links against each other (non-adjacent pairs).
+    pub self_collision: bool,
+    /// Penetration up to this depth is contact, not collision (m).
+    pub tolerance: f64,
+    /// On a finger's distal link, triangles within this distance of its contact
+    /// point are the intended contact and never a collision (m).
+    pub contact_region: f64,
+    /// During avoidance, clearance the penalty aims for (m): it acts on shapes
+    /// closer than this to the object.
+    pub margin: f64,
+}
+
+impl Default for CollisionSettings {
+    fn default() -> Self {
+        Self {
+            avoid: false,
+            self_collision: true,
+            tolerance: 1e-3,
+            contact_region: 0.015,
+            margin: 1e-3,
+        }
+    }
+}
+
+impl CollisionSettings {
+    /// Checks that every distance is finite and non-negative.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming the bad setting.
+    pub fn validate(&self) -> Result<()> {
+        for (option, v) in [
+            ("collision_tolerance", self.tolerance),
+            ("contact_region", self.contact_region),
+            ("collision_margin", self.margin),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::InvalidOption {
+                    option,
+                    message: format!("must be finite and >= 0 (m), got {v}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The hand's collision model, the obstacles and the settings of one solve.
+#[derive(Debug, Clone)]
+pub struct CollisionScene {
+    pub(crate) model: Arc<HandCollision>,
+    pub(crate) obstacles: Vec<Obstacle>,
+    pub(crate) settings: CollisionSettings,
+}
+
+impl CollisionScene {
+    /// A scene for `hand`, whose collision model is `model`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] for bad settings or a model built for another
+    /// hand; [`Error::InvalidTransform`] for an obstacle pose that is not finite.
+    pub fn new(
+        hand: &Hand,
+        model: Arc<HandCollision>,
+        obstacles: Vec<Obstacle>,
+        settings: CollisionSettings,
+    ) -> Result<Self> {
+        settings.validate()?;
+        if !model.fits(hand) {
+            return Err(Error::InvalidOption {
+                option: "collision model",
+                message: format!("built for another hand than '{}'", hand.name()),
+            });
+        }
+        for (i, o) in obstacles.iter().enumerate() {
+            if !o.pose.to_homogeneous().iter().all(|v| v.is_finite()) {
+                return Err(Error::InvalidTransform {
+                    what: format!("pose of obstacle {i} ('{}')", o.mesh.name()),
+                    message: "not finite".into(),
+                });
+            }
+        }
+        Ok(Self {
+            model,
+            obstacles,
+            settings,
+        })
+    }
+
+    /// The obstacles.
+    #[must_use]
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// The settings.
+    #[must_use]
+    pub fn settings(&self) -> &CollisionSettings {
+        &self.settings
+    }
+
+    /// The hand's collision model.
+    #[must_use]
+    pub fn model(&self) -> &HandCollision {
+        &self.model
+    }
+}
+
+impl PartialEq for CollisionScene {
+    /// Scenes are equal when they share the model and meshes and agree on poses and settings.
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.model, &other.model)
+            && self.settings == other.settings
+            && self.obstacles.len() == other.obstacles.len()
+            && self
+                .obstacles
+                .iter()
+                .zip(&other.obstacles)
+                .all(|(a, b)| Arc::ptr_eq(&a.mesh, &b.mesh) && a.pose == b.pose)
+    }
+}
