@@ -1,0 +1,123 @@
+"""One work unit: sample contact sets on the object, solve them, keep the verified grasps.
+
+This is the function every engine runs, in the driver (``engine="local"``) or in a Ray
+worker (``engine="ray"``); its rows depend on the unit and the spec alone. pyarrow and
+the planning module (scipy) are imported on first use, so that importing
+:mod:`pinchgrasp.dataset` (the command line does) stays light.
+"""
+
+from __future__ import annotations
+
+import inspect
+from typing import Any
+
+import numpy as np
+
+from pinchgrasp._core import Solution, solve_batch
+from pinchgrasp.dataset.plan import DatasetSpec, WorkUnit
+from pinchgrasp.dataset.schema import grasp_schema
+from pinchgrasp.mesh import Mesh
+
+__all__ = ["collisions_available", "solve_chunk"]
+
+
+def collisions_available() -> bool:
+    """Return True when :func:`pinchgrasp.solve_batch` takes ``obstacles`` (collision checks)."""
+    try:
+        return "obstacles" in inspect.signature(solve_batch).parameters
+    except (TypeError, ValueError):  # no signature: an older build
+        return False
+
+
+def _collision_free(sol: Solution) -> bool | None:
+    """Return the collision verdict of a solution; None when the build has no collision check."""
+    verdict = getattr(sol, "collision_free", None)
+    return None if verdict is None else bool(verdict)
+
+
+def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | None = None) -> Any:
+    """Compute the rows of one work unit.
+
+    Parameters
+    ----------
+    spec : DatasetSpec
+        The dataset's settings.
+    unit : WorkUnit
+        The object and chunk; ``unit.seed`` seeds the contact sampling, and candidate
+        ``i`` is solved with seed ``unit.seed + i``.
+    mesh : Mesh
+        The object's mesh, object frame ``O`` (which is the solve's world frame), metres.
+    threads : int, optional
+        Solver threads; None uses every core. The rows do not depend on it.
+
+    Returns
+    -------
+    pyarrow.Table
+        One row per verified grasp (feasible, and collision free when the build checks
+        collisions), in candidate order; :func:`~pinchgrasp.dataset.schema.grasp_schema`.
+    """
+    import pyarrow as pa
+
+    from pinchgrasp.planning.contacts import candidate_contact_sets  # scipy: imported on use
+
+    hand = spec.hand
+    sets = candidate_contact_sets(
+        mesh,
+        len(spec.fingers),
+        unit.count,
+        seed=unit.seed,
+        friction=spec.friction,
+        samples=spec.samples,
+    )
+    schema = grasp_schema(hand.joint_names)
+    if len(sets) == 0:
+        return schema.empty_table()
+    extra: dict[str, Any] = {}
+    if collisions_available():
+        extra = {"obstacles": [(mesh, np.eye(4))], "avoid_collisions": spec.avoid_collisions}
+    result = solve_batch(
+        hand,
+        sets.points,
+        sets.normals,
+        fingers=list(spec.fingers),
+        grasp=list(spec.grasp),
+        seed=unit.seed,
+        threads=threads,
+        options=spec.options,
+        **extra,
+    )
+    for error in result.errors:
+        if error is not None:  # sampled sets are valid input: this is misuse or a bug
+            raise error
+    rows: dict[str, list[Any]] = {name: [] for name in schema.names}
+    joints = result.joints
+    wrists = result.wrists
+    for i, sol in enumerate(result.solutions):
+        if sol is None or not sol.feasible or _collision_free(sol) is False:
+            continue
+        contacts = sol.contacts
+        criteria = sol.criteria
+        rows["object"].append(unit.source.name)
+        rows["chunk"].append(unit.chunk)
+        rows["candidate"].append(i)
+        rows["seed"].append(unit.seed + i)
+        rows["fingers"].append(list(spec.fingers))
+        rows["grasp"].append(list(spec.grasp))
+        rows["points"].append(sets.points[i].tolist())
+        rows["normals"].append(sets.normals[i].tolist())
+        rows["contact_quality"].append(float(sets.quality[i]))
+        rows["wrist"].append(wrists[i].reshape(16).tolist())
+        rows["wrist_quaternion"].append(sol.to_dict()["wrist_quaternion"])
+        rows["joints"].append(dict(zip(result.joint_names, joints[i].tolist())))
+        rows["slides"].append([c.slide for c in contacts])
+        rows["position_error"].append([c.position_error for c in contacts])
+        rows["axis_dot"].append([c.axis_dot for c in contacts])
+        rows["pad_dot"].append([c.pad_dot for c in contacts])
+        rows["max_position_error"].append(sol.max_position_error)
+        rows["iterations"].append(sol.iterations)
+        rows["restarts"].append(sol.restarts)
+        rows["min_joint_margin"].append(criteria["min_joint_margin"])
+        rows["mean_joint_margin"].append(criteria["mean_joint_margin"])
+        rows["max_normal_force"].append(list(criteria["max_normal_force"]))
+        rows["collision_free"].append(_collision_free(sol))
+    return pa.Table.from_pydict(rows, schema=schema)
