@@ -151,6 +151,17 @@ def link_shapes(hand: Hand) -> list[dict[str, Any]]:
     return urdf_link_shapes(hand)
 
 
+def _rotation_from_z(z: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return a rotation taking ``(0, 0, 1)`` onto the unit vector `z` (Rodrigues)."""
+    axis = np.cross([0.0, 0.0, 1.0], z)
+    s, c = float(np.linalg.norm(axis)), float(z[2])
+    if s < 1e-12:
+        return np.eye(3) if c > 0.0 else np.diag([1.0, -1.0, -1.0])
+    k = axis / s
+    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.asarray(np.eye(3) + s * kx + (1.0 - c) * (kx @ kx), dtype=np.float64)
+
+
 def _shape_triangles(shape: Mapping[str, Any]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Return the triangles of one shape in its shape frame (capsules: in the link frame)."""
     import trimesh
@@ -173,10 +184,10 @@ def _shape_triangles(shape: Mapping[str, Any]) -> tuple[NDArray[np.float64], NDA
             a, b = np.array([0.0, 0.0, -half]), np.array([0.0, 0.0, half])
         length = float(np.linalg.norm(b - a))
         tm = trimesh.creation.capsule(height=length, radius=radius, count=[SEGMENTS, SEGMENTS])
-        # trimesh's capsule runs along z from 0 to height (cap centres); turn it onto a -> b.
+        # trimesh's capsule runs along z, centred, cap centres +-height/2: onto a -> b.
         z = (b - a) / length if length > 0.0 else np.array([0.0, 0.0, 1.0])
-        x = trimesh.geometry.align_vectors([0.0, 0.0, 1.0], z)
-        x[:3, 3] = a
+        x = np.eye(4)
+        x[:3, :3], x[:3, 3] = _rotation_from_z(z), 0.5 * (a + b)
         tm.apply_transform(x)
     elif kind == "convex":
         tm = trimesh.Trimesh(np.asarray(shape["vertices"], dtype=float), np.asarray(shape["faces"]))
