@@ -23,6 +23,8 @@ True
 from pinchgrasp._core import (
     BatchResult,
     CancelledError,
+    Collision,
+    CollisionMesh,
     ContactReport,
     FingerSpec,
     FingerSpecError,
@@ -32,6 +34,7 @@ from pinchgrasp._core import (
     InternalError,
     JointLimitsError,
     JointValueError,
+    MeshError,
     MimicError,
     NonFiniteError,
     NormalError,
@@ -55,6 +58,8 @@ from pinchgrasp.mesh import Mesh
 __all__ = [
     "BatchResult",
     "CancelledError",
+    "Collision",
+    "CollisionMesh",
     "ContactReport",
     "FingerSpec",
     "FingerSpecError",
@@ -65,6 +70,7 @@ __all__ = [
     "JointLimitsError",
     "JointValueError",
     "Mesh",
+    "MeshError",
     "MimicError",
     "NonFiniteError",
     "NormalError",

@@ -7,7 +7,7 @@ homogeneous ``float64`` matrix.
 
 import os
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, Final, final
+from typing import Any, Final, Protocol, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -15,6 +15,9 @@ from typing_extensions import Self, TypeAlias
 
 __all__ = [
     "BatchResult",
+    "Collision",
+    "CollisionMesh",
+    "MeshError",
     "ContactReport",
     "FingerSpec",
     "FingerSpecError",
@@ -50,6 +53,16 @@ _Vec3 = tuple[float, float, float]
 _StrPath: TypeAlias = str | os.PathLike[str]
 _Grasp: TypeAlias = str | Sequence[str]
 
+class _HasCollisionMesh(Protocol):
+    """Anything with a ``core`` collision mesh (``pinchgrasp.Mesh``)."""
+
+    @property
+    def core(self) -> CollisionMesh: ...
+
+_Obstacle: TypeAlias = (
+    "CollisionMesh | _HasCollisionMesh | tuple[CollisionMesh | _HasCollisionMesh, ArrayLike]"
+)
+
 class PinchGraspError(ValueError):
     """Base class of every pinchgrasp error (a subclass of ValueError)."""
 
@@ -79,6 +92,9 @@ class NonFiniteError(PinchGraspError):
 
 class NormalError(PinchGraspError):
     """A contact normal that is not a unit vector."""
+
+class MeshError(PinchGraspError):
+    """A triangle mesh that cannot be used (no triangle, bad index, unreadable file)."""
 
 class UnknownNameError(PinchGraspError):
     """A finger, joint, link, grasp type or hand name that is not known."""
@@ -219,6 +235,20 @@ class Hand:
     @property
     def urdf_path(self) -> str | None:
         """The URDF file the hand was read from; None for built-in hands and URDF text."""
+    def link_shapes(self) -> list[dict[str, Any]]:
+        """Return the hand's collision shapes, one dict per shape.
+
+        Keys: ``"link"`` (URDF link name), ``"kind"`` (``"box"``, ``"cylinder"``,
+        ``"sphere"``, ``"capsule"`` or ``"convex"``), ``"origin"`` ((4, 4) pose
+        X_LS of the shape in the link frame), ``"fallback"`` (True for capsules
+        substituted for missing geometry), and per kind ``"size"`` (full box
+        sizes, m), ``"radius"`` and ``"length"`` (m; cylinders along their z),
+        ``"a"``/``"b"`` (capsule ends, shape frame, m), ``"vertices"`` ((V, 3),
+        m) and ``"faces"`` ((F, 3)) for convex hulls of URDF meshes.
+        """
+    @property
+    def collision_notes(self) -> list[str]:
+        """Notes on substituted geometry (unreadable meshes, fallback capsules)."""
     @property
     def urdf_text(self) -> str:
         """The URDF text the hand was built from (also for built-in hands)."""
@@ -486,6 +516,12 @@ class Solution:
     def approach_violation(self) -> float:
         """Radians by which the approach axis is outside its cone (0 inside or none)."""
     @property
+    def collision_free(self) -> bool | None:
+        """True when free of obstacle and self collisions; None without obstacles."""
+    @property
+    def collisions(self) -> list[Collision]:
+        """The colliding links (empty when collision-free or unchecked)."""
+    @property
     def limit_violations(self) -> list[tuple[str, float, float, float]]:
         """``(joint, value, lower, upper)`` of each joint outside its limits."""
     @staticmethod
@@ -509,6 +545,11 @@ def solve(
     approach: tuple[Sequence[float], Sequence[float], float] | None = None,
     hold: Mapping[str, float] | None = None,
     rest: Mapping[str, float] | None = None,
+    obstacles: Sequence[_Obstacle] | None = None,
+    avoid_collisions: bool = False,
+    self_collision: bool = True,
+    collision_tolerance: float = 0.001,
+    contact_region: float = 0.015,
 ) -> Solution:
     """Find a wrist pose and joint values realising a grasp.
 
@@ -545,6 +586,23 @@ def solve(
     rest : mapping, optional
         Posture of the joints that move no contact's finger (unused fingers);
         the others stay at mid range.
+
+    obstacles : sequence of Mesh or (Mesh, (4, 4) X_WO), optional
+        Object meshes (object frame) placed in the world (identity if no pose
+        is given). The answer is checked against them and, with
+        ``self_collision``, against itself: see ``Solution.collisions``.
+    avoid_collisions : bool
+        Push the hand out of the obstacles during the solve (a penalty on the
+        penetration in the same Levenberg-Marquardt problem); verified answers
+        that still collide send the solve on to further restarts, and a
+        colliding answer is returned only when no collision-free one is found.
+    self_collision : bool
+        Also test non-adjacent links against each other.
+    collision_tolerance : float
+        Penetration up to this depth (m) is contact, not collision.
+    contact_region : float
+        On a finger's distal link, penetration within this distance (m) of its
+        contact point is the intended contact, never a collision.
 
     Returns
     -------
@@ -587,6 +645,51 @@ class BatchResult:
     def joint_names(self) -> list[str]:
         """Columns of ``joints``: every movable joint, mimic joints included."""
 
+@final
+class CollisionMesh:
+    """A triangle mesh with a bounding-volume hierarchy, object frame, metres.
+
+    Built by :attr:`pinchgrasp.Mesh.core`; use :class:`pinchgrasp.Mesh` instead.
+    """
+
+    def __new__(
+        cls, vertices: NDArray[np.float64], faces: NDArray[np.int64], name: str = ...
+    ) -> Self: ...
+    @property
+    def name(self) -> str:
+        """The mesh's name."""
+    @property
+    def n_triangles(self) -> int:
+        """Number of triangles."""
+    @property
+    def is_oriented(self) -> bool:
+        """True when closed and consistently oriented (inside points recognised)."""
+    def signed_distance(self, point: Sequence[float], pose: ArrayLike | None = None) -> float:
+        """Return the signed distance (m) of a world point to the mesh at ``pose``.
+
+        ``pose`` is X_WO, (4, 4), identity if None; negative inside when oriented.
+        """
+
+@final
+class Collision:
+    """One colliding link of a solution."""
+
+    @property
+    def link(self) -> str:
+        """The colliding link (URDF name)."""
+    @property
+    def other(self) -> str:
+        """What it collides with: an obstacle's name or another link's name."""
+    @property
+    def kind(self) -> str:
+        """``"object"`` or ``"link"``."""
+    @property
+    def depth(self) -> float:
+        """Penetration depth (m), above the collision tolerance."""
+    @property
+    def point(self) -> tuple[float, float, float]:
+        """A witness point on the link, world frame (m)."""
+
 def solve_batch(
     hand: Hand,
     points: ArrayLike | Sequence[ArrayLike],
@@ -598,6 +701,11 @@ def solve_batch(
     threads: int | None = None,
     options: SolveOptions | None = None,
     progress: Callable[[int, int], object] | None = None,
+    obstacles: Sequence[_Obstacle] | None = None,
+    avoid_collisions: bool = False,
+    self_collision: bool = True,
+    collision_tolerance: float = 0.001,
+    contact_region: float = 0.015,
 ) -> BatchResult:
     """Solve many grasp problems on all cores, with the GIL released.
 
@@ -619,6 +727,23 @@ def solve_batch(
         Solver settings for every problem.
     progress : callable, optional
         Called as ``progress(done, total)`` after each chunk of problems.
+
+    obstacles : sequence of Mesh or (Mesh, (4, 4) X_WO), optional
+        Object meshes (object frame) placed in the world (identity if no pose
+        is given). The answer is checked against them and, with
+        ``self_collision``, against itself: see ``Solution.collisions``.
+    avoid_collisions : bool
+        Push the hand (in every problem) out of the obstacles during the solve (a penalty on the
+        penetration in the same Levenberg-Marquardt problem); verified answers
+        that still collide send the solve on to further restarts, and a
+        colliding answer is returned only when no collision-free one is found.
+    self_collision : bool
+        Also test non-adjacent links against each other.
+    collision_tolerance : float
+        Penetration up to this depth (m) is contact, not collision.
+    contact_region : float
+        On a finger's distal link, penetration within this distance (m) of its
+        contact point is the intended contact, never a collision.
 
     Returns
     -------

@@ -44,6 +44,8 @@ pub struct BatchOptions<'a> {
     pub cancel: Option<&'a AtomicBool>,
     /// Counts finished problems, for progress bars.
     pub done: Option<&'a AtomicUsize>,
+    /// Obstacles checked (and avoided, per its settings) in every problem.
+    pub scene: Option<&'a std::sync::Arc<crate::collision::CollisionScene>>,
 }
 
 /// Solves every problem of `problems`; the result `i` belongs to problem `i`.
@@ -74,7 +76,10 @@ pub fn solve_batch(
             return Err(Error::Cancelled);
         }
         let names: Vec<&str> = p.fingers.iter().map(String::as_str).collect();
-        let problem = GraspProblem::new(hand, &p.points, &p.normals, &names, &p.grasp)?;
+        let mut problem = GraspProblem::new(hand, &p.points, &p.normals, &names, &p.grasp)?;
+        if let Some(scene) = batch.scene {
+            problem = problem.with_collision_scene(std::sync::Arc::clone(scene));
+        }
         let out = solve(
             hand,
             &problem,

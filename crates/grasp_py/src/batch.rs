@@ -13,6 +13,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayL
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 
+use crate::collision::{scene_from_args, CollisionArgs};
 use crate::conv::{count, non_negative, rows3};
 use crate::errors::{option_error, shape_error, PyGraspError};
 use crate::hand::PyHand;
@@ -56,6 +57,8 @@ pub(crate) struct PyBatchResult {
     /// The core answers; Python objects are made on access (the batch itself
     /// stays parallel: nothing per problem is done under the GIL).
     results: Vec<Result<grasp_core::Solution, Error>>,
+    /// Names of the obstacles, for collision reports.
+    obstacle_names: Vec<String>,
 }
 
 impl PyBatchResult {
@@ -63,7 +66,7 @@ impl PyBatchResult {
         match &self.results[i] {
             Ok(s) => Ok(Some(Py::new(
                 py,
-                PySolution::new(&self.hand, &self.options, s),
+                PySolution::new(&self.hand, &self.options, s, &self.obstacle_names),
             )?)),
             Err(_) => Ok(None),
         }
@@ -97,7 +100,10 @@ impl PyBatchResult {
             )));
         };
         match &self.results[i] {
-            Ok(s) => Py::new(py, PySolution::new(&self.hand, &self.options, s)),
+            Ok(s) => Py::new(
+                py,
+                PySolution::new(&self.hand, &self.options, s, &self.obstacle_names),
+            ),
             Err(e) => Err(PyGraspError(e.clone()).into()),
         }
     }
@@ -235,10 +241,13 @@ fn per_problem<T: Clone>(
 #[pyo3(
     signature = (
         hand, points, normals, *, fingers=None, grasp=BatchGraspArg::Same(GraspArg::default()),
-        seed=0, threads=None, options=None, progress=None
+        seed=0, threads=None, options=None, progress=None, obstacles=None, avoid_collisions=false,
+        self_collision=true, collision_tolerance=1e-3, contact_region=0.015
     ),
     text_signature = "(hand, points, normals, *, fingers=None, grasp='pinch', seed=0, \
-                      threads=None, options=None, progress=None)"
+                      threads=None, options=None, progress=None, obstacles=None, \
+                      avoid_collisions=False, self_collision=True, \
+                      collision_tolerance=0.001, contact_region=0.015)"
 )]
 #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
 pub(crate) fn solve_batch(
@@ -252,7 +261,24 @@ pub(crate) fn solve_batch(
     threads: Option<i128>,
     options: Option<PyRef<'_, PySolveOptions>>,
     progress: Option<Bound<'_, PyAny>>,
+    obstacles: Option<&Bound<'_, PyAny>>,
+    avoid_collisions: bool,
+    self_collision: bool,
+    collision_tolerance: f64,
+    contact_region: f64,
 ) -> PyResult<PyBatchResult> {
+    let scene = scene_from_args(
+        py,
+        hand,
+        &CollisionArgs {
+            obstacles,
+            avoid: avoid_collisions,
+            self_collision,
+            tolerance: collision_tolerance,
+            contact_region,
+        },
+    )?;
+    let (scene, obstacle_names) = scene.map_or((None, Vec::new()), |(s, n)| (Some(s), n));
     let seed = non_negative(seed, "seed")?;
     let threads = threads.map(|t| count(t, "threads")).transpose()?;
     let points = read_sets(points, "points")?;
@@ -321,6 +347,7 @@ pub(crate) fn solve_batch(
         let chunk = &problems[start..(start + CHUNK).min(b)];
         let batch = BatchOptions {
             seed: seed.wrapping_add(start as u64),
+            scene: scene.as_ref(),
             ..BatchOptions::default()
         };
         let (core, pool) = (&*core, pool.as_ref());
@@ -341,5 +368,6 @@ pub(crate) fn solve_batch(
         hand: core,
         options,
         results,
+        obstacle_names,
     })
 }

@@ -74,6 +74,12 @@ create_exception!(
 );
 create_exception!(
     pinchgrasp,
+    MeshError,
+    PinchGraspError,
+    "A triangle mesh that cannot be used (no triangle, bad index, unreadable file)."
+);
+create_exception!(
+    pinchgrasp,
     UnknownNameError,
     PinchGraspError,
     "A finger, joint, link, grasp type or hand name that is not known."
@@ -152,6 +158,7 @@ impl From<PyGraspError> for PyErr {
             E::InvalidTransform { .. } => TransformError::new_err(message),
             E::ConflictingJointValues { .. } => JointValueError::new_err(message),
             E::Cancelled => CancelledError::new_err(message),
+            E::InvalidMesh { .. } => MeshError::new_err(message),
             // `Error` is non-exhaustive: a variant added later still maps to the base class.
             _ => PinchGraspError::new_err(message),
         }

@@ -22,6 +22,8 @@ use crate::run::run;
 #[derive(Debug, Clone)]
 pub(crate) struct PyHand {
     pub(crate) inner: Arc<Hand>,
+    /// The collision model, built on first use.
+    pub(crate) collision: Arc<std::sync::OnceLock<Arc<grasp_core::collision::HandCollision>>>,
 }
 
 fn specs(fingers: &[PyRef<'_, PyFingerSpec>]) -> Vec<grasp_core::FingerSpec> {
@@ -40,6 +42,7 @@ impl PyHand {
     fn wrap(hand: Hand) -> Self {
         Self {
             inner: Arc::new(hand),
+            collision: Arc::default(),
         }
     }
 }
@@ -203,6 +206,26 @@ impl PyHand {
     #[getter]
     fn urdf_path(&self) -> Option<String> {
         self.inner.urdf_path().map(|p| p.display().to_string())
+    }
+
+    /// Return the hand's collision shapes, one dict per shape.
+    ///
+    /// Keys: ``"link"`` (URDF link name), ``"kind"`` (``"box"``, ``"cylinder"``,
+    /// ``"sphere"``, ``"capsule"`` or ``"convex"``), ``"origin"`` ((4, 4) pose
+    /// X_LS of the shape in the link frame), ``"fallback"`` (True for capsules
+    /// substituted for missing geometry), and per kind ``"size"`` (full box
+    /// sizes, m), ``"radius"`` and ``"length"`` (m; cylinders along their z),
+    /// ``"a"``/``"b"`` (capsule ends, shape frame, m), ``"vertices"`` ((V, 3),
+    /// m) and ``"faces"`` ((F, 3)) for convex hulls of URDF meshes.
+    fn link_shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyList>> {
+        crate::collision::link_shapes(py, self)
+    }
+
+    /// What the collision model substituted: links whose mesh could not be
+    /// read, or a hand without collision geometry (fallback capsules).
+    #[getter]
+    fn collision_notes(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        Ok(crate::collision::hand_model(py, self)?.notes().to_vec())
     }
 
     /// The URDF text the hand was built from (also for built-in hands).

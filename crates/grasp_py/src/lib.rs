@@ -11,6 +11,7 @@
 #![allow(clippy::doc_markdown)]
 
 mod batch;
+mod collision;
 mod conv;
 mod errors;
 mod finger;
@@ -29,11 +30,13 @@ mod _core {
     #[pymodule_export]
     use super::batch::{solve_batch, PyBatchResult};
     #[pymodule_export]
+    use super::collision::{PyCollision, PyCollisionMesh};
+    #[pymodule_export]
     use super::errors::{
         CancelledError, FingerSpecError, HandFileError, HandTreeError, InternalError,
-        JointLimitsError, JointValueError, MimicError, NonFiniteError, NormalError, OptionError,
-        PinchGraspError, RepeatedFingerError, ShapeError, SidecarError, TransformError,
-        UnknownNameError, UrdfError,
+        JointLimitsError, JointValueError, MeshError, MimicError, NonFiniteError, NormalError,
+        OptionError, PinchGraspError, RepeatedFingerError, ShapeError, SidecarError,
+        TransformError, UnknownNameError, UrdfError,
     };
     #[pymodule_export]
     use super::finger::PyFingerSpec;

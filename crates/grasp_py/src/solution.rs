@@ -6,6 +6,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::collision::PyCollision;
 use crate::conv::{isometry, isometry_to_py, vec_to_py};
 use crate::errors::option_error;
 
@@ -91,11 +92,18 @@ pub(crate) struct PySolution {
     criteria: grasp_core::Criteria,
     wrist_box_violation: f64,
     approach_violation: f64,
+    /// Collisions of the configuration; `None` when no obstacle was given.
+    collisions: Option<Vec<PyCollision>>,
 }
 
 impl PySolution {
     /// Resolves names and reasons of a core solution.
-    pub(crate) fn new(hand: &Hand, options: &SolveOptions, s: &grasp_core::Solution) -> Self {
+    pub(crate) fn new(
+        hand: &Hand,
+        options: &SolveOptions,
+        s: &grasp_core::Solution,
+        obstacle_names: &[String],
+    ) -> Self {
         let finger_names = hand.finger_names();
         let contacts = s
             .contacts
@@ -147,6 +155,10 @@ impl PySolution {
             criteria: s.criteria.clone(),
             wrist_box_violation: s.wrist_box_violation,
             approach_violation: s.approach_violation,
+            collisions: s
+                .collisions
+                .as_ref()
+                .map(|r| PyCollision::from_report(hand, obstacle_names, r)),
         }
     }
 
@@ -298,6 +310,19 @@ impl PySolution {
         self.approach_violation
     }
 
+    /// True when the configuration collides with neither the obstacles nor
+    /// itself; None when the solve had no obstacles.
+    #[getter]
+    fn collision_free(&self) -> Option<bool> {
+        self.collisions.as_ref().map(Vec::is_empty)
+    }
+
+    /// The colliding links (empty when collision-free or unchecked).
+    #[getter]
+    fn collisions(&self) -> Vec<PyCollision> {
+        self.collisions.clone().unwrap_or_default()
+    }
+
     /// The Solution a `to_dict()` came from (for results read back from JSON).
     ///
     /// Raises
@@ -413,6 +438,14 @@ impl PySolution {
             },
             wrist_box_violation: get("wrist_box_violation")?.extract()?,
             approach_violation: get("approach_violation")?.extract()?,
+            collisions: match d.get_item("collisions")? {
+                Some(list) if !list.is_none() => Some(
+                    list.try_iter()?
+                        .map(|item| PyCollision::from_dict(&item?))
+                        .collect::<PyResult<Vec<_>>>()?,
+                ),
+                _ => None,
+            },
         })
     }
 
@@ -461,6 +494,17 @@ impl PySolution {
         d.set_item("criteria", self.criteria_dict(py)?)?;
         d.set_item("wrist_box_violation", self.wrist_box_violation)?;
         d.set_item("approach_violation", self.approach_violation)?;
+        d.set_item("collision_free", self.collision_free())?;
+        match &self.collisions {
+            Some(list) => {
+                let items = list
+                    .iter()
+                    .map(|c| c.to_dict(py))
+                    .collect::<PyResult<Vec<_>>>()?;
+                d.set_item("collisions", items)?;
+            }
+            None => d.set_item("collisions", py.None())?,
+        }
         Ok(d)
     }
 

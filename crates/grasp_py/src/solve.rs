@@ -7,6 +7,7 @@ use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::PyMapping;
 
+use crate::collision::{scene_from_args, CollisionArgs};
 use crate::conv::{isometry, non_negative, rows3};
 use crate::errors::{shape_error, PyGraspError};
 use crate::hand::{dofs_from_mapping, PyHand};
@@ -136,11 +137,15 @@ fn named(v: &[(String, f64)]) -> Vec<(&str, f64)> {
 #[pyo3(
     signature = (
         hand, points, normals, *, fingers=None, grasp=GraspArg::default(), seed=0, initial=None,
-        fixed_wrist=None, options=None, wrist_box=None, approach=None, hold=None, rest=None
+        fixed_wrist=None, options=None, wrist_box=None, approach=None, hold=None, rest=None,
+        obstacles=None, avoid_collisions=false, self_collision=true, collision_tolerance=1e-3,
+        contact_region=0.015
     ),
     text_signature = "(hand, points, normals, *, fingers=None, grasp='pinch', seed=0, \
                       initial=None, fixed_wrist=None, options=None, wrist_box=None, \
-                      approach=None, hold=None, rest=None)"
+                      approach=None, hold=None, rest=None, obstacles=None, \
+                      avoid_collisions=False, self_collision=True, \
+                      collision_tolerance=0.001, contact_region=0.015)"
 )]
 #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
 pub(crate) fn solve(
@@ -158,7 +163,24 @@ pub(crate) fn solve(
     approach: Option<([f64; 3], [f64; 3], f64)>,
     hold: Option<std::collections::HashMap<String, f64>>,
     rest: Option<std::collections::HashMap<String, f64>>,
+    obstacles: Option<&Bound<'_, PyAny>>,
+    avoid_collisions: bool,
+    self_collision: bool,
+    collision_tolerance: f64,
+    contact_region: f64,
 ) -> PyResult<PySolution> {
+    let scene = scene_from_args(
+        py,
+        hand,
+        &CollisionArgs {
+            obstacles,
+            avoid: avoid_collisions,
+            self_collision,
+            tolerance: collision_tolerance,
+            contact_region,
+        },
+    )?;
+    let (scene, obstacle_names) = scene.map_or((None, Vec::new()), |(s, n)| (Some(s), n));
     let wrist_box = wrist_box
         .map(|(lo, hi)| WristBox::new(Vector3::from(lo), Vector3::from(hi)))
         .transpose()
@@ -202,7 +224,15 @@ pub(crate) fn solve(
         if !rest.is_empty() {
             problem = problem.with_rest_posture(&core, &named(&rest))?;
         }
+        if let Some(scene) = scene {
+            problem = problem.with_collision_scene(scene);
+        }
         grasp_core::solve(&core, &problem, &options, &start, seed)
     })?;
-    Ok(PySolution::new(&hand.inner, &options, &solution))
+    Ok(PySolution::new(
+        &hand.inner,
+        &options,
+        &solution,
+        &obstacle_names,
+    ))
 }

@@ -126,7 +126,7 @@ pub(crate) fn add_avoidance_rows(
         for obstacle in &scene.obstacles {
             for &s in model.link_shapes(link) {
                 let shape = &model.shapes()[s];
-                let x_ws = model.shape_pose(shape, &buffers.x_wl);
+                let x_ws = shape.world_pose(&buffers.x_wl);
                 let Some(hit) = deepest_on_mesh(
                     &*shape.shape,
                     &x_ws,

@@ -92,7 +92,7 @@ pub fn check_collisions(
             let mut deepest: Option<(f64, Vector3<f64>)> = None;
             for &s in shapes {
                 let shape = &model.shapes()[s];
-                let x_ws = model.shape_pose(shape, &x_wl);
+                let x_ws = shape.world_pose(&x_wl);
                 let Some(hit) = deepest_on_mesh(
                     &*shape.shape,
                     &x_ws,

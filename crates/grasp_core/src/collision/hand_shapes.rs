@@ -88,6 +88,13 @@ pub struct LinkShape {
     pub(crate) parry_origin: Isometry3<f64>,
 }
 
+impl LinkShape {
+    /// World pose of the parry shape given the link poses `X_WL`.
+    pub(crate) fn world_pose(&self, x_wl: &[Isometry3<f64>]) -> Isometry3<f64> {
+        x_wl[self.link] * self.parry_origin
+    }
+}
+
 impl std::fmt::Debug for LinkShape {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LinkShape")
@@ -183,7 +190,7 @@ impl HandCollision {
             n_links: links.len(),
             hand_name: hand.name().to_owned(),
         };
-        model.disabled = model.adjacent_pairs(hand);
+        model.disabled = Self::adjacent_pairs(hand);
         let touching = model.touching_pairs(hand, &hand.mid_configuration());
         model.disabled.extend(touching);
         Ok(model)
@@ -231,12 +238,7 @@ impl HandCollision {
         self.n_links == hand.links().len() && self.hand_name == hand.name()
     }
 
-    /// World pose of shape `s` given the link poses `X_WL` (parry frame).
-    pub(crate) fn shape_pose(&self, s: &LinkShape, x_wl: &[Isometry3<f64>]) -> Isometry3<f64> {
-        x_wl[s.link] * s.parry_origin
-    }
-
-    fn adjacent_pairs(&self, hand: &Hand) -> BTreeSet<(usize, usize)> {
+    fn adjacent_pairs(hand: &Hand) -> BTreeSet<(usize, usize)> {
         // Group links rigidly joined through fixed joints.
         let links = hand.links();
         let mut group: Vec<usize> = (0..links.len()).collect();

@@ -109,11 +109,11 @@ pub(crate) fn link_pair_depth(
     let mut deepest: Option<(f64, Vector3<f64>)> = None;
     for &sa in model.link_shapes(a) {
         let shape_a = &model.shapes()[sa];
-        let pose_a = to_pose(&model.shape_pose(shape_a, x_wl));
+        let pose_a = to_pose(&shape_a.world_pose(x_wl));
         let box_a = shape_a.shape.compute_aabb(&pose_a);
         for &sb in model.link_shapes(b) {
             let shape_b = &model.shapes()[sb];
-            let pose_b = to_pose(&model.shape_pose(shape_b, x_wl));
+            let pose_b = to_pose(&shape_b.world_pose(x_wl));
             if !box_a.intersects(&shape_b.shape.compute_aabb(&pose_b)) {
                 continue;
             }
