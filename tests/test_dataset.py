@@ -24,13 +24,17 @@ pytest.importorskip("scipy")
 import pyarrow.parquet as pq  # noqa: E402
 
 from pinchgrasp.dataset import (  # noqa: E402
+    DatasetReport,
     build_dataset,
     chunk_seed,
     find_objects,
     read_dataset,
 )
 from pinchgrasp.dataset import cli as dataset_cli  # noqa: E402
+from pinchgrasp.dataset.chunk import collisions_available  # noqa: E402
 from pinchgrasp.dataset.store import MANIFEST  # noqa: E402
+from pinchgrasp.mesh import Mesh  # noqa: E402
+from pinchgrasp.planning.contacts import candidate_contact_sets  # noqa: E402
 
 PER_OBJECT = 10
 CHUNK = 4  # 3 chunks per object: 4, 4, 2 candidates
@@ -45,16 +49,15 @@ def objects(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def reference(objects: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One uninterrupted local run that the other tests compare against."""
     out = tmp_path_factory.mktemp("reference") / "grasps.parquet"
-    report = build_dataset(
-        objects, "dlr2", FINGERS, per_object=PER_OBJECT, chunk_size=CHUNK, out=out, progress=False
-    )
+    report = _build(objects, out)
     assert report.complete
     return out
 
 
-def _build(objects: Path, out: Path, **kwargs: object) -> object:
+def _build(objects: Path, out: Path, **kwargs: object) -> DatasetReport:
+    """Build without collision checks (fast, many rows) unless asked for."""
     args: dict = {"per_object": PER_OBJECT, "chunk_size": CHUNK, "out": out, "progress": False}
-    args.update(kwargs)
+    args.update({"check_collisions": False}, **kwargs)
     return build_dataset(objects, pg.Hand.dlr_hand2(), FINGERS, **args)
 
 
@@ -141,6 +144,43 @@ def test_another_seed_gives_other_rows(objects: Path, reference: Path, tmp_path:
     assert rows(tmp_path / "s1") != rows(reference)
 
 
+def test_with_collision_checks_only_collision_free_grasps_are_kept(
+    objects: Path, tmp_path: Path
+) -> None:
+    if not collisions_available():
+        pytest.skip("this build of pinchgrasp has no collision check")
+    out = tmp_path / "checked"
+    report = _build(objects, out, check_collisions=True)
+    assert report.collisions_checked
+    data = rows(out)
+    assert all(r["collision_free"] is True for r in data)
+    # the same units solved here, with the collision check, independently of the dataset code
+    hand = pg.Hand.dlr_hand2()
+    kept = feasible = 0
+    for source in find_objects(objects):
+        mesh = Mesh.load(source.path)
+        for chunk in range(-(-PER_OBJECT // CHUNK)):
+            seed = chunk_seed(0, source.name, chunk)
+            count = min(CHUNK, PER_OBJECT - chunk * CHUNK)
+            sets = candidate_contact_sets(mesh, 2, count, seed=seed)
+            result = pg.solve_batch(
+                hand, sets.points, sets.normals, fingers=FINGERS, seed=seed,
+                obstacles=[(mesh, np.eye(4))],
+            )  # fmt: skip
+            for i, sol in enumerate(result.solutions):
+                assert sol is not None
+                feasible += sol.feasible
+                if sol.feasible and sol.collision_free:
+                    kept += 1
+                    assert any(
+                        (r["object"], r["chunk"], r["candidate"]) == (source.name, chunk, i)
+                        for r in data
+                    )
+    assert (report.feasible, report.grasps, len(data)) == (feasible, kept, kept)
+    assert report.colliding == feasible - kept
+    assert report.candidates == 3 * PER_OBJECT
+
+
 # Resume ----------------------------------------------------------------------------------
 
 
@@ -172,7 +212,7 @@ def test_resume_after_a_kill(objects: Path, tmp_path: Path) -> None:
         import pinchgrasp as pg
         from pinchgrasp.dataset import build_dataset
         build_dataset({str(objects)!r}, "dlr2", {FINGERS!r}, per_object={PER_OBJECT},
-                      chunk_size=1, out={str(out)!r}, progress=False)
+                      chunk_size=1, out={str(out)!r}, progress=False, check_collisions=False)
         """
     )
     proc = subprocess.Popen([sys.executable, "-c", script])
@@ -223,12 +263,14 @@ def test_other_settings_on_an_existing_folder_are_refused(objects: Path, tmp_pat
         ({"grasp": "power"}, pg.UnknownNameError),
         ({"grasp": ["pinch"]}, pg.OptionError),
         ({"hand": "no_such_hand"}, pg.UnknownNameError),
+        ({"avoid_collisions": True}, pg.OptionError),  # without the collision check
     ],
 )
 def test_bad_arguments_raise_the_package_errors(
     objects: Path, tmp_path: Path, kwargs: dict, error: type
 ) -> None:
     args = {"hand": "dlr2", "fingers": FINGERS, "out": tmp_path / "x", "progress": False}
+    args["check_collisions"] = False
     args.update(kwargs)
     with pytest.raises(error):
         build_dataset(objects, **args)
@@ -263,7 +305,7 @@ def test_cli_builds_the_same_dataset(
     out = tmp_path / "cli.parquet"
     argv = ["dataset", "--objects", str(objects), "--hand", "dlr2", "--fingers", "thumb,index"]
     argv += ["--grasp", "pinch", "--per-object", str(PER_OBJECT), "--chunk-size", str(CHUNK)]
-    argv += ["--out", str(out), "--seed", "0", "--no-progress"]
+    argv += ["--out", str(out), "--seed", "0", "--no-progress", "--no-collisions"]
     assert _cli(argv) == 0
     assert "complete" in capsys.readouterr().out
     assert rows(out) == rows(reference)
@@ -283,6 +325,6 @@ def test_main_cli_has_the_dataset_subcommand(objects: Path, tmp_path: Path) -> N
 
     out = tmp_path / "main.parquet"
     argv = ["dataset", "--objects", str(objects / "cube.obj"), "--per-object", "2"]
-    argv += ["--out", str(out), "--no-progress"]
+    argv += ["--out", str(out), "--no-progress", "--no-collisions"]
     assert main(argv) == 0
     assert read_dataset(out).num_rows <= 2

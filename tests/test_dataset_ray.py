@@ -52,6 +52,7 @@ def local(objects: Path, tmp_path_factory: pytest.TempPathFactory) -> list[dict]
 
 def _build(objects: Path, out: Path, **kwargs: object):  # type: ignore[no-untyped-def]
     args: dict = {"per_object": PER_OBJECT, "chunk_size": CHUNK, "out": out, "progress": False}
+    args["check_collisions"] = False  # fast, and many rows to compare
     args.update(kwargs)
     return build_dataset(objects, "dlr2", FINGERS, **args)
 

@@ -16,7 +16,7 @@ from pinchgrasp._core import (
     SolveOptions,
     UnknownNameError,
 )
-from pinchgrasp.dataset.chunk import collisions_available
+from pinchgrasp.dataset.chunk import chunk_counts, collisions_available
 from pinchgrasp.dataset.hands import load_hand, parse_names
 from pinchgrasp.dataset.local import run_local
 from pinchgrasp.dataset.objects import find_objects
@@ -55,6 +55,10 @@ class DatasetReport:
         Units this run computed and wrote.
     candidates : int
         Contact sets this run solved.
+    feasible : int
+        Of those, the ones the solver verified (before the collision check).
+    colliding : int
+        Of those, the ones rejected by the collision check.
     grasps : int
         Verified grasps (rows) this run wrote.
     rows : int
@@ -62,7 +66,7 @@ class DatasetReport:
     seconds : float
         Wall-clock time of the run, from the first unit to the last write, seconds.
     collisions_checked : bool
-        Whether grasps were checked for collisions with the object (the build has it).
+        Whether grasps were checked for collisions (hand against object and itself).
     """
 
     out: Path
@@ -72,6 +76,8 @@ class DatasetReport:
     chunks_skipped: int
     chunks_written: int
     candidates: int
+    feasible: int
+    colliding: int
     grasps: int
     rows: int
     seconds: float
@@ -103,6 +109,7 @@ def build_dataset(
     options: SolveOptions | None = None,
     friction: float = 0.5,
     samples: int = 2000,
+    check_collisions: bool | None = None,
     avoid_collisions: bool = False,
     threads: int | None = None,
     cpus_per_task: int = 1,
@@ -156,8 +163,12 @@ def build_dataset(
         Coulomb friction coefficient of the contact sampling and its quality.
     samples : int
         Surface points sampled per chunk.
+    check_collisions : bool, optional
+        Keep only grasps whose hand collides neither with the object nor with itself;
+        None: when this build of pinchgrasp has collision checks.
     avoid_collisions : bool
-        Let the solver steer the hand away from the object (when the build has collisions).
+        Let the solver push the hand out of the object (``avoid_collisions`` of
+        :func:`pinchgrasp.solve_batch`; much slower); needs the collision check.
     threads : int, optional
         Solver threads of the local engine; None uses every core.
     cpus_per_task : int
@@ -177,8 +188,8 @@ def build_dataset(
     Raises
     ------
     OptionError
-        A bad number or engine, no meshes found, or `out` holding a dataset made with
-        other settings.
+        A bad number or engine, no meshes found, `out` holding a dataset made with other
+        settings, or collision checks asked for from a build without them.
     UnknownNameError, HandFileError, ShapeError, ...
         A bad hand, finger or grasp name, or an unreadable mesh.
     """
@@ -193,6 +204,9 @@ def build_dataset(
     finger_names = parse_names(fingers)
     kinds = (grasp,) * len(finger_names) if isinstance(grasp, str) else tuple(grasp)
     _check_names(the_hand, finger_names, kinds)
+    available = collisions_available()
+    if check_collisions and not available:
+        raise OptionError("check_collisions: this build of pinchgrasp has no collision check")
     spec = DatasetSpec(
         hand=the_hand,
         fingers=finger_names,
@@ -203,6 +217,7 @@ def build_dataset(
         options=options if options is not None else SolveOptions(),
         friction=friction,
         samples=samples,
+        check_collisions=available if check_collisions is None else check_collisions,
         avoid_collisions=avoid_collisions,
     )
     sources = find_objects(objects)
@@ -213,12 +228,15 @@ def build_dataset(
     if max_chunks is not None:
         todo = todo[:max_chunks]
     bar = Progress(sum(u.count for u in todo), progress)
-    tally = {"chunks": 0, "candidates": 0, "grasps": 0}
+    tally = {"chunks": 0, "candidates": 0, "feasible": 0, "colliding": 0, "grasps": 0}
 
     def sink(unit: WorkUnit, table: Any) -> None:
         store.write(unit, table)
+        counts = chunk_counts(table)
         tally["chunks"] += 1
-        tally["candidates"] += unit.count
+        tally["candidates"] += counts["candidates"]
+        tally["feasible"] += counts["feasible"]
+        tally["colliding"] += counts["colliding"]
         tally["grasps"] += table.num_rows
         bar.update(unit.count, table.num_rows)
 
@@ -246,10 +264,12 @@ def build_dataset(
         chunks_skipped=skipped,
         chunks_written=tally["chunks"],
         candidates=tally["candidates"],
+        feasible=tally["feasible"],
+        colliding=tally["colliding"],
         grasps=tally["grasps"],
         rows=store.rows(),
         seconds=seconds,
-        collisions_checked=collisions_available(),
+        collisions_checked=spec.check_collisions,
     )
 
 

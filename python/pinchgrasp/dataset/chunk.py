@@ -9,16 +9,17 @@ the planning module (scipy) are imported on first use, so that importing
 from __future__ import annotations
 
 import inspect
+import json
 from typing import Any
 
 import numpy as np
 
-from pinchgrasp._core import Solution, solve_batch
+from pinchgrasp._core import OptionError, Solution, solve_batch
 from pinchgrasp.dataset.plan import DatasetSpec, WorkUnit
 from pinchgrasp.dataset.schema import grasp_schema
 from pinchgrasp.mesh import Mesh
 
-__all__ = ["collisions_available", "solve_chunk"]
+__all__ = ["CHUNK_COUNTS", "chunk_counts", "collisions_available", "solve_chunk"]
 
 
 def collisions_available() -> bool:
@@ -29,10 +30,30 @@ def collisions_available() -> bool:
         return False
 
 
+#: Schema metadata key of a chunk's counts (JSON: candidates, feasible, colliding).
+CHUNK_COUNTS = b"pinchgrasp.chunk"
+
+
 def _collision_free(sol: Solution) -> bool | None:
-    """Return the collision verdict of a solution; None when the build has no collision check."""
+    """Return the collision verdict of a solution; None when it was not checked."""
     verdict = getattr(sol, "collision_free", None)
     return None if verdict is None else bool(verdict)
+
+
+def chunk_counts(table: Any) -> dict[str, int]:
+    """Return the counts :func:`solve_chunk` attached to its table.
+
+    Returns
+    -------
+    dict
+        ``candidates`` (contact sets solved), ``feasible`` (verified by the solver) and
+        ``colliding`` (of those, rejected by the collision check).
+    """
+    raw = (table.schema.metadata or {}).get(CHUNK_COUNTS)
+    if raw is None:
+        return {"candidates": 0, "feasible": table.num_rows, "colliding": 0}
+    counts: dict[str, int] = json.loads(raw)
+    return counts
 
 
 def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | None = None) -> Any:
@@ -53,8 +74,15 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
     Returns
     -------
     pyarrow.Table
-        One row per verified grasp (feasible, and collision free when the build checks
-        collisions), in candidate order; :func:`~pinchgrasp.dataset.schema.grasp_schema`.
+        One row per verified grasp (feasible, and collision free when
+        ``spec.check_collisions``), in candidate order;
+        :func:`~pinchgrasp.dataset.schema.grasp_schema`, with the chunk's counts in the
+        schema metadata (:func:`chunk_counts`).
+
+    Raises
+    ------
+    OptionError
+        The spec checks collisions and this process's build cannot.
     """
     import pyarrow as pa
 
@@ -71,9 +99,14 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
     )
     schema = grasp_schema(hand.joint_names)
     if len(sets) == 0:
-        return schema.empty_table()
+        return _with_counts(schema.empty_table(), 0, 0, 0)
     extra: dict[str, Any] = {}
-    if collisions_available():
+    if spec.check_collisions:
+        if not collisions_available():
+            raise OptionError(
+                "the dataset checks collisions but this process's pinchgrasp has no collision "
+                "check (install the same pinchgrasp build on every worker)"
+            )
         extra = {"obstacles": [(mesh, np.eye(4))], "avoid_collisions": spec.avoid_collisions}
     result = solve_batch(
         hand,
@@ -92,8 +125,13 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
     rows: dict[str, list[Any]] = {name: [] for name in schema.names}
     joints = result.joints
     wrists = result.wrists
+    feasible = colliding = 0
     for i, sol in enumerate(result.solutions):
-        if sol is None or not sol.feasible or _collision_free(sol) is False:
+        if sol is None or not sol.feasible:
+            continue
+        feasible += 1
+        if spec.check_collisions and _collision_free(sol) is not True:
+            colliding += 1
             continue
         contacts = sol.contacts
         criteria = sol.criteria
@@ -119,5 +157,15 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         rows["min_joint_margin"].append(criteria["min_joint_margin"])
         rows["mean_joint_margin"].append(criteria["mean_joint_margin"])
         rows["max_normal_force"].append(list(criteria["max_normal_force"]))
-        rows["collision_free"].append(_collision_free(sol))
-    return pa.Table.from_pydict(rows, schema=schema)
+        rows["collision_free"].append(_collision_free(sol) if spec.check_collisions else None)
+    table = pa.Table.from_pydict(rows, schema=schema)
+    return _with_counts(table, len(sets), feasible, colliding)
+
+
+def _with_counts(table: Any, candidates: int, feasible: int, colliding: int) -> Any:
+    """Attach a chunk's counts to its table's schema metadata."""
+    meta = dict(table.schema.metadata or {})
+    meta[CHUNK_COUNTS] = json.dumps(
+        {"candidates": candidates, "feasible": feasible, "colliding": colliding}
+    ).encode()
+    return table.replace_schema_metadata(meta)

@@ -61,6 +61,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--cpus-per-task", type=int, default=1, help="ray: CPUs per task (1)")
     p.add_argument("--max-retries", type=int, default=3, help="ray: reruns of a lost task (3)")
     p.add_argument("--max-chunks", type=int, default=None, help="stop after this many chunks")
+    p.add_argument(
+        "--no-collisions", action="store_true", help="keep grasps without a collision check"
+    )
+    p.add_argument(
+        "--avoid-collisions", action="store_true", help="let the solver avoid the object (slow)"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
     return p
@@ -91,6 +97,8 @@ def run(args: argparse.Namespace) -> int:
             cpus_per_task=args.cpus_per_task,
             max_retries=args.max_retries,
             max_chunks=args.max_chunks,
+            check_collisions=False if args.no_collisions else None,
+            avoid_collisions=args.avoid_collisions,
             progress=not args.no_progress,
         )
     except PinchGraspError as exc:
@@ -106,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"{report.out}: {report.rows} grasps over {report.objects} objects ({state}); this run "
         f"({report.engine}): {report.chunks_written} chunks, {report.candidates} contact sets, "
+        f"{report.feasible} solved, {report.colliding} of them colliding, "
         f"{report.grasps} verified grasps in {report.seconds:.1f} s "
         f"({report.grasps_per_second:.1f} grasps/s); {report.chunks_skipped} chunks were "
         f"already done; collisions {'checked' if report.collisions_checked else 'not checked'}"

@@ -91,9 +91,11 @@ class DatasetSpec:
         Coulomb friction coefficient of the contact sampling and its quality.
     samples : int
         Surface points sampled per chunk to form contact sets from.
+    check_collisions : bool
+        Keep only grasps whose hand collides neither with the object nor with itself
+        (the driver decides, from what its build offers; workers must offer it too).
     avoid_collisions : bool
-        Whether the solver steers away from the object (when the build has collisions);
-        the collision check itself always runs when available.
+        Let the solver push the hand out of the object (slow; needs `check_collisions`).
     """
 
     hand: Hand
@@ -105,6 +107,7 @@ class DatasetSpec:
     options: SolveOptions
     friction: float = 0.5
     samples: int = 2000
+    check_collisions: bool = False
     avoid_collisions: bool = False
 
     def __post_init__(self) -> None:
@@ -124,6 +127,8 @@ class DatasetSpec:
             raise OptionError(f"seed must be in [0, 2**{_SEED_BITS}), got {self.seed}")
         if not self.friction >= 0.0:
             raise OptionError(f"friction must be >= 0, got {self.friction}")
+        if self.avoid_collisions and not self.check_collisions:
+            raise OptionError("avoid_collisions needs check_collisions")
 
     @property
     def chunks_per_object(self) -> int:
@@ -155,6 +160,7 @@ class DatasetSpec:
             "options": repr(self.options),
             "friction": self.friction,
             "samples": self.samples,
+            "check_collisions": self.check_collisions,
             "avoid_collisions": self.avoid_collisions,
         }
 

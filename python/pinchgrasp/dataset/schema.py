@@ -43,7 +43,8 @@ max_normal_force : list<double>
     Per contact: the largest normal force the finger can press within its effort limits
     (N; inf when no effort limit resists).
 collision_free : bool
-    The hand does not penetrate the object; null when this build has no collision check.
+    True: checked, the hand collides neither with the object nor with itself (every kept
+    row); null when the dataset does not check collisions.
 """
 
 from __future__ import annotations
