@@ -7,18 +7,37 @@ demo
     seed 0) and print the result.
 hands
     List the built-in hands.
+plan
+    Ranked, verified grasps of an object mesh; JSON result, PNG and HTML pictures.
+solve
+    The contact sets of a problem file in, a JSON result out.
+bench
+    A quick solver throughput run on generated problems.
+
+Other packages can add subcommands: a module ``pinchgrasp.dataset.cli`` with
+``add_parser(subparsers)`` (registering its parser with
+``set_defaults(func=run)``, ``run(args) -> int``) is picked up when it imports.
+Errors of bad input (any :class:`pinchgrasp.PinchGraspError`, unreadable files)
+are printed as one line on stderr with exit status 2, without a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
 import sys
 from collections.abc import Sequence
 
 import numpy as np
 
-from pinchgrasp._core import Hand, Solution, generate_problem, solve
+from pinchgrasp._core import Hand, PinchGraspError, Solution, generate_problem, solve
+
+#: Modules that may add subcommands (``add_parser(subparsers)``), if they import.
+PLUGIN_MODULES = ("pinchgrasp.dataset.cli",)
+
+#: Exit status for bad input (as argparse uses for bad arguments).
+EXIT_BAD_INPUT = 2
 
 
 def _print_solution(hand: Hand, sol: Solution) -> None:
@@ -86,6 +105,16 @@ def _parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=_demo)
     hands = sub.add_parser("hands", help="list the built-in hands")
     hands.set_defaults(func=_hands)
+    from pinchgrasp.commands import bench, plan, solve
+
+    for command in (plan, solve, bench):
+        command.add_parser(sub)
+    for name in PLUGIN_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ImportError:  # not installed, or its optional dependencies are missing
+            continue
+        module.add_parser(sub)
     return parser
 
 
@@ -100,10 +129,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        The exit status: 0 on success, 1 when the demo's grasp is infeasible.
+        The exit status: 0 on success, 1 when no feasible grasp was found (demo,
+        plan, solve), 2 for bad input (the message names it, on stderr).
     """
     args = _parser().parse_args(sys.argv[1:] if argv is None else list(argv))
-    status: int = args.func(args)
+    try:
+        status: int = args.func(args)
+    except (PinchGraspError, OSError) as exc:
+        print(f"pinchgrasp {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     return status
 
 

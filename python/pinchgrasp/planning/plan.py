@@ -219,7 +219,8 @@ def _with_reversed_rows(sets: ContactSets) -> tuple[NDArray[np.float64], ...]:
     return points, normals, np.repeat(sets.quality, 2)
 
 
-def _collisions(sol: Solution) -> tuple[bool | None, list[Collision]]:
+def solution_collisions(sol: Solution) -> tuple[bool | None, list[Collision]]:
+    """Return a solution's collision verdict (None: not checked) and its collisions."""
     verdict = getattr(sol, "collision_free", None)
     found = [
         Collision(
@@ -246,7 +247,7 @@ def plan(
     friction: float = 0.5,
     samples: int = 2000,
     options: SolveOptions | None = None,
-    avoid_collisions: bool = True,
+    avoid_collisions: bool = False,
     threads: int | None = None,
     progress: Progress | None = None,
 ) -> PlanResult:
@@ -280,8 +281,9 @@ def plan(
     options : SolveOptions, optional
         Solver settings.
     avoid_collisions : bool
-        Ask the solver to keep the hand off the object (when the build checks
-        collisions); the verdict is reported either way.
+        Ask the solver to push the hand out of the object (when the build checks
+        collisions; much slower: seconds per problem on a 16k-triangle scan).
+        Without it collisions are only checked, and the verdict ranks the grasps.
     threads : int, optional
         Solver threads; None uses every core. The result does not depend on it.
     progress : callable, optional
@@ -349,7 +351,7 @@ def plan(
     for i, sol in enumerate(batch.solutions):
         if sol is None or not sol.feasible:
             continue
-        verdict, hits = _collisions(sol)
+        verdict, hits = solution_collisions(sol)
         margin = float(sol.criteria.get("min_joint_margin", 0.0))
         key = (_COLLISION_RANK[verdict], -float(quality[i]), -margin, i)
         found.append((key, i, verdict, hits))

@@ -1,0 +1,114 @@
+"""``pinchgrasp plan OBJECT_MESH``: ranked grasps of an object, JSON, pictures."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from pinchgrasp.commands.common import (
+    ProgressBar,
+    add_hand_arguments,
+    add_progress_argument,
+    load_hand,
+    load_object,
+    parse_fingers,
+    parse_grasp,
+    progress_enabled,
+)
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``plan``."""
+    p = sub.add_parser(
+        "plan",
+        help="plan ranked grasps of an object mesh (contact sets, solve, collisions, rank)",
+        description="From an object mesh to ranked, verified grasps: sample contact sets "
+        "scored by the Ferrari-Canny epsilon, solve them in a batch, check collisions, rank, "
+        "and write a JSON result (schema: pinchgrasp/schemas/plan_result.schema.json) and "
+        "pictures.",
+    )
+    p.add_argument(
+        "object", metavar="OBJECT_MESH", help="mesh file (OBJ, STL, PLY; metres) or an example"
+    )
+    add_hand_arguments(p)
+    p.add_argument("--fingers", default="thumb,index", help="fingers, first the thumb")
+    p.add_argument("--grasp", default="pinch", help="pinch or precision (or one per finger)")
+    p.add_argument("--top", type=int, default=5, help="grasps to report (default 5)")
+    p.add_argument("--candidates", type=int, default=None, help="contact sets to solve")
+    p.add_argument("--friction", type=float, default=0.5, help="friction coefficient (0.5)")
+    p.add_argument("--scale", type=float, default=1.0, help="mesh unit in metres (0.001: mm)")
+    p.add_argument("--seed", type=int, default=0, help="sampling and solver seed (default 0)")
+    p.add_argument("--threads", type=int, default=None, help="solver threads (default all)")
+    p.add_argument(
+        "--avoid-collisions",
+        action="store_true",
+        help="push the hand out of the object while solving (slow; default: check only)",
+    )
+    p.add_argument("--out", default=None, help="write the JSON result here")
+    p.add_argument("--render", default=None, help="write a PNG of the best grasp here")
+    p.add_argument("--html", default=None, help="write an offline 3-D HTML viewer here")
+    add_progress_argument(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan and report; 0 when at least one verified grasp was found, else 1."""
+    from pinchgrasp.planning.plan import DEFAULT_CANDIDATES, plan
+    from pinchgrasp.planning.result_json import plan_result_to_dict, write_json
+
+    hand = load_hand(args.hand, args.sidecar)
+    mesh = load_object(args.object, args.scale)
+    bar = ProgressBar("solving", progress_enabled(args))
+    try:
+        result = plan(
+            mesh,
+            hand,
+            parse_fingers(args.fingers),
+            parse_grasp(args.grasp),
+            top=args.top,
+            seed=args.seed,
+            candidates=DEFAULT_CANDIDATES if args.candidates is None else args.candidates,
+            friction=args.friction,
+            threads=args.threads,
+            avoid_collisions=args.avoid_collisions,
+            progress=bar,
+        )
+    finally:
+        bar.close()
+    print(
+        f"{hand.name} on {mesh.name}: {result.candidates} contact sets "
+        f"({result.force_closure} force closure), {result.feasible} verified, "
+        + (
+            f"{result.collision_free} collision free"
+            if result.collision_checked
+            else "collisions not checked (this build has no collision check)"
+        )
+        + f"; {result.timings['total']:.2f} s"
+    )
+    for g in result.grasps:
+        sol = g.solution
+        margin = sol.criteria.get("min_joint_margin", float("nan"))
+        collision = {True: "free", False: "COLLIDES", None: "unchecked"}[g.collision_free]
+        print(
+            f"  #{g.rank + 1}: quality {g.quality:.4f}, max error "
+            f"{sol.max_position_error * 1e3:.3f} mm, min joint margin {margin:.3f}, "
+            f"collision {collision}, candidate {g.candidate}"
+        )
+    if args.out:
+        write_json(
+            plan_result_to_dict(result, hand_source=args.hand, object_path=args.object), args.out
+        )
+        print(f"wrote {args.out}")
+    if (args.render or args.html) and not result.grasps:
+        print("no grasp to draw")
+    elif args.render or args.html:
+        from pinchgrasp.render import render_html, render_png, scene_from_plan
+
+        scene = scene_from_plan(result, 0)
+        if args.render:
+            render_png(scene, args.render)
+            print(f"wrote {args.render}")
+        if args.html:
+            render_html(scene, args.html)
+            print(f"wrote {args.html}")
+    return 0 if result.grasps else 1

@@ -1,0 +1,190 @@
+"""`pinchgrasp plan`, `solve` and `bench` end to end, on a YCB scan and the examples."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pinchgrasp as pg
+from pinchgrasp.cli import main
+from pinchgrasp.planning.result_json import problem_schema, schema
+
+from conftest import check_solution, shared_dir
+
+jsonschema = pytest.importorskip("jsonschema")
+trimesh = pytest.importorskip("trimesh")
+
+#: A flat box scan (paper figure 13 stands in: the phone).
+YCB_OBJECT = "026_sponge"
+
+
+@pytest.fixture(scope="module")
+def ycb_mesh_path() -> Path:
+    path = shared_dir() / "assets" / "objects" / "ycb" / YCB_OBJECT / "textured.obj"
+    if not path.is_file():
+        pytest.skip(f"YCB mesh not found at {path} (set PINCHGRASP_SHARED; CI provides it)")
+    return path
+
+
+@pytest.fixture(scope="module")
+def planned(ycb_mesh_path: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    out = tmp_path_factory.mktemp("plan")
+    files = {"json": out / "r.json", "png": out / "r.png", "html": out / "r.html"}
+    status = main(
+        [
+            "plan",
+            str(ycb_mesh_path),
+            "--hand",
+            "dlr2",
+            "--fingers",
+            "thumb,index",
+            "--grasp",
+            "pinch",
+            "--top",
+            "3",
+            "--candidates",
+            "12",
+            "--seed",
+            "3",
+            "--no-progress",
+            "--out",
+            str(files["json"]),
+            "--render",
+            str(files["png"]),
+            "--html",
+            str(files["html"]),
+        ]
+    )
+    assert status == 0
+    return files
+
+
+def test_plan_writes_a_result_that_validates(planned: dict[str, Path]) -> None:
+    doc = json.loads(planned["json"].read_text())
+    jsonschema.validate(doc, schema())
+    assert doc["kind"] == "plan" and doc["units"] == "m, rad"
+    assert doc["metadata"]["seed"] == 3 and doc["metadata"]["hand"]["source"] == "dlr2"
+    assert 1 <= len(doc["grasps"]) <= 3
+    assert [g["rank"] for g in doc["grasps"]] == list(range(len(doc["grasps"])))
+    assert planned["png"].stat().st_size > 10_000
+    html = planned["html"].read_text()
+    # Offline: no script is loaded from anywhere; plotly.js is embedded.
+    assert re.search(r"<script[^>]*\bsrc=", html) is None
+    assert len(html) > 1_000_000 and "Plotly.newPlot" in html
+
+
+def test_every_reported_contact_lies_on_the_mesh(
+    planned: dict[str, Path], ycb_mesh_path: Path
+) -> None:
+    doc = json.loads(planned["json"].read_text())
+    tm = trimesh.load(ycb_mesh_path, force="mesh")
+    points = np.array([c["point_object"] for g in doc["grasps"] for c in g["contacts"]])
+    _, distance, _ = trimesh.proximity.closest_point(tm, points)
+    assert distance.max() <= 1e-3, distance.max()
+    pose = np.array(doc["metadata"]["object"]["pose"])
+    world = np.array([c["point"] for g in doc["grasps"] for c in g["contacts"]])
+    np.testing.assert_allclose(world, points @ pose[:3, :3].T + pose[:3, 3], atol=1e-12)
+
+
+def test_every_reported_configuration_verifies(planned: dict[str, Path]) -> None:
+    doc = json.loads(planned["json"].read_text())
+    hand = pg.Hand.dlr_hand2()
+    for g in doc["grasps"]:
+        assert g["feasible"] and g["reason"] == "verified"
+        sol = pg.Solution.from_dict(g["solution"])
+        points = np.array([c["point"] for c in g["contacts"]])
+        normals = np.array([c["normal"] for c in g["contacts"]])
+        fingers = [c["finger"] for c in g["contacts"]]
+        # Independent FK re-check of the reported configuration (tests/conftest.py).
+        check_solution(hand, sol, points, normals, fingers, [c["grasp"] for c in g["contacts"]])
+        assert set(g["joints"]) == set(hand.joint_names)
+        np.testing.assert_allclose(np.array(g["wrist"]["matrix"]), sol.wrist)
+
+
+def test_plan_is_reproducible_by_seed(ycb_mesh_path: Path, tmp_path: Path) -> None:
+    def run(seed: int, name: str) -> list[object]:
+        out = tmp_path / name
+        args = ["plan", str(ycb_mesh_path), "--candidates", "8", "--top", "2"]
+        assert main([*args, "--seed", str(seed), "--no-progress", "--out", str(out)]) == 0
+        return [g["contacts"] for g in json.loads(out.read_text())["grasps"]]
+
+    assert run(5, "a.json") == run(5, "b.json")
+    assert run(5, "a.json") != run(6, "c.json")
+
+
+def test_plan_on_an_example_by_name(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "pen.json"
+    assert main(["plan", "pen", "--candidates", "6", "--no-progress", "--out", str(out)]) == 0
+    assert "dlr_hand2 on pen" in capsys.readouterr().out
+    assert json.loads(out.read_text())["metadata"]["object"]["name"] == "pen"
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["plan", "no_such_mesh.obj"], "no_such_mesh.obj"),
+        (["plan", "pen", "--hand", "no_such_hand"], "no_such_hand"),
+        (["plan", "pen", "--fingers", "thumb,pinky"], "pinky"),
+        (["plan", "pen", "--fingers", "thumb"], "2 to 5 fingers"),
+        (["plan", "pen", "--grasp", "squeeze"], "squeeze"),
+        (["solve", "no_such_problem.json"], "no_such_problem.json"),
+    ],
+)
+def test_bad_input_is_named_without_a_traceback(
+    args: list[str], needle: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err
+
+
+def _problem(tmp_path: Path, doc: dict[str, object]) -> Path:
+    path = tmp_path / "problem.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def test_solve_a_problem_file(tmp_path: Path) -> None:
+    hand = pg.Hand.dlr_hand2()
+    problems = [pg.generate_problem(hand, ["thumb", "index"], seed=s) for s in (1, 2)]
+    doc = {
+        "hand": "dlr2",
+        "grasp": "pinch",
+        "seed": 4,
+        "problems": [
+            {
+                "fingers": p["fingers"],
+                "points": p["points"].tolist(),
+                "normals": p["normals"].tolist(),
+            }
+            for p in problems
+        ],
+    }
+    jsonschema.validate(doc, problem_schema())
+    out = tmp_path / "result.json"
+    assert main(["solve", str(_problem(tmp_path, doc)), "--out", str(out), "--no-progress"]) == 0
+    result = json.loads(out.read_text())
+    jsonschema.validate(result, schema())
+    assert result["kind"] == "solve" and len(result["grasps"]) == 2
+    for entry, p in zip(result["grasps"], problems):
+        sol = pg.Solution.from_dict(entry["solution"])
+        check_solution(hand, sol, p["points"], p["normals"], p["fingers"], p["grasp"])
+        assert entry["seed"] == 4 + entry["rank"]
+
+
+def test_solve_names_the_bad_key(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = _problem(tmp_path, {"hand": "dlr2", "points": [[0, 0, 0]], "normalz": [[1, 0, 0]]})
+    assert main(["solve", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "normalz" in err and str(path) in err
+
+
+def test_bench_prints_rates(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "--problems", "20", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "problems/s" in out and "median" in out and "p90" in out
+    assert "benchmarks/run.py" in out
