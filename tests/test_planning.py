@@ -194,3 +194,43 @@ def test_contact_sets_reject_bad_arguments() -> None:
         candidate_contact_sets(mesh, 2, 0)
     with pytest.raises(pg.ShapeError):
         candidate_contact_sets(Mesh(np.zeros((3, 3)), [[0, 1, 2]]), 2, 10)  # zero area
+
+
+# The planner ------------------------------------------------------------------------------------
+
+
+def test_plan_places_contacts_with_the_object_pose_and_is_deterministic() -> None:
+    from pinchgrasp.examples import example_mesh
+    from pinchgrasp.planning import plan
+
+    hand = pg.Hand.dlr_hand2()
+    mesh = example_mesh("phone")
+    x_wo = np.eye(4)
+    x_wo[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    x_wo[:3, 3] = [0.3, -0.1, 0.05]
+    a = plan(mesh, hand, ["thumb", "index"], candidates=6, seed=2, object_pose=x_wo)
+    b = plan(mesh, hand, ["thumb", "index"], candidates=6, seed=2, object_pose=x_wo)
+    assert a.grasps and len(a.grasps) <= 5
+    for g, h in zip(a.grasps, b.grasps):
+        np.testing.assert_array_equal(g.points, h.points)
+        np.testing.assert_array_equal(g.solution.wrist, h.solution.wrist)
+        np.testing.assert_allclose(g.points, g.points_object @ x_wo[:3, :3].T + x_wo[:3, 3])
+        np.testing.assert_allclose(g.normals, g.normals_object @ x_wo[:3, :3].T)
+        assert g.solution.feasible
+    keys = [({True: 0, None: 1, False: 2}[g.collision_free], -g.quality) for g in a.grasps]
+    assert keys == sorted(keys)
+
+
+def test_plan_rejects_bad_input() -> None:
+    from pinchgrasp.examples import example_mesh
+    from pinchgrasp.planning import plan
+
+    hand, mesh = pg.Hand.dlr_hand2(), example_mesh("pen")
+    with pytest.raises(pg.UnknownNameError, match="pinky"):
+        plan(mesh, hand, ["thumb", "pinky"])
+    with pytest.raises(pg.RepeatedFingerError):
+        plan(mesh, hand, ["thumb", "thumb"])
+    with pytest.raises(pg.TransformError):
+        plan(mesh, hand, ["thumb", "index"], object_pose=2.0 * np.eye(4))
+    with pytest.raises(pg.UnknownNameError, match="teapot"):
+        example_mesh("teapot")

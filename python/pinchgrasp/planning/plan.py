@@ -45,7 +45,7 @@ from pinchgrasp.planning.contacts import (
 from pinchgrasp.planning.transforms import rigid_transform, transform_directions, transform_points
 
 #: Default number of candidate contact sets solved.
-DEFAULT_CANDIDATES = 48
+DEFAULT_CANDIDATES = 32
 
 #: Grasp types the solver knows.
 GRASP_TYPES = ("pinch", "precision")
