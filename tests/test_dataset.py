@@ -328,3 +328,13 @@ def test_main_cli_has_the_dataset_subcommand(objects: Path, tmp_path: Path) -> N
     argv += ["--out", str(out), "--no-progress", "--no-collisions"]
     assert main(argv) == 0
     assert read_dataset(out).num_rows <= 2
+
+
+def test_progress_bar_shows_grasps_per_second(
+    objects: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("tqdm")
+    report = _build(objects, tmp_path / "bar", progress=True)
+    err = capsys.readouterr().err
+    assert f"{3 * PER_OBJECT}/{3 * PER_OBJECT}" in err
+    assert f"grasps={report.grasps}" in err and "grasps_per_s=" in err

@@ -17,7 +17,7 @@ pytest.importorskip("trimesh")
 pytest.importorskip("scipy")
 ray = pytest.importorskip("ray")
 
-from pinchgrasp.dataset import build_dataset  # noqa: E402
+from pinchgrasp.dataset import DatasetReport, build_dataset  # noqa: E402
 
 PER_OBJECT = 12
 CHUNK = 3  # 4 chunks per object, 12 tasks
@@ -50,10 +50,9 @@ def local(objects: Path, tmp_path_factory: pytest.TempPathFactory) -> list[dict]
     return data
 
 
-def _build(objects: Path, out: Path, **kwargs: object):  # type: ignore[no-untyped-def]
+def _build(objects: Path, out: Path, **kwargs: object) -> DatasetReport:
     args: dict = {"per_object": PER_OBJECT, "chunk_size": CHUNK, "out": out, "progress": False}
-    args["check_collisions"] = False  # fast, and many rows to compare
-    args.update(kwargs)
+    args.update({"check_collisions": False}, **kwargs)  # no check: fast, many rows
     return build_dataset(objects, "dlr2", FINGERS, **args)
 
 
@@ -115,3 +114,17 @@ def test_ray_resumes_a_local_run(
     assert (second.chunks_skipped, second.complete) == (5, True)
     assert first.grasps + second.grasps == second.rows == len(local)
     assert rows(out) == local
+
+
+def test_ray_checks_collisions_as_local_does(cluster: None, objects: Path, tmp_path: Path) -> None:
+    from pinchgrasp.dataset.chunk import collisions_available
+
+    if not collisions_available():
+        pytest.skip("this build of pinchgrasp has no collision check")
+    on_ray = _build(objects, tmp_path / "ray", engine="ray", check_collisions=True)
+    here = _build(objects, tmp_path / "local", engine="local", check_collisions=True)
+    assert on_ray.collisions_checked and here.collisions_checked
+    counts = [(r.candidates, r.feasible, r.colliding, r.grasps) for r in (on_ray, here)]
+    assert counts[0] == counts[1]
+    assert counts[0][0] == 3 * PER_OBJECT and counts[0][2] > 0  # the check did reject some
+    assert rows(tmp_path / "ray") == rows(tmp_path / "local")
