@@ -32,8 +32,12 @@ const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 
 /// Stages of collision repair after a verified but colliding start, and the
 /// growth of the collision weight between them.
-const REPAIR_STAGES: usize = 3;
+const REPAIR_STAGES: usize = 2;
 const REPAIR_GROWTH: f64 = 10.0;
+/// Starts whose colliding answer gets a repair; later ones are only checked
+/// (a repair costs tens of evaluations with collision queries: this bounds the
+/// cost of problems that have no collision-free answer).
+const MAX_REPAIRS: usize = 10;
 
 /// Largest number of unknowns (wrist, DOF, slides) of one solve: its dense
 /// buffers take about `3 · 8 · n²` bytes (100 MB at the limit).
@@ -157,6 +161,7 @@ pub fn solve(
     let mut best: Option<Candidate> = None;
     // Verified but colliding (avoidance on): kept while restarts look for better.
     let mut colliding: Option<(Candidate, f64)> = None;
+    let mut repairs = 0;
     let mut iterations = 0;
     let mut workspace: Option<LmWorkspace> = None;
     for start in 0..=options.max_restarts {
@@ -188,17 +193,20 @@ pub fn solve(
                     start,
                 ));
             }
-            let (repaired, used) = repair(&ctx, ws, &mut x, &found, scene);
-            iterations += used;
-            if let Some(r) = repaired {
-                return Ok(finish(
-                    hand,
-                    problem,
-                    r,
-                    Termination::Verified,
-                    iterations,
-                    start,
-                ));
+            if repairs < MAX_REPAIRS {
+                repairs += 1;
+                let (repaired, used) = repair(&ctx, ws, &mut x, &found, scene);
+                iterations += used;
+                if let Some(r) = repaired {
+                    return Ok(finish(
+                        hand,
+                        problem,
+                        r,
+                        Termination::Verified,
+                        iterations,
+                        start,
+                    ));
+                }
             }
             if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
                 colliding = Some((found, depth));

@@ -18,11 +18,17 @@
 use nalgebra::{Isometry3, Vector3};
 
 use super::check::contact_exclusion;
-use super::query::deepest_on_mesh;
+use super::query::{penetration_witnesses, MeshHit};
 use super::scene::CollisionScene;
 use crate::hand::Hand;
 use crate::problem::GraspProblem;
 use crate::residuals::{add_row, NormalEquations, WRIST_VARS};
+
+/// Whether the avoidance rows also push out object vertices inside hand
+/// shapes (the check always looks at them). Without them an evaluation costs
+/// about a third, but on YCB mug pinches no colliding answer was repaired
+/// (0 of 8, against 3 of 8 with them).
+const AVOID_WITH_VERTICES: bool = true;
 
 /// Which variables move each link, for the avoidance rows of one solve.
 #[derive(Debug, Clone)]
@@ -93,6 +99,7 @@ pub(crate) struct AvoidanceBuffers {
     grad: Vec<f64>,
     cols: Vec<usize>,
     vals: Vec<f64>,
+    hits: Vec<MeshHit>,
 }
 
 /// Adds the avoidance rows at wrist `X_WH` and DOF `q` into `out`, with
@@ -126,55 +133,55 @@ pub(crate) fn add_avoidance_rows(
         for obstacle in &scene.obstacles {
             for &s in model.link_shapes(link) {
                 let shape = &model.shapes()[s];
-                let x_ws = shape.world_pose(&buffers.x_wl);
-                let Some(hit) = deepest_on_mesh(
-                    &*shape.shape,
-                    &x_ws,
+                buffers.hits.clear();
+                penetration_witnesses(
+                    shape,
+                    &buffers.x_wl,
                     &obstacle.mesh,
                     &obstacle.pose,
                     settings.margin,
                     exclude,
-                ) else {
-                    continue;
-                };
-                if hit.dist >= settings.margin {
-                    continue;
-                }
-                let r = sw * (settings.margin - hit.dist);
-                let (p, nrm) = (hit.point, hit.normal);
-                for &(d, _) in vars {
-                    buffers.grad[d] = 0.0;
-                }
-                for &j in &layout.link_joints[link] {
-                    let joint = &hand.joints()[j];
-                    let Some(c) = joint.coupling else { continue };
-                    let frame = buffers.x_wl[joint.parent_link] * joint.origin;
-                    let axis = frame.rotation * joint.axis.into_inner();
-                    let dp: Vector3<f64> = if joint.is_rotational() {
-                        axis.cross(&(p - frame.translation.vector))
-                    } else {
-                        axis
-                    };
-                    buffers.grad[c.dof] += c.multiplier * nrm.dot(&dp);
-                }
-                buffers.cols.clear();
-                buffers.vals.clear();
-                for &(d, v) in vars {
-                    buffers.cols.push(v);
-                    buffers.vals.push(sw * buffers.grad[d]);
-                }
-                if let Some(w) = layout.wrist_var {
-                    let rot = (p - t_w).cross(&nrm);
-                    for k in 0..3 {
-                        buffers.cols.push(w + k);
-                        buffers.vals.push(sw * nrm[k]);
+                    AVOID_WITH_VERTICES,
+                    &mut buffers.hits,
+                );
+                for hi in 0..buffers.hits.len() {
+                    let hit = buffers.hits[hi];
+                    let r = sw * (settings.margin - hit.dist);
+                    let (p, nrm) = (hit.point, hit.normal);
+                    for &(d, _) in vars {
+                        buffers.grad[d] = 0.0;
                     }
-                    for k in 0..3 {
-                        buffers.cols.push(w + 3 + k);
-                        buffers.vals.push(sw * rot[k]);
+                    for &j in &layout.link_joints[link] {
+                        let joint = &hand.joints()[j];
+                        let Some(c) = joint.coupling else { continue };
+                        let frame = buffers.x_wl[joint.parent_link] * joint.origin;
+                        let axis = frame.rotation * joint.axis.into_inner();
+                        let dp: Vector3<f64> = if joint.is_rotational() {
+                            axis.cross(&(p - frame.translation.vector))
+                        } else {
+                            axis
+                        };
+                        buffers.grad[c.dof] += c.multiplier * nrm.dot(&dp);
                     }
+                    buffers.cols.clear();
+                    buffers.vals.clear();
+                    for &(d, v) in vars {
+                        buffers.cols.push(v);
+                        buffers.vals.push(sw * buffers.grad[d]);
+                    }
+                    if let Some(w) = layout.wrist_var {
+                        let rot = (p - t_w).cross(&nrm);
+                        for k in 0..3 {
+                            buffers.cols.push(w + k);
+                            buffers.vals.push(sw * nrm[k]);
+                        }
+                        for k in 0..3 {
+                            buffers.cols.push(w + 3 + k);
+                            buffers.vals.push(sw * rot[k]);
+                        }
+                    }
+                    cost += add_row(out, n, &buffers.cols, &buffers.vals, r);
                 }
-                cost += add_row(out, n, &buffers.cols, &buffers.vals, r);
             }
         }
     }

@@ -4,7 +4,10 @@
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::query::{deepest_on_mesh, link_pair_depth, Exclusion};
+use parry3d_f64::bounding_volume::BoundingVolume;
+
+use super::convert::to_pose;
+use super::query::{exact_depth_beyond, link_pair_depth, penetration_witnesses, Exclusion};
 use super::scene::CollisionScene;
 use crate::error::Result;
 use crate::hand::Hand;
@@ -82,6 +85,7 @@ pub fn check_collisions(
     let model = &scene.model;
     let settings = &scene.settings;
     let mut hits = Vec::new();
+    let mut witnesses = Vec::new();
     for link in 0..hand.links().len() {
         let shapes = model.link_shapes(link);
         if shapes.is_empty() {
@@ -90,22 +94,49 @@ pub fn check_collisions(
         let exclude = contact_exclusion(hand, contacts, link, settings.contact_region);
         for (oi, obstacle) in scene.obstacles.iter().enumerate() {
             let mut deepest: Option<(f64, Vector3<f64>)> = None;
+            let object_box = obstacle.mesh.trimesh().aabb(&to_pose(&obstacle.pose));
             for &s in shapes {
                 let shape = &model.shapes()[s];
                 let x_ws = shape.world_pose(&x_wl);
-                let Some(hit) = deepest_on_mesh(
-                    &*shape.shape,
-                    &x_ws,
+                if !shape
+                    .shape
+                    .compute_aabb(&to_pose(&x_ws))
+                    .intersects(&object_box)
+                {
+                    continue;
+                }
+                witnesses.clear();
+                penetration_witnesses(
+                    shape,
+                    &x_wl,
                     &obstacle.mesh,
                     &obstacle.pose,
                     0.0,
                     exclude,
-                ) else {
-                    continue;
+                    true,
+                    &mut witnesses,
+                );
+                let estimate = witnesses
+                    .iter()
+                    .min_by(|a, b| a.dist.total_cmp(&b.dist))
+                    .copied();
+                let found = match estimate {
+                    Some(w) if -w.dist > settings.tolerance => Some((-w.dist, w.point)),
+                    // Shallower than the samples can tell: exact triangle queries.
+                    _ => exact_depth_beyond(
+                        &*shape.shape,
+                        &x_ws,
+                        &obstacle.mesh,
+                        &obstacle.pose,
+                        settings.tolerance,
+                        exclude,
+                    )
+                    .map(|d| (d, (x_ws * nalgebra::Point3::origin()).coords)),
                 };
-                let depth = -hit.dist;
-                if depth > settings.tolerance && deepest.is_none_or(|(d, _)| depth > d) {
-                    deepest = Some((depth, hit.point));
+                if let Some((depth, point)) = found {
+                    if deepest.is_none_or(|(d, _)| depth > d) {
+                        deepest = Some((depth, point));
+                    }
                 }
             }
             if let Some((depth, point)) = deepest {

@@ -86,6 +86,9 @@ pub struct LinkShape {
     /// for cylinders, turned onto parry's y axis).
     pub(crate) shape: SharedShape,
     pub(crate) parry_origin: Isometry3<f64>,
+    /// Sample spheres `(centre, radius)` in the link frame (m): corners, rims,
+    /// an inscribed core; see [`shape_samples`].
+    pub(crate) samples: Vec<(Vector3<f64>, f64)>,
 }
 
 impl LinkShape {
@@ -147,6 +150,7 @@ impl HandCollision {
                     Ok((kind, shape, turn)) => shapes.push(LinkShape {
                         link: li,
                         origin: c.origin,
+                        samples: shape_samples(&kind, &c.origin),
                         kind,
                         fallback: false,
                         shape,
@@ -384,13 +388,17 @@ fn resolve_mesh_path(filename: &str, base: Option<&Path>) -> std::result::Result
 /// Capsules along a link: to each child joint, and along the distal segment of
 /// each finger ending on it.
 fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
-    let capsule = |a: Vector3<f64>, b: Vector3<f64>, r: f64| LinkShape {
-        link,
-        origin: Isometry3::identity(),
-        kind: ShapeKind::Capsule { a, b, radius: r },
-        fallback: true,
-        shape: SharedShape::new(Capsule::new(to_vector(&a), to_vector(&b), r)),
-        parry_origin: Isometry3::identity(),
+    let capsule = |a: Vector3<f64>, b: Vector3<f64>, r: f64| {
+        let kind = ShapeKind::Capsule { a, b, radius: r };
+        LinkShape {
+            link,
+            origin: Isometry3::identity(),
+            samples: shape_samples(&kind, &Isometry3::identity()),
+            kind,
+            fallback: true,
+            shape: SharedShape::new(Capsule::new(to_vector(&a), to_vector(&b), r)),
+            parry_origin: Isometry3::identity(),
+        }
     };
     let mut out: Vec<LinkShape> = hand
         .joints()
@@ -411,11 +419,63 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
         out.push(LinkShape {
             link,
             origin: Isometry3::identity(),
+            samples: vec![(Vector3::zeros(), radius)],
             kind: ShapeKind::Sphere { radius },
             fallback: true,
             shape: SharedShape::new(Ball::new(radius)),
             parry_origin: Isometry3::identity(),
         });
+    }
+    out
+}
+
+/// Largest number of hull vertices used as samples of a convex mesh.
+const MAX_HULL_SAMPLES: usize = 48;
+
+/// Sample spheres of a shape, link frame (m), for the fast penetration
+/// estimate: the corners of a box with its inscribed sphere, the rims of a
+/// cylinder with its inscribed sphere, spheres along a capsule's segment, the
+/// sphere itself, and (up to [`MAX_HULL_SAMPLES`]) the vertices of a hull. A
+/// sample with radius `ρ` is inside the object when its signed distance is
+/// below `ρ`; together with the object's vertices inside the shape this finds
+/// every penetration deeper than the object's triangle size.
+pub(crate) fn shape_samples(kind: &ShapeKind, origin: &Isometry3<f64>) -> Vec<(Vector3<f64>, f64)> {
+    let at = |p: Vector3<f64>| (origin * nalgebra::Point3::from(p)).coords;
+    let mut out = Vec::new();
+    match kind {
+        ShapeKind::Box { size } => {
+            let h = size * 0.5;
+            for i in 0..8 {
+                let sign = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
+                out.push((
+                    at(Vector3::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z)),
+                    0.0,
+                ));
+            }
+            out.push((at(Vector3::zeros()), h.min()));
+        }
+        ShapeKind::Cylinder { radius, length } => {
+            let hh = 0.5 * length;
+            for k in 0..8 {
+                let a = std::f64::consts::TAU * f64::from(k) / 8.0;
+                for z in [-hh, hh] {
+                    out.push((at(Vector3::new(radius * a.cos(), radius * a.sin(), z)), 0.0));
+                }
+            }
+            out.push((at(Vector3::zeros()), radius.min(hh)));
+        }
+        ShapeKind::Sphere { radius } => out.push((at(Vector3::zeros()), *radius)),
+        ShapeKind::Capsule { a, b, radius } => {
+            let steps = ((b - a).norm() / radius.max(1e-9)).ceil().max(1.0) as usize;
+            for k in 0..=steps {
+                let t = k as f64 / steps as f64;
+                out.push((at(a + (b - a) * t), *radius));
+            }
+        }
+        ShapeKind::Convex { vertices, .. } => {
+            let stride = vertices.len().div_ceil(MAX_HULL_SAMPLES).max(1);
+            out.extend(vertices.iter().step_by(stride).map(|v| (at(*v), 0.0)));
+        }
     }
     out
 }

@@ -9,7 +9,7 @@ use parry3d_f64::query::{contact, PointQuery};
 use parry3d_f64::shape::Shape;
 
 use super::convert::{from_vector, to_pose, to_vector};
-use super::hand_shapes::HandCollision;
+use super::hand_shapes::{HandCollision, LinkShape};
 use super::object::ObjectMesh;
 
 /// The deepest contact of a hand shape with an object.
@@ -26,75 +26,162 @@ pub(crate) struct MeshHit {
 /// A ball of the world (centre in m, radius in m) whose triangles are left out.
 pub(crate) type Exclusion = Option<(Vector3<f64>, f64)>;
 
-/// The smallest signed distance between `shape` at `X_WS` and the object at
-/// `X_WO`, among triangles within `prediction` (m) of the shape and outside
-/// `exclude`; `None` when no triangle is that close. When no triangle is close
-/// and the mesh is closed and oriented, a shape whose centre lies inside the
-/// object reports the depth of that centre.
-pub(crate) fn deepest_on_mesh(
+/// Fast penetration witnesses of a hand shape against an object, appended to
+/// `out` when closer than `margin` (m):
+///
+/// * each sample sphere `(c, ρ)` of the shape: signed distance `sd(c) − ρ` of
+///   its centre to the object (negative inside, when the mesh is oriented),
+///   witness `c`, normal from `c` towards the object's surface;
+/// * with `with_vertices`, the deepest object vertex inside (or within `margin` of) the shape:
+///   distance to the shape's surface, witness its projection on the shape,
+///   normal the shape's outward normal there.
+///
+/// Samples and vertices inside `exclude` are left out. A sample further than
+/// `margin + ρ` from the surface counts only when inside the object, which is
+/// tested only for samples inside the object's bounding box.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn penetration_witnesses(
+    shape: &LinkShape,
+    x_wl: &[Isometry3<f64>],
+    object: &ObjectMesh,
+    x_wo: &Isometry3<f64>,
+    margin: f64,
+    exclude: Exclusion,
+    with_vertices: bool,
+    out: &mut Vec<MeshHit>,
+) {
+    let mesh = object.trimesh();
+    let x_ow = x_wo.inverse();
+    let object_box = mesh.local_aabb();
+    let excluded = |p_w: &Vector3<f64>| exclude.is_some_and(|(c, r)| (p_w - c).norm() < r);
+    let x_link = x_wl[shape.link];
+    for &(c_l, rho) in &shape.samples {
+        let c_w = (x_link * Point3::from(c_l)).coords;
+        if excluded(&c_w) {
+            continue;
+        }
+        let local = to_vector(&(x_ow * Point3::from(c_w)).coords);
+        let reach = margin + rho;
+        if !object_box.loosened(reach).contains_local_point(local) {
+            continue;
+        }
+        // Within reach, one projection also tells inside from outside (pseudo-normals).
+        let (proj, inside) = match mesh.project_local_point_with_max_dist(local, false, reach) {
+            Some(p) => (p, object.is_oriented() && p.is_inside),
+            None if object.is_oriented()
+                && object_box.contains_local_point(local)
+                && mesh.contains_local_point(local) =>
+            {
+                (mesh.project_local_point(local, false), true)
+            }
+            None => continue,
+        };
+        let to_surface = proj.point - local;
+        let d = to_surface.length();
+        if d < 1e-12 {
+            continue;
+        }
+        let (sd, towards) = if inside {
+            (-d, -to_surface / d)
+        } else {
+            (d, to_surface / d)
+        };
+        if sd - rho < margin {
+            out.push(MeshHit {
+                dist: sd - rho,
+                point: c_w,
+                normal: x_wo.rotation * from_vector(towards),
+            });
+        }
+    }
+    if !with_vertices {
+        return;
+    }
+    // Object vertices inside the shape.
+    let x_ws = shape.world_pose(x_wl);
+    let pose_os = to_pose(&(x_ow * x_ws));
+    let local_box = shape.shape.compute_local_aabb().loosened(margin.max(0.0));
+    let search = shape.shape.compute_aabb(&pose_os).loosened(margin.max(0.0));
+    let mut deepest: Option<MeshHit> = None;
+    let vertices = mesh.vertices();
+    for tri in mesh.bvh().intersect_aabb(&search) {
+        for &vi in &mesh.indices()[tri as usize] {
+            let v_o = vertices[vi as usize];
+            let v_s = pose_os.inverse_transform_point(v_o);
+            if !local_box.contains_local_point(v_s) {
+                continue;
+            }
+            let proj = shape.shape.project_local_point(v_s, false);
+            let offset = proj.point - v_s;
+            let d = offset.length();
+            if d < 1e-12 {
+                continue;
+            }
+            let dist = if proj.is_inside { -d } else { d };
+            if dist >= margin || deepest.is_some_and(|b| b.dist <= dist) {
+                continue;
+            }
+            let v_w = (x_wo * Point3::from(from_vector(v_o))).coords;
+            if excluded(&v_w) {
+                continue;
+            }
+            // Outward normal of the shape at the projection (towards the vertex when outside).
+            let n_s = if proj.is_inside {
+                offset / d
+            } else {
+                -offset / d
+            };
+            deepest = Some(MeshHit {
+                dist,
+                point: (x_wo * Point3::from(from_vector(pose_os.transform_point(proj.point))))
+                    .coords,
+                normal: x_ws.rotation * from_vector(n_s),
+            });
+        }
+    }
+    out.extend(deepest);
+}
+
+/// The first triangle (outside `exclude`) that `shape` at `X_WS` penetrates
+/// deeper than `tolerance` (m), by exact contact queries on the triangles whose
+/// box in the shape frame meets the shape's; its depth.
+pub(crate) fn exact_depth_beyond(
     shape: &dyn Shape,
     x_ws: &Isometry3<f64>,
     object: &ObjectMesh,
     x_wo: &Isometry3<f64>,
-    prediction: f64,
+    tolerance: f64,
     exclude: Exclusion,
-) -> Option<MeshHit> {
+) -> Option<f64> {
     let x_os = x_wo.inverse() * x_ws;
     let pose_os = to_pose(&x_os);
     let mesh = object.trimesh();
-    let aabb = shape.compute_aabb(&pose_os).loosened(prediction.max(0.0));
+    let local_box = shape.compute_local_aabb();
+    let search = shape.compute_aabb(&pose_os);
     let excluded_centre = exclude.map(|(c, r)| {
         let local = x_wo.inverse_transform_point(&Point3::from(c)).coords;
         (to_vector(&local), r)
     });
     let identity = Pose::identity();
-    let mut best: Option<parry3d_f64::query::Contact> = None;
-    for tri_id in mesh.bvh().intersect_aabb(&aabb) {
+    for tri_id in mesh.bvh().intersect_aabb(&search) {
         let tri = mesh.triangle(tri_id);
+        let corners = [tri.a, tri.b, tri.c].map(|p| pose_os.inverse_transform_point(p));
+        let tri_box = parry3d_f64::bounding_volume::Aabb::from_points(corners);
+        if !tri_box.intersects(&local_box) {
+            continue;
+        }
         if let Some((c, r)) = excluded_centre {
             if (tri.project_local_point(c, false).point - c).length() < r {
                 continue;
             }
         }
-        if let Ok(Some(hit)) = contact(&pose_os, shape, &identity, &tri, prediction) {
-            if best.is_none_or(|b| hit.dist < b.dist) {
-                best = Some(hit);
+        if let Ok(Some(hit)) = contact(&pose_os, shape, &identity, &tri, 0.0) {
+            if -hit.dist > tolerance {
+                return Some(-hit.dist);
             }
         }
     }
-    if let Some(b) = best {
-        return Some(MeshHit {
-            dist: b.dist,
-            point: (x_wo * Point3::from(from_vector(b.point1))).coords,
-            normal: x_wo.rotation * from_vector(b.normal1),
-        });
-    }
-    if !object.is_oriented() || !aabb.intersects(&mesh.local_aabb()) {
-        return None;
-    }
-    // No crossing: the shape is either clear of the object or buried in it.
-    let centre_local = shape.compute_local_bounding_sphere().center();
-    let centre_w = (x_ws * Point3::from(from_vector(centre_local))).coords;
-    let (sd, surface) = object.signed_distance(x_wo, &centre_w);
-    if sd >= 0.0 {
-        return None;
-    }
-    if let Some((c, r)) = exclude {
-        if (surface - c).norm() < r {
-            return None;
-        }
-    }
-    let towards = surface - centre_w;
-    let normal = if towards.norm() > 0.0 {
-        towards.normalize()
-    } else {
-        Vector3::z()
-    };
-    Some(MeshHit {
-        dist: sd,
-        point: centre_w,
-        normal,
-    })
+    None
 }
 
 /// The penetration depth (m) and a world witness point between links `a` and
