@@ -41,6 +41,7 @@ class Run:
 
     engine: str
     workers: int
+    threads: int
     collisions: bool
     seconds: float
     candidates: int
@@ -60,7 +61,12 @@ class Run:
 
 
 def build(
-    objects: Path, out: Path, engine: str, collisions: bool, args: argparse.Namespace
+    objects: Path,
+    out: Path,
+    engine: str,
+    threads: int | None,
+    collisions: bool,
+    args: argparse.Namespace,
 ) -> tuple[Run, Any]:
     """Build the dataset into a fresh folder; return the run and its rows."""
     load = os.getloadavg()[0]
@@ -74,14 +80,16 @@ def build(
         out=out,
         engine=engine,
         check_collisions=collisions,
+        threads=threads,
         progress=False,
     )
     seconds = time.perf_counter() - start
     assert report.complete
     workers = int(ray_cpus()) if engine == "ray" else 1
+    solver_threads = 1 if engine == "ray" else (threads or os.cpu_count() or 1)
     run = Run(
-        engine, workers, collisions, seconds, report.candidates, report.feasible,
-        report.grasps, load,
+        engine, workers, solver_threads, collisions, seconds, report.candidates,
+        report.feasible, report.grasps, load,
     )  # fmt: skip
     print(run, flush=True)
     return run, read_dataset(out)
@@ -140,6 +148,7 @@ def main() -> None:
     parser.add_argument("--per-object", type=int, default=128, help="contact sets per object")
     parser.add_argument("--chunk-size", type=int, default=16, help="contact sets per chunk")
     parser.add_argument("--out", type=Path, default=REPO / "benchmarks/out/dataset.md")
+    parser.add_argument("--repeats", type=int, default=2, help="timed runs; the fastest counts")
     args = parser.parse_args()
     import ray
 
@@ -149,21 +158,28 @@ def main() -> None:
     rows: dict[bool, list[Any]] = {m: [] for m in modes}
     startup: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for config in ("local", "ray1", "ray2"):
-            engine = "local" if config == "local" else "ray"
+        for config in ("local", "local1", "ray1", "ray2"):
+            engine = "ray" if config.startswith("ray") else "local"
+            threads = 1 if config == "local1" else None
             t0 = time.perf_counter()
             if engine == "ray":
                 ray.init(num_cpus=int(config[-1]), include_dashboard=False, logging_level="ERROR")
             startup[f"{config} init"] = time.perf_counter() - t0
             try:
                 # a first (cold) run starts the workers and imports scipy in them
-                cold, _ = build(args.objects, Path(tmp) / f"{config}-cold", engine, False, args)
+                cold, _ = build(
+                    args.objects, Path(tmp) / f"{config}-cold", engine, threads, False, args
+                )
                 startup[f"{config} cold run"] = cold.seconds
                 for mode in modes:
-                    run, table = build(args.objects, Path(tmp) / f"{config}-{mode}", engine,
-                                       mode, args)  # fmt: skip
-                    runs.append(run)
-                    rows[mode].append(table)
+                    best: Run | None = None
+                    for repeat in range(args.repeats):  # the fastest of the repeats
+                        out = Path(tmp) / f"{config}-{mode}-{repeat}"
+                        run, table = build(args.objects, out, engine, threads, mode, args)
+                        rows[mode].append(table)
+                        best = run if best is None or run.seconds < best.seconds else best
+                    assert best is not None
+                    runs.append(best)
             finally:
                 if engine == "ray":
                     ray.shutdown()
@@ -189,18 +205,20 @@ def write_report(
         f"{len(objects)} YCB meshes ({', '.join(o.name for o in objects)}), DLR Hand II, "
         f"thumb-index pinch, {args.per_object} contact sets per object in chunks of "
         f"{args.chunk_size} ({units} work units); {os.cpu_count()} cores, Python "
-        f"{platform.python_version()}. Runs on warm workers (after one cold run each). "
+        f"{platform.python_version()}. Runs on warm workers (after one cold run each), the "
+        f"fastest of {args.repeats}. "
         f"Every engine wrote the same rows: {'yes' if same else 'NO'}.",
         "",
-        "| collision check | engine | worker processes | seconds | contact sets/s "
-        "| solver-verified | kept (verified grasps) | grasps/s | wall time vs local "
-        "| load avg at start |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| collision check | engine | worker processes | solver threads each | seconds "
+        "| contact sets/s | solver-verified | kept (verified grasps) | grasps/s "
+        "| wall time vs local | load avg at start |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    base = {r.collisions: r for r in runs if r.engine == "local"}
+    base = {r.collisions: r for r in runs if r.engine == "local" and r.threads > 1}
+    single = {r.collisions: r for r in runs if r.engine == "local" and r.threads == 1}
     for r in runs:
         lines.append(
-            f"| {'yes' if r.collisions else 'no'} | {r.engine} | {r.workers} "
+            f"| {'yes' if r.collisions else 'no'} | {r.engine} | {r.workers} | {r.threads} "
             f"| {r.seconds:.2f} | {r.candidate_rate:.1f} | {r.feasible} | {r.grasps} "
             f"| {r.rate:.1f} | {(r.seconds / base[r.collisions].seconds - 1) * 100:+.0f} % "
             f"| {r.load:.2f} |"
@@ -212,10 +230,12 @@ def write_report(
         by = {r.workers: r for r in runs if r.engine == "ray" and r.collisions == mode}
         local = base[mode]
         label = "with the collision check" if mode else "without the collision check"
+        one = single[mode]
         lines.append(
-            f"- {label}: Ray on 1 worker takes {(by[1].seconds / local.seconds - 1) * 100:+.0f} "
-            f"% wall time against local; Ray on 2 workers "
-            f"{(by[2].seconds / local.seconds - 1) * 100:+.0f} %; 1 -> 2 Ray workers "
+            f"- {label}: Ray on 2 workers takes {(by[2].seconds / local.seconds - 1) * 100:+.0f} "
+            f"% wall time against local on 2 threads; Ray on 1 worker "
+            f"{(by[1].seconds / one.seconds - 1) * 100:+.0f} % against local on 1 thread (the "
+            f"overhead of Ray on the same core); 1 -> 2 Ray workers "
             f"{by[1].seconds / by[2].seconds:.2f}x the throughput."
         )
     total = spent["load"] + spent["contacts"] + spent["solve"]

@@ -11,6 +11,7 @@ stops the run after the finished units are written.
 
 from __future__ import annotations
 
+import hashlib
 from collections import Counter
 from collections.abc import Sequence
 from typing import Any
@@ -23,11 +24,34 @@ from pinchgrasp.mesh import Mesh
 __all__ = ["run_ray"]
 
 
+#: Meshes kept per worker process, so that the chunks of one object share one collision
+#: BVH (a mesh arrives from the object store without it, and building it costs about as
+#: much as solving a few problems).
+_MESH_CACHE_SIZE = 4
+
+_mesh_cache: dict[bytes, Mesh] = {}
+
+
+def _cached_mesh(mesh: Mesh) -> Mesh:
+    """Return an identical mesh this worker has seen before (with its BVH), else `mesh`."""
+    digest = hashlib.blake2b(mesh.name.encode(), digest_size=16)
+    digest.update(mesh.vertices.tobytes())
+    digest.update(mesh.faces.tobytes())
+    key = digest.digest()
+    seen = _mesh_cache.get(key)
+    if seen is not None:
+        return seen
+    if len(_mesh_cache) >= _MESH_CACHE_SIZE:
+        _mesh_cache.pop(next(iter(_mesh_cache)))
+    _mesh_cache[key] = mesh
+    return mesh
+
+
 def _ray_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int) -> Any:
     """Run :func:`solve_chunk` as a task, the reducers registered in the worker."""
     import pinchgrasp.pickling  # noqa: F401  (registers the reducers in the worker)
 
-    return solve_chunk(spec, unit, mesh, threads)
+    return solve_chunk(spec, unit, _cached_mesh(mesh), threads)
 
 
 def run_ray(
