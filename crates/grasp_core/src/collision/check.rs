@@ -7,7 +7,9 @@ use nalgebra::{Isometry3, Vector3};
 use parry3d_f64::bounding_volume::BoundingVolume;
 
 use super::convert::to_pose;
-use super::query::{exact_depth_beyond, link_pair_depth, penetration_witnesses, Exclusion};
+use super::query::{
+    exact_depth_beyond, link_pair_depth, penetration_witnesses, shape_frames, Exclusion,
+};
 use super::scene::CollisionScene;
 use crate::error::Result;
 use crate::hand::Hand;
@@ -86,6 +88,7 @@ pub fn check_collisions(
     let settings = &scene.settings;
     let mut hits = Vec::new();
     let mut witnesses = Vec::new();
+    let frames = settings.self_collision.then(|| shape_frames(model, &x_wl));
     for link in 0..hand.links().len() {
         let shapes = model.link_shapes(link);
         if shapes.is_empty() {
@@ -148,13 +151,13 @@ pub fn check_collisions(
                 });
             }
         }
-        if settings.self_collision {
+        if let Some(frames) = &frames {
             for other in link + 1..hand.links().len() {
                 if model.is_disabled(link, other) || model.link_shapes(other).is_empty() {
                     continue;
                 }
                 if let Some((depth, point)) =
-                    link_pair_depth(model, link, other, &x_wl, settings.tolerance)
+                    link_pair_depth(model, link, other, frames, settings.tolerance)
                 {
                     hits.push(CollisionHit {
                         link,

@@ -279,13 +279,14 @@ impl HandCollision {
         let Ok(x_hl) = hand.link_poses(q) else {
             return Vec::new();
         };
+        let frames = super::query::shape_frames(self, &x_hl);
         let mut out = Vec::new();
         for a in 0..self.n_links {
             for b in a + 1..self.n_links {
                 if self.is_disabled(a, b) {
                     continue;
                 }
-                if super::query::link_pair_depth(self, a, b, &x_hl, 0.0).is_some() {
+                if super::query::link_pair_depth(self, a, b, &frames, 0.0).is_some() {
                     out.push((a, b));
                 }
             }

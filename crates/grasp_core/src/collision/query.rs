@@ -55,6 +55,25 @@ pub(crate) fn penetration_witnesses(
     let object_box = mesh.local_aabb();
     let excluded = |p_w: &Vector3<f64>| exclude.is_some_and(|(c, r)| (p_w - c).norm() < r);
     let x_link = x_wl[shape.link];
+    let x_ws = shape.world_pose(x_wl);
+    // One query first: no surface within the shape's bounding sphere means
+    // clear (or buried whole, told by an inside test of its centre).
+    let sphere = shape.shape.compute_local_bounding_sphere();
+    let centre_w = x_ws * Point3::from(from_vector(sphere.center()));
+    let centre_o = to_vector(&(x_ow * centre_w).coords);
+    let reach = sphere.radius() + margin.max(0.0);
+    if !object_box.loosened(reach).contains_local_point(centre_o) {
+        return;
+    }
+    if mesh
+        .project_local_point_with_max_dist(centre_o, false, reach)
+        .is_none()
+        && !(object.is_oriented()
+            && object_box.contains_local_point(centre_o)
+            && mesh.contains_local_point(centre_o))
+    {
+        return;
+    }
     for &(c_l, rho) in &shape.samples {
         let c_w = (x_link * Point3::from(c_l)).coords;
         if excluded(&c_w) {
@@ -98,7 +117,6 @@ pub(crate) fn penetration_witnesses(
         return;
     }
     // Object vertices inside the shape.
-    let x_ws = shape.world_pose(x_wl);
     let pose_os = to_pose(&(x_ow * x_ws));
     let local_box = shape.shape.compute_local_aabb().loosened(margin.max(0.0));
     let search = shape.shape.compute_aabb(&pose_os).loosened(margin.max(0.0));
@@ -184,27 +202,41 @@ pub(crate) fn exact_depth_beyond(
     None
 }
 
+/// World poses and boxes of every shape of `model` at link poses `X_WL`.
+pub(crate) fn shape_frames(
+    model: &HandCollision,
+    x_wl: &[Isometry3<f64>],
+) -> (Vec<Pose>, Vec<parry3d_f64::bounding_volume::Aabb>) {
+    model
+        .shapes()
+        .iter()
+        .map(|s| {
+            let pose = to_pose(&s.world_pose(x_wl));
+            let aabb = s.shape.compute_aabb(&pose);
+            (pose, aabb)
+        })
+        .unzip()
+}
+
 /// The penetration depth (m) and a world witness point between links `a` and
-/// `b` at link poses `X_WL`, when deeper than `tolerance`.
+/// `b`, when deeper than `tolerance`, with shape poses and boxes from
+/// [`shape_frames`].
 pub(crate) fn link_pair_depth(
     model: &HandCollision,
     a: usize,
     b: usize,
-    x_wl: &[Isometry3<f64>],
+    frames: &(Vec<Pose>, Vec<parry3d_f64::bounding_volume::Aabb>),
     tolerance: f64,
 ) -> Option<(f64, Vector3<f64>)> {
+    let (poses, boxes) = frames;
     let mut deepest: Option<(f64, Vector3<f64>)> = None;
     for &sa in model.link_shapes(a) {
-        let shape_a = &model.shapes()[sa];
-        let pose_a = to_pose(&shape_a.world_pose(x_wl));
-        let box_a = shape_a.shape.compute_aabb(&pose_a);
         for &sb in model.link_shapes(b) {
-            let shape_b = &model.shapes()[sb];
-            let pose_b = to_pose(&shape_b.world_pose(x_wl));
-            if !box_a.intersects(&shape_b.shape.compute_aabb(&pose_b)) {
+            if !boxes[sa].intersects(&boxes[sb]) {
                 continue;
             }
-            if let Ok(Some(c)) = contact(&pose_a, &*shape_a.shape, &pose_b, &*shape_b.shape, 0.0) {
+            let (shape_a, shape_b) = (&model.shapes()[sa].shape, &model.shapes()[sb].shape);
+            if let Ok(Some(c)) = contact(&poses[sa], &**shape_a, &poses[sb], &**shape_b, 0.0) {
                 let depth = -c.dist;
                 if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
                     deepest = Some((depth, from_vector(c.point1)));
