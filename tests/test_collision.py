@@ -1,0 +1,243 @@
+"""Collisions: meshes in, the check after a solve, avoidance during it.
+
+Known answers on simple shapes (a box far away, a box through a fingertip, a
+plate touched by the intended contact), the URDF geometry of the third-party
+hands, and thumb-index pinches on YCB scans, where every answer called
+collision-free is re-checked with trimesh's signed distance.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+import pinchgrasp as pg
+from pinchgrasp.planning.contacts import candidate_contact_sets
+
+from conftest import THIRD_PARTY_KEYS, load_third_party, shared_dir
+
+
+def box(half: tuple[float, float, float], name: str = "box") -> pg.Mesh:
+    b = trimesh.creation.box(extents=2 * np.asarray(half))
+    return pg.Mesh(b.vertices, b.faces, name=name)
+
+
+def at(p: np.ndarray) -> np.ndarray:
+    x = np.eye(4)
+    x[:3, 3] = p
+    return x
+
+
+def index_tip(hand: pg.Hand) -> np.ndarray:
+    spec = next(f for f in hand.finger_specs if f.name == "index")
+    pose = hand.link_poses()[spec.link]
+    return (pose @ np.append(spec.segment[1], 1.0))[:3]
+
+
+@pytest.fixture(scope="module")
+def ycb() -> Path:
+    d = shared_dir() / "assets" / "objects" / "ycb"
+    if not d.is_dir():
+        pytest.skip(f"YCB meshes not found at {d} (set PINCHGRASP_SHARED)")
+    return d
+
+
+# Meshes ---------------------------------------------------------------------------------------
+
+
+def test_every_ycb_scan_loads_with_its_16k_triangles(ycb: Path) -> None:
+    files = sorted(ycb.glob("*/textured.obj"))
+    assert len(files) == 8
+    for f in files:
+        m = pg.Mesh.load(f)
+        assert m.name == f.parent.name
+        assert len(m) == 16384
+        assert m.core.n_triangles == 16384
+        extent = np.ptp(m.vertices, axis=0).max()
+        assert 0.01 < extent < 0.4, (m.name, extent)
+
+
+def test_mesh_scale_turns_millimetres_into_metres(tmp_path: Path) -> None:
+    b = trimesh.creation.box(extents=[20.0, 20.0, 20.0])
+    path = tmp_path / "cube_mm.stl"
+    b.export(path)
+    m = pg.Mesh.load(path, scale=0.001)
+    np.testing.assert_allclose(np.ptp(m.vertices, axis=0), [0.02, 0.02, 0.02], atol=1e-12)
+
+
+def test_bad_meshes_raise_the_package_errors(tmp_path: Path) -> None:
+    with pytest.raises(pg.HandFileError, match="not found"):
+        pg.Mesh.load(tmp_path / "missing.obj")
+    garbage = tmp_path / "garbage.stl"
+    garbage.write_bytes(b"\x00\x01not an stl")
+    with pytest.raises(pg.PinchGraspError):
+        pg.Mesh.load(garbage)
+    with pytest.raises(pg.ShapeError):
+        pg.Mesh(np.zeros((3, 2)), [[0, 1, 2]])
+    with pytest.raises(pg.ShapeError, match="indices"):
+        pg.Mesh(np.eye(3), [[0, 1, 3]])
+    with pytest.raises(pg.NonFiniteError):
+        pg.Mesh([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]], [[0, 1, 2]])
+    with pytest.raises(pg.ShapeError):
+        pg.Mesh.load(garbage, scale=-1.0)
+
+
+def test_obstacles_must_be_meshes(dlr: pg.Hand) -> None:
+    p = pg.generate_problem(dlr, ["thumb", "index"], seed=0)
+    with pytest.raises(pg.ShapeError, match="Mesh"):
+        pg.solve(dlr, p["points"], p["normals"], fingers=p["fingers"], obstacles=["mug"])
+    with pytest.raises(pg.OptionError, match="obstacles"):
+        pg.solve(dlr, p["points"], p["normals"], fingers=p["fingers"], avoid_collisions=True)
+    bad_pose = np.eye(4)
+    bad_pose[0, 3] = np.nan
+    with pytest.raises(pg.PinchGraspError):
+        pg.solve(
+            dlr,
+            p["points"],
+            p["normals"],
+            fingers=p["fingers"],
+            obstacles=[(box((1, 1, 1)), bad_pose)],
+        )
+
+
+# Hand geometry --------------------------------------------------------------------------------
+
+
+def test_dlr_shapes_come_from_its_urdf(dlr: pg.Hand) -> None:
+    shapes = dlr.link_shapes()
+    assert shapes and not any(s["fallback"] for s in shapes)
+    assert dlr.collision_notes == []
+    assert {s["kind"] for s in shapes} <= {"box", "cylinder", "sphere"}
+
+
+@pytest.mark.parametrize("key", THIRD_PARTY_KEYS)
+def test_third_party_meshes_resolve_as_convex_hulls(shared_hands: Path, key: str) -> None:
+    hand = load_third_party(shared_hands, key)
+    shapes = hand.link_shapes()
+    assert shapes, key
+    assert not any(s["fallback"] for s in shapes), hand.collision_notes
+    for s in shapes:
+        if s["kind"] == "convex":
+            v = s["vertices"]
+            assert v.shape[1] == 3 and len(s["faces"]) >= 4
+            # Metres after the URDF scale (Shadow's millimetre meshes included).
+            assert np.ptp(v, axis=0).max() < 0.2, (key, s["link"])
+
+
+def test_a_hand_from_urdf_text_with_meshes_falls_back_to_capsules_and_says_so(
+    shared_hands: Path,
+) -> None:
+    allegro = load_third_party(shared_hands, "allegro")
+    text_hand = pg.Hand.from_urdf_string(allegro.urdf_text, allegro.finger_specs)
+    assert any(s["fallback"] for s in text_hand.link_shapes())
+    assert any("fallback" in n for n in text_hand.collision_notes)
+
+
+# Known answers --------------------------------------------------------------------------------
+
+
+def test_a_box_through_the_fingertip_collides_and_one_far_away_does_not(dlr: pg.Hand) -> None:
+    p = pg.generate_problem(dlr, ["thumb"], "precision", seed=0)
+    far = [(box((0.01, 0.01, 0.01), "far"), at(np.array([2.0, 2.0, 2.0])))]
+    sol = pg.solve(
+        dlr, p["points"], p["normals"], fingers=["thumb"], grasp="precision", obstacles=far
+    )
+    assert sol.feasible and sol.collision_free is True and sol.collisions == []
+    # Without obstacles nothing is checked.
+    plain = pg.solve(dlr, p["points"], p["normals"], fingers=["thumb"], grasp="precision")
+    assert plain.collision_free is None
+    # A block around the index fingertip of the solved hand (index is unused, at rest).
+    x_wh = sol.wrist
+    tip_w = (x_wh @ np.append(index_tip_at(dlr, sol), 1.0))[:3]
+    block = [(box((0.01, 0.01, 0.01), "block"), at(tip_w))]
+    hit = pg.solve(
+        dlr, p["points"], p["normals"], fingers=["thumb"], grasp="precision", obstacles=block
+    )
+    names = {(c.link, c.other, c.kind) for c in hit.collisions}
+    assert hit.collision_free is False
+    assert ("index_distal", "block", "object") in names, names
+    assert all(c.depth > 1e-3 for c in hit.collisions)
+    # Reports survive the JSON round trip.
+    back = pg.Solution.from_dict(hit.to_dict())
+    assert back.collision_free is False and len(back.collisions) == len(hit.collisions)
+
+
+def index_tip_at(hand: pg.Hand, sol: pg.Solution) -> np.ndarray:
+    spec = next(f for f in hand.finger_specs if f.name == "index")
+    pose = hand.link_poses(sol.joints)[spec.link]
+    return (pose @ np.append(spec.segment[1], 1.0))[:3]
+
+
+def test_the_intended_contact_is_not_a_collision(dlr: pg.Hand) -> None:
+    # A plate whose top face holds a precision contact: the fingertip touches it.
+    for seed in range(5):
+        p = pg.generate_problem(dlr, ["index"], "precision", seed=seed)
+        point, normal = p["points"][0], p["normals"][0]
+        plate = trimesh.creation.box(extents=[0.01, 0.01, 0.004])
+        z = np.array([0.0, 0.0, 1.0])
+        rot = trimesh.geometry.align_vectors(z, normal)
+        rot[:3, 3] = point - 0.002 * normal
+        sol = pg.solve(
+            dlr,
+            p["points"],
+            p["normals"],
+            fingers=["index"],
+            grasp="precision",
+            obstacles=[(pg.Mesh(plate.vertices, plate.faces, "plate"), rot)],
+        )
+        assert sol.feasible
+        assert all(c.link != "index_distal" for c in sol.collisions), sol.collisions
+
+
+# YCB pinches: avoidance, and an independent re-check ----------------------------------------
+
+
+def shape_points_w(hand: pg.Hand, sol: pg.Solution) -> list[tuple[str, np.ndarray]]:
+    """Sample points of every collision shape in the world: box corners and centres."""
+    poses = hand.link_poses(sol.joints)
+    out = []
+    for s in hand.link_shapes():
+        x = sol.wrist @ poses[s["link"]] @ s["origin"]
+        if s["kind"] == "box":
+            h = np.asarray(s["size"]) / 2
+            local = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) * h
+            local = np.vstack([local * 0.999, [0.0, 0.0, 0.0]])
+        elif s["kind"] == "convex":
+            local = np.asarray(s["vertices"]) * 0.999
+        else:
+            local = np.zeros((1, 3))
+        out.append((s["link"], (x[:3, :3] @ local.T).T + x[:3, 3]))
+    return out
+
+
+@pytest.mark.parametrize("obj", ["025_mug", "040_large_marker", "026_sponge"])
+def test_ycb_pinches_avoidance_raises_the_collision_free_share(
+    dlr: pg.Hand, ycb: Path, obj: str
+) -> None:
+    mesh = pg.Mesh.load(ycb / obj / "textured.obj")
+    sets = candidate_contact_sets(mesh, 2, 8, seed=1)
+    kwargs = dict(fingers=["thumb", "index"], grasp="pinch", seed=3, threads=2)
+    plain = pg.solve_batch(dlr, sets.points, sets.normals, obstacles=[mesh], **kwargs)
+    avoid = pg.solve_batch(
+        dlr, sets.points, sets.normals, obstacles=[mesh], avoid_collisions=True, **kwargs
+    )
+    free = lambda r: sum(1 for s in r if s is not None and s.feasible and s.collision_free)  # noqa: E731
+    verified = lambda r: sum(1 for s in r if s is not None and s.feasible)  # noqa: E731
+    assert verified(avoid) >= verified(plain) - 2
+    assert free(avoid) >= free(plain)
+    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+    for i, s in enumerate(avoid):
+        if s is None or not s.collision_free:
+            continue
+        contacts = sets.points[i]
+        for link, pts in shape_points_w(dlr, s):
+            if link in ("thumb_distal", "index_distal"):
+                near = np.linalg.norm(pts[:, None, :] - contacts[None], axis=2).min(axis=1)
+                pts = pts[near > 0.015]
+            if len(pts) == 0:
+                continue
+            depth = trimesh.proximity.signed_distance(tm, pts)  # positive inside
+            assert depth.max() < 1e-3 + 1e-6, (obj, i, link, depth.max())
