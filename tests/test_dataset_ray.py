@@ -56,6 +56,18 @@ def _build(objects: Path, out: Path, **kwargs: object) -> DatasetReport:
     return build_dataset(objects, "dlr2", FINGERS, **args)
 
 
+def test_without_a_cluster_ray_starts_one_and_stops_it(
+    objects: Path, local: list[dict], tmp_path: Path
+) -> None:
+    """The command line's default: no address, Ray not initialised (first test of the module)."""
+    if ray.is_initialized():
+        pytest.skip("Ray was initialised by an earlier test")
+    report = _build(objects, tmp_path / "own", engine="ray")
+    assert report.complete
+    assert not ray.is_initialized()  # the cluster it started is shut down again
+    assert rows(tmp_path / "own") == local
+
+
 def test_ray_writes_the_same_rows_as_local(
     cluster: None, objects: Path, local: list[dict], tmp_path: Path
 ) -> None:
