@@ -119,7 +119,13 @@ class Mesh:
         ShapeError
             The file holds no triangle.
         """
-        import trimesh
+        try:
+            import trimesh
+        except ImportError as exc:  # the plan extra is optional
+            raise ImportError(
+                "Mesh.load reads files with trimesh: pip install 'pinchgrasp[plan]' "
+                "(or build a Mesh from vertex and face arrays)"
+            ) from exc
 
         p = Path(path)
         if not (np.isfinite(scale) and scale > 0.0):
