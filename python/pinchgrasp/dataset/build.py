@@ -64,7 +64,8 @@ class DatasetReport:
     rows : int
         Rows in the folder at the end, earlier runs' included.
     seconds : float
-        Wall-clock time of the run, from the first unit to the last write, seconds.
+        Wall-clock time of the run from its first unit to its last write (including Ray's
+        start-up when the run starts a cluster), seconds.
     collisions_checked : bool
         Whether grasps were checked for collisions (hand against object and itself).
     """
