@@ -16,7 +16,7 @@ seconds=${1:-30}
 shift || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-    targets=(urdf sidecar solve)
+    targets=(urdf sidecar solve mesh)
 fi
 sanitizer=${FUZZ_SANITIZER:-address}
 here=$(cd "$(dirname "$0")" && pwd)
@@ -34,14 +34,27 @@ cargo fuzz build --release --sanitizer "$sanitizer" || exit 2
 # copied into the repository).
 seed_root=$(mktemp -d)
 trap 'rm -rf "$seed_root"' EXIT
-mkdir -p "$seed_root/urdf" "$seed_root/sidecar" "$seed_root/solve"
+mkdir -p "$seed_root/urdf" "$seed_root/sidecar" "$seed_root/solve" "$seed_root/mesh"
 cp seeds/urdf/* "$seed_root/urdf/" 2>/dev/null || true
 cp ../crates/grasp_core/data/dlr_hand2/*.urdf "$seed_root/urdf/"
 cp ../crates/grasp_core/data/dlr_hand2/*.toml ../tests/data/hands/*.toml "$seed_root/sidecar/"
 shared=${PINCHGRASP_SHARED:-$here/../../shared}
 if [ -d "$shared/assets/hands" ]; then
     cp "$shared"/assets/hands/*/urdf/*.urdf "$seed_root/urdf/"
+    # Mesh seeds: the first byte selects the format (even: STL, odd: OBJ); small
+    # collision meshes of the real hands.
+    i=0
+    while IFS= read -r -d '' f; do
+        case "$f" in
+        *.obj | *.OBJ) sel='\001' ;;
+        *) sel='\000' ;;
+        esac
+        { printf "$sel"; cat "$f"; } >"$seed_root/mesh/seed_$i"
+        i=$((i + 1))
+    done < <(find "$shared"/assets/hands/*/urdf/meshes/collision "$shared"/assets/hands/ability_hand/urdf/models \
+        -type f \( -iname '*.obj' -o -iname '*.stl' \) -size -64k -print0 2>/dev/null | head -z -n 24)
 fi
+printf '\001v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n' >"$seed_root/mesh/tetra.obj"
 
 mkdir -p logs
 status=0

@@ -23,18 +23,13 @@ pub fn read_mesh_file(path: &Path, scale: &Vector3<f64>) -> Result<MeshData> {
         name: path.display().to_string(),
         message,
     };
-    let file = std::fs::File::open(path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let mut reader = BufReader::new(file);
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let (vertices, triangles) = match ext.as_deref() {
-        Some("stl") => read_stl(&mut reader).map_err(invalid)?,
-        Some("obj") => read_obj(&mut reader).map_err(invalid)?,
+    let format = match ext.as_deref() {
+        Some("stl") => MeshFormat::Stl,
+        Some("obj") => MeshFormat::Obj,
         other => {
             return Err(invalid(format!(
                 "unsupported mesh format {:?} (STL and OBJ are read here; load others with \
@@ -42,6 +37,39 @@ pub fn read_mesh_file(path: &Path, scale: &Vector3<f64>) -> Result<MeshData> {
                 other.unwrap_or("")
             )))
         }
+    };
+    let bytes = std::fs::read(path).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    parse_mesh(&bytes, format, scale).map_err(|e| match e {
+        Error::InvalidMesh { message, .. } => invalid(message),
+        other => other,
+    })
+}
+
+/// A mesh file format read by [`parse_mesh`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshFormat {
+    /// Binary or ASCII STL.
+    Stl,
+    /// Wavefront OBJ.
+    Obj,
+}
+
+/// Parses mesh file contents; coordinates multiplied by `scale`.
+///
+/// # Errors
+/// [`Error::InvalidMesh`] for malformed contents or no triangle.
+pub fn parse_mesh(bytes: &[u8], format: MeshFormat, scale: &Vector3<f64>) -> Result<MeshData> {
+    let invalid = |message: String| Error::InvalidMesh {
+        name: format!("{format:?} data"),
+        message,
+    };
+    let mut reader = BufReader::new(std::io::Cursor::new(bytes));
+    let (vertices, triangles) = match format {
+        MeshFormat::Stl => read_stl(&mut reader).map_err(invalid)?,
+        MeshFormat::Obj => read_obj(&mut reader).map_err(invalid)?,
     };
     if triangles.is_empty() {
         return Err(invalid("no triangle".into()));

@@ -28,6 +28,6 @@ mod scene;
 
 pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
 pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
-pub use mesh_file::{read_mesh_file, MeshData};
+pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
 pub use object::{ObjectMesh, MAX_TRIANGLES};
 pub use scene::{CollisionScene, CollisionSettings, Obstacle};
