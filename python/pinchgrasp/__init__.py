@@ -53,7 +53,12 @@ from pinchgrasp._core import (
     solve,
     solve_batch,
 )
+from pinchgrasp.dataset import DatasetReport, build_dataset, read_dataset
 from pinchgrasp.mesh import Mesh
+from pinchgrasp.pickling import register as _register_pickling
+
+# Pickle reducers for Hand, FingerSpec, SolveOptions, Solution (process pools, Ray workers).
+_register_pickling()
 
 __all__ = [
     "BatchResult",
@@ -61,6 +66,7 @@ __all__ = [
     "Collision",
     "CollisionMesh",
     "ContactReport",
+    "DatasetReport",
     "FingerSpec",
     "FingerSpecError",
     "Hand",
@@ -85,7 +91,9 @@ __all__ = [
     "UnknownNameError",
     "UrdfError",
     "__version__",
+    "build_dataset",
     "generate_problem",
+    "read_dataset",
     "solve",
     "solve_batch",
 ]
