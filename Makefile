@@ -7,7 +7,7 @@ install: ## build the extension in release mode and install the package with its
 	python3 -m pip install ".[test]"
 
 demo: ## solve the built-in example and print the result
-	pinchgrasp demo
+	pinchgrasp plan pen --render pen.png
 
 test: ## Rust tests (core) and Python tests
 	cargo test -p grasp_core --release
