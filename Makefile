@@ -6,7 +6,7 @@ help: ## this list
 install: ## build the extension in release mode and install the package with its test extras
 	python3 -m pip install ".[test]"
 
-demo: ## solve the built-in example and print the result
+demo: ## plan a grasp on the built-in example pen and draw it into pen.png
 	pinchgrasp plan pen --render pen.png
 
 test: ## Rust tests (core) and Python tests
