@@ -8,8 +8,9 @@ use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use super::convert::{from_vector, to_vector};
 use crate::error::{Error, Result};
 
-/// Largest accepted number of triangles. parry's mesh with its BVH takes
-/// about 150 bytes per triangle, so the limit bounds one mesh near 3 GB.
+/// Largest accepted number of triangles. Building parry's mesh with its BVH
+/// and pseudo-normals takes about 500 bytes per triangle (measured: 10 million
+/// triangles, 4.7 GB and 49 s), so the limit bounds one mesh near 10 GB.
 pub const MAX_TRIANGLES: usize = 20_000_000;
 
 /// A triangle mesh of an object, in its own frame `O` (metres).
