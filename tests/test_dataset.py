@@ -31,7 +31,6 @@ from pinchgrasp.dataset import (  # noqa: E402
     read_dataset,
 )
 from pinchgrasp.dataset import cli as dataset_cli  # noqa: E402
-from pinchgrasp.dataset.chunk import collisions_available  # noqa: E402
 from pinchgrasp.dataset.store import MANIFEST  # noqa: E402
 from pinchgrasp.mesh import Mesh  # noqa: E402
 from pinchgrasp.planning.contacts import candidate_contact_sets  # noqa: E402
@@ -147,8 +146,6 @@ def test_another_seed_gives_other_rows(objects: Path, reference: Path, tmp_path:
 def test_with_collision_checks_only_collision_free_grasps_are_kept(
     objects: Path, tmp_path: Path
 ) -> None:
-    if not collisions_available():
-        pytest.skip("this build of pinchgrasp has no collision check")
     out = tmp_path / "checked"
     report = _build(objects, out, check_collisions=True)
     assert report.collisions_checked

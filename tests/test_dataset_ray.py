@@ -129,10 +129,6 @@ def test_ray_resumes_a_local_run(
 
 
 def test_ray_checks_collisions_as_local_does(cluster: None, objects: Path, tmp_path: Path) -> None:
-    from pinchgrasp.dataset.chunk import collisions_available
-
-    if not collisions_available():
-        pytest.skip("this build of pinchgrasp has no collision check")
     on_ray = _build(objects, tmp_path / "ray", engine="ray", check_collisions=True)
     here = _build(objects, tmp_path / "local", engine="local", check_collisions=True)
     assert on_ray.collisions_checked and here.collisions_checked

@@ -167,7 +167,7 @@ def read_problem(path: Path) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     """Solve and write the result; 0 when every problem is feasible, else 1."""
     from pinchgrasp.planning._mesh import triangles
-    from pinchgrasp.planning.plan import collisions_supported, solution_collisions
+    from pinchgrasp.planning.plan import solution_collisions
     from pinchgrasp.planning.quality import ferrari_canny
     from pinchgrasp.planning.result_json import envelope, solution_entry
     from pinchgrasp.planning.transforms import (
@@ -182,7 +182,7 @@ def run(args: argparse.Namespace) -> int:
     mesh = spec["object"]
     x_wo = rigid_transform(spec["pose"])
     extra: dict[str, Any] = {}
-    checked = mesh is not None and collisions_supported()
+    checked = mesh is not None
     if checked:
         extra = {"obstacles": [(mesh, x_wo)]}
     bar = ProgressBar("solving", progress_enabled(args))

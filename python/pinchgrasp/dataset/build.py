@@ -16,7 +16,7 @@ from pinchgrasp._core import (
     SolveOptions,
     UnknownNameError,
 )
-from pinchgrasp.dataset.chunk import chunk_counts, collisions_available
+from pinchgrasp.dataset.chunk import chunk_counts
 from pinchgrasp.dataset.hands import load_hand, parse_names
 from pinchgrasp.dataset.local import run_local
 from pinchgrasp.dataset.objects import find_objects
@@ -110,7 +110,7 @@ def build_dataset(
     options: SolveOptions | None = None,
     friction: float = 0.5,
     samples: int = 2000,
-    check_collisions: bool | None = None,
+    check_collisions: bool = True,
     avoid_collisions: bool = False,
     threads: int | None = None,
     cpus_per_task: int = 1,
@@ -164,9 +164,8 @@ def build_dataset(
         Coulomb friction coefficient of the contact sampling and its quality.
     samples : int
         Surface points sampled per chunk.
-    check_collisions : bool, optional
-        Keep only grasps whose hand collides neither with the object nor with itself;
-        None: when this build of pinchgrasp has collision checks.
+    check_collisions : bool
+        Keep only grasps whose hand collides neither with the object nor with itself.
     avoid_collisions : bool
         Let the solver push the hand out of the object (``avoid_collisions`` of
         :func:`pinchgrasp.solve_batch`; much slower); needs the collision check.
@@ -205,9 +204,6 @@ def build_dataset(
     finger_names = parse_names(fingers)
     kinds = (grasp,) * len(finger_names) if isinstance(grasp, str) else tuple(grasp)
     _check_names(the_hand, finger_names, kinds)
-    available = collisions_available()
-    if check_collisions and not available:
-        raise OptionError("check_collisions: this build of pinchgrasp has no collision check")
     spec = DatasetSpec(
         hand=the_hand,
         fingers=finger_names,
@@ -218,7 +214,7 @@ def build_dataset(
         options=options if options is not None else SolveOptions(),
         friction=friction,
         samples=samples,
-        check_collisions=available if check_collisions is None else check_collisions,
+        check_collisions=check_collisions,
         avoid_collisions=avoid_collisions,
     )
     sources = find_objects(objects)

@@ -8,36 +8,21 @@ the planning module (scipy) are imported on first use, so that importing
 
 from __future__ import annotations
 
-import inspect
 import json
 from typing import Any
 
 import numpy as np
 
-from pinchgrasp._core import OptionError, Solution, solve_batch
+from pinchgrasp._core import solve_batch
 from pinchgrasp.dataset.plan import DatasetSpec, WorkUnit
 from pinchgrasp.dataset.schema import grasp_schema
 from pinchgrasp.mesh import Mesh
 
-__all__ = ["CHUNK_COUNTS", "chunk_counts", "collisions_available", "solve_chunk"]
-
-
-def collisions_available() -> bool:
-    """Return True when :func:`pinchgrasp.solve_batch` takes ``obstacles`` (collision checks)."""
-    try:
-        return "obstacles" in inspect.signature(solve_batch).parameters
-    except (TypeError, ValueError):  # no signature: an older build
-        return False
+__all__ = ["CHUNK_COUNTS", "chunk_counts", "solve_chunk"]
 
 
 #: Schema metadata key of a chunk's counts (JSON: candidates, feasible, colliding).
 CHUNK_COUNTS = b"pinchgrasp.chunk"
-
-
-def _collision_free(sol: Solution) -> bool | None:
-    """Return the collision verdict of a solution; None when it was not checked."""
-    verdict = getattr(sol, "collision_free", None)
-    return None if verdict is None else bool(verdict)
 
 
 def chunk_counts(table: Any) -> dict[str, int]:
@@ -102,11 +87,6 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         return _with_counts(schema.empty_table(), 0, 0, 0)
     extra: dict[str, Any] = {}
     if spec.check_collisions:
-        if not collisions_available():
-            raise OptionError(
-                "the dataset checks collisions but this process's pinchgrasp has no collision "
-                "check (install the same pinchgrasp build on every worker)"
-            )
         extra = {"obstacles": [(mesh, np.eye(4))], "avoid_collisions": spec.avoid_collisions}
     result = solve_batch(
         hand,
@@ -130,7 +110,7 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         if sol is None or not sol.feasible:
             continue
         feasible += 1
-        if spec.check_collisions and _collision_free(sol) is not True:
+        if spec.check_collisions and sol.collision_free is not True:
             colliding += 1
             continue
         contacts = sol.contacts
@@ -157,7 +137,7 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         rows["min_joint_margin"].append(criteria["min_joint_margin"])
         rows["mean_joint_margin"].append(criteria["mean_joint_margin"])
         rows["max_normal_force"].append(list(criteria["max_normal_force"]))
-        rows["collision_free"].append(_collision_free(sol) if spec.check_collisions else None)
+        rows["collision_free"].append(sol.collision_free if spec.check_collisions else None)
     table = pa.Table.from_pydict(rows, schema=schema)
     return _with_counts(table, len(sets), feasible, colliding)
 

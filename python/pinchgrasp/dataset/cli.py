@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
             cpus_per_task=args.cpus_per_task,
             max_retries=args.max_retries,
             max_chunks=args.max_chunks,
-            check_collisions=False if args.no_collisions else None,
+            check_collisions=not args.no_collisions,
             avoid_collisions=args.avoid_collisions,
             progress=not args.no_progress,
         )

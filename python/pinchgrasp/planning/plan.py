@@ -16,7 +16,6 @@ Steps of :func:`plan`:
 
 from __future__ import annotations
 
-import inspect
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -172,14 +171,6 @@ class PlanResult:
     timings: dict[str, float]
 
 
-def collisions_supported() -> bool:
-    """Return True when :func:`pinchgrasp.solve_batch` takes ``obstacles`` (collision checks)."""
-    try:
-        return "obstacles" in inspect.signature(solve_batch).parameters
-    except (TypeError, ValueError):
-        return False
-
-
 def _check_fingers(hand: Hand, fingers: Sequence[str]) -> list[str]:
     names = list(fingers)
     if not MIN_CONTACTS <= len(names) <= MAX_CONTACTS:
@@ -221,7 +212,7 @@ def _with_reversed_rows(sets: ContactSets) -> tuple[NDArray[np.float64], ...]:
 
 def solution_collisions(sol: Solution) -> tuple[bool | None, list[Collision]]:
     """Return a solution's collision verdict (None: not checked) and its collisions."""
-    verdict = getattr(sol, "collision_free", None)
+    verdict = sol.collision_free
     found = [
         Collision(
             link=str(c.link),
@@ -229,9 +220,9 @@ def solution_collisions(sol: Solution) -> tuple[bool | None, list[Collision]]:
             depth=float(c.depth),
             point=(float(c.point[0]), float(c.point[1]), float(c.point[2])),
         )
-        for c in getattr(sol, "collisions", None) or []
+        for c in sol.collisions
     ]
-    return (None if verdict is None else bool(verdict)), found
+    return verdict, found
 
 
 def plan(
@@ -330,10 +321,7 @@ def plan(
     t_contacts = time.perf_counter()
     points_w = transform_points(x_wo, points_o)
     normals_w = transform_directions(x_wo, normals_o)
-    checked = collisions_supported()
-    extra: dict[str, Any] = {}
-    if checked:
-        extra = {"obstacles": [(mesh, x_wo)], "avoid_collisions": avoid_collisions}
+    extra: dict[str, Any] = {"obstacles": [(mesh, x_wo)], "avoid_collisions": avoid_collisions}
     batch = solve_batch(
         hand,
         points_w,
@@ -389,7 +377,7 @@ def plan(
         candidates=len(quality),
         force_closure=int((quality > 0.0).sum()),
         feasible=len(found),
-        collision_checked=checked,
+        collision_checked=True,
         collision_free=sum(1 for item in found if item[2] is True),
         timings={
             "contacts": t_contacts - t0,
