@@ -177,45 +177,39 @@ pub fn solve(
                 found = r;
             }
         }
-        if !verified {
+        let accepted = if !verified {
             if best.as_ref().is_none_or(|b| found.violation < b.violation) {
                 best = Some(found);
             }
+            None
         } else if let Some(scene) = avoid {
             let depth = collision_depth(hand, problem, scene, &found);
-            if depth <= 0.0 {
-                return Ok(finish(
-                    hand,
-                    problem,
-                    found,
-                    Termination::Verified,
-                    iterations,
-                    start,
-                ));
-            }
-            if repairs < MAX_REPAIRS {
+            let repaired = if depth <= 0.0 || repairs >= MAX_REPAIRS {
+                None
+            } else {
                 repairs += 1;
                 let (repaired, used) = repair(&ctx, ws, &mut x, &found, scene);
                 iterations += used;
-                if let Some(r) = repaired {
-                    return Ok(finish(
-                        hand,
-                        problem,
-                        r,
-                        Termination::Verified,
-                        iterations,
-                        start,
-                    ));
+                repaired
+            };
+            if depth <= 0.0 {
+                Some(found)
+            } else if repaired.is_some() {
+                repaired
+            } else {
+                if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
+                    colliding = Some((found, depth));
                 }
-            }
-            if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
-                colliding = Some((found, depth));
+                None
             }
         } else {
+            Some(found)
+        };
+        if let Some(c) = accepted {
             return Ok(finish(
                 hand,
                 problem,
-                found,
+                c,
                 Termination::Verified,
                 iterations,
                 start,

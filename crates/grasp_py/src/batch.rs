@@ -267,7 +267,7 @@ pub(crate) fn solve_batch(
     collision_tolerance: f64,
     contact_region: f64,
 ) -> PyResult<PyBatchResult> {
-    let scene = scene_from_args(
+    let (scene, obstacle_names) = scene_from_args(
         py,
         hand,
         &CollisionArgs {
@@ -278,7 +278,6 @@ pub(crate) fn solve_batch(
             contact_region,
         },
     )?;
-    let (scene, obstacle_names) = scene.map_or((None, Vec::new()), |(s, n)| (Some(s), n));
     let seed = non_negative(seed, "seed")?;
     let threads = threads.map(|t| count(t, "threads")).transpose()?;
     let points = read_sets(points, "points")?;

@@ -228,8 +228,7 @@ pub(crate) struct CollisionArgs<'a, 'py> {
     pub(crate) contact_region: f64,
 }
 
-/// The scene of `args` and the obstacle names, or `None` without obstacles
-/// (and without self-collision checking asked for).
+/// The scene of `args` (`None` without obstacles) and the obstacle names.
 ///
 /// `obstacles` is a sequence whose items are a `pinchgrasp.Mesh` (or a
 /// `CollisionMesh`), placed at the identity, or a `(mesh, X_WO)` pair.
@@ -237,7 +236,7 @@ pub(crate) fn scene_from_args(
     py: Python<'_>,
     hand: &PyHand,
     args: &CollisionArgs<'_, '_>,
-) -> PyResult<Option<(Arc<CollisionScene>, Vec<String>)>> {
+) -> PyResult<(Option<Arc<CollisionScene>>, Vec<String>)> {
     let Some(list) = args.obstacles else {
         if args.avoid {
             return Err(crate::errors::option_error(
@@ -246,7 +245,7 @@ pub(crate) fn scene_from_args(
             )
             .into());
         }
-        return Ok(None);
+        return Ok((None, Vec::new()));
     };
     let mut obstacles = Vec::new();
     for item in list.try_iter()? {
@@ -298,7 +297,7 @@ pub(crate) fn scene_from_args(
     let model = hand_model(py, hand)?;
     let scene =
         CollisionScene::new(&hand.inner, model, obstacles, settings).map_err(PyGraspError)?;
-    Ok(Some((Arc::new(scene), names)))
+    Ok((Some(Arc::new(scene)), names))
 }
 
 /// The hand's collision shapes as dicts (see `Hand.link_shapes` in the stubs).

@@ -169,7 +169,7 @@ pub(crate) fn solve(
     collision_tolerance: f64,
     contact_region: f64,
 ) -> PyResult<PySolution> {
-    let scene = scene_from_args(
+    let (scene, obstacle_names) = scene_from_args(
         py,
         hand,
         &CollisionArgs {
@@ -180,7 +180,6 @@ pub(crate) fn solve(
             contact_region,
         },
     )?;
-    let (scene, obstacle_names) = scene.map_or((None, Vec::new()), |(s, n)| (Some(s), n));
     let wrist_box = wrist_box
         .map(|(lo, hi)| WristBox::new(Vector3::from(lo), Vector3::from(hi)))
         .transpose()

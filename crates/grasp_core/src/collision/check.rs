@@ -88,6 +88,11 @@ pub fn check_collisions(
     let settings = &scene.settings;
     let mut hits = Vec::new();
     let mut witnesses = Vec::new();
+    let object_boxes: Vec<_> = scene
+        .obstacles
+        .iter()
+        .map(|o| o.mesh.trimesh().aabb(&to_pose(&o.pose)))
+        .collect();
     let frames = settings.self_collision.then(|| shape_frames(model, &x_wl));
     for link in 0..hand.links().len() {
         let shapes = model.link_shapes(link);
@@ -95,16 +100,15 @@ pub fn check_collisions(
             continue;
         }
         let exclude = contact_exclusion(hand, contacts, link, settings.contact_region);
-        for (oi, obstacle) in scene.obstacles.iter().enumerate() {
+        for (oi, (obstacle, object_box)) in scene.obstacles.iter().zip(&object_boxes).enumerate() {
             let mut deepest: Option<(f64, Vector3<f64>)> = None;
-            let object_box = obstacle.mesh.trimesh().aabb(&to_pose(&obstacle.pose));
             for &s in shapes {
                 let shape = &model.shapes()[s];
                 let x_ws = shape.world_pose(&x_wl);
                 if !shape
                     .shape
                     .compute_aabb(&to_pose(&x_ws))
-                    .intersects(&object_box)
+                    .intersects(object_box)
                 {
                     continue;
                 }
