@@ -97,7 +97,7 @@ finger_sets = st.permutations(FINGERS).flatmap(
 
 
 @st.composite
-def generated(draw: st.DrawFn, hand: pg.Hand = DLR) -> dict[str, Any]:
+def generated(draw: st.DrawFn, hand: pg.Hand = DLR, perturb: bool = True) -> dict[str, Any]:
     """A generated reachable problem, maybe perturbed; grasp one for all or one per contact."""
     names = list(hand.finger_names)
     fingers = draw(
@@ -118,7 +118,7 @@ def generated(draw: st.DrawFn, hand: pg.Hand = DLR) -> dict[str, Any]:
     points = problem["points"].copy()
     normals = problem["normals"].copy()
     # Perturbations: none, below the tolerance, about it, far beyond it.
-    scale = draw(st.sampled_from([0.0, 1e-5, 5e-4, 3e-3, 3e-2]))
+    scale = draw(st.sampled_from([0.0, 1e-5, 5e-4, 3e-3, 3e-2])) if perturb else 0.0
     if scale:
         rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
         points += scale * rng.standard_normal(points.shape)
@@ -162,10 +162,10 @@ def test_generated_problems_verify_or_fail_honestly(case: dict[str, Any], restar
 
 
 @FAST
-@given(case=generated())
+@given(case=generated(perturb=False))
 def test_generated_problem_from_its_answer(case: dict[str, Any]) -> None:
     """Started at the configuration it was read off, an unperturbed problem verifies at once."""
-    assume(not case["perturbed"])
+    assert not case["perturbed"]
     answer = case["answer"]
     initial = {"wrist": answer["wrist"], "joints": answer["joints"]}
     sol = pg.solve(
