@@ -74,3 +74,10 @@ def test_wrist_box_approach_hold_rest(dlr: pg.Hand) -> None:
         pg.solve(
             dlr, p["points"], p["normals"], fingers=p["fingers"], wrist_box=((0, 0, 1), (0, 0, 0))
         )
+
+
+def test_objective_starts_is_an_option_with_a_checked_range(dlr: pg.Hand) -> None:
+    assert pg.SolveOptions().objective_starts == 1
+    assert pg.SolveOptions(objective_starts=3).objective_starts == 3
+    with pytest.raises(pg.OptionError, match="objective_starts"):
+        pg.SolveOptions(objective_starts=0)

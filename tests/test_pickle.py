@@ -136,6 +136,7 @@ def test_solve_options_round_trip_every_field(dlr: pg.Hand) -> None:
         time_budget=5.0,
         objective={"joint_margin": 1.0, "force": 0.5},
         refine_iterations=50,
+        objective_starts=2,
     )
     default = repr(pg.SolveOptions())
     for name in pgp.SOLVE_OPTION_FIELDS:  # every field differs from its default

@@ -326,7 +326,14 @@ class SolveOptions:
         press along its contact normal within the URDF effort limits), ``"none"``,
         or weights ``{"joint_margin": w, "force": w}``.
     refine_iterations : int
-        Iterations of that refinement.
+        Iterations of that refinement (sequential quadratic programming on the
+        solution space; each costs about 2n residual evaluations for n unknowns).
+    objective_starts : int
+        With an objective: verified starts refined before the one with the best
+        objective value is returned (the solution space can hold several local
+        optima). The second start is the solver's own heuristic when ``initial``
+        was given, then random restarts. Default 1: the local optimum of the
+        first verified start.
 
     Raises
     ------
@@ -357,6 +364,7 @@ class SolveOptions:
         time_budget: float | None = None,
         objective: str | Mapping[str, float] | None = None,
         refine_iterations: int | None = None,
+        objective_starts: int | None = None,
     ) -> Self: ...
     @property
     def objective(self) -> dict[str, float]:
@@ -364,6 +372,9 @@ class SolveOptions:
     @property
     def refine_iterations(self) -> int:
         """Iterations of the objective refinement."""
+    @property
+    def objective_starts(self) -> int:
+        """Verified starts refined before the best objective is returned."""
     @property
     def position_tolerance(self) -> float:
         """Largest accepted contact position error, metres."""

@@ -65,6 +65,7 @@ SOLVE_OPTION_FIELDS: tuple[str, ...] = (
     "time_budget",
     "objective",
     "refine_iterations",
+    "objective_starts",
 )
 
 _SpecFields = tuple[str, str, tuple[tuple[float, ...], tuple[float, ...]], tuple[float, ...], float]

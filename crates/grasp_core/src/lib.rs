@@ -21,6 +21,7 @@
 //! Units: metres and radians throughout.
 
 pub mod batch;
+mod boxes;
 mod builtin;
 pub mod collision;
 pub mod error;

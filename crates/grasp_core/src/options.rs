@@ -58,6 +58,12 @@ pub struct SolveOptions {
     pub objective: crate::Objective,
     /// Iterations (step, projection, check) of the objective refinement. Default 200.
     pub refine_iterations: usize,
+    /// With an objective: how many verified starts are refined before the one
+    /// with the best objective is returned (the solution space can hold
+    /// several local optima). The second start is the solver's own heuristic
+    /// when the caller gave one, then random restarts. Default 1: the first
+    /// refined answer, the local optimum nearest the start (paper section 4).
+    pub objective_starts: usize,
     /// Wall-clock budget for the whole solve; `None` for none. A budget makes
     /// the result depend on machine speed. Default `None`.
     pub time_budget: Option<Duration>,
@@ -85,6 +91,7 @@ impl Default for SolveOptions {
             lambda_initial: 1e-3,
             objective: crate::Objective::default(),
             refine_iterations: 200,
+            objective_starts: 1,
             time_budget: None,
         }
     }
@@ -178,6 +185,12 @@ impl SolveOptions {
             return Err(Error::InvalidOption {
                 option: "abandon_error",
                 message: format!("must be > 1 (or inf), got {}", self.abandon_error),
+            });
+        }
+        if self.objective_starts == 0 {
+            return Err(Error::InvalidOption {
+                option: "objective_starts",
+                message: "must be >= 1".into(),
             });
         }
         if self.max_iterations == 0 || self.stage_iterations == 0 || self.max_stages == 0 {

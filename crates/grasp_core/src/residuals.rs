@@ -241,6 +241,32 @@ impl Layout {
     }
 }
 
+impl Layout {
+    /// The box `[lower, upper]` of every unknown, in its own units (rad or m for
+    /// a DOF, m for a slide; unbounded for the wrist and frozen DOF): the
+    /// intersection of the limits of every joint a DOF drives (a mimic joint
+    /// `v = m q + o` in `[lo, hi]` bounds `q` by `(lo − o)/m` and `(hi − o)/m`),
+    /// and `[0, L]` for the slide along a pad of length `L`.
+    pub(crate) fn variable_boxes(&self, hand: &Hand, problem: &GraspProblem) -> Vec<(f64, f64)> {
+        let mut boxes = vec![(f64::NEG_INFINITY, f64::INFINITY); self.n_vars];
+        for b in &self.joint_bounds {
+            let (a, c) = (
+                (b.lower - b.offset) / b.multiplier,
+                (b.upper - b.offset) / b.multiplier,
+            );
+            let slot = &mut boxes[b.var];
+            slot.0 = slot.0.max(a.min(c));
+            slot.1 = slot.1.min(a.max(c));
+        }
+        for (ci, contact) in problem.contacts.iter().enumerate() {
+            if let Some(var) = self.slide_var[ci] {
+                boxes[var] = (0.0, hand.fingers[contact.finger].geometry.length);
+            }
+        }
+        boxes
+    }
+}
+
 /// A point of the search: wrist pose, DOF values, slides (one per contact; unused for precision).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct State {
@@ -288,6 +314,10 @@ pub(crate) struct Weights {
     pub(crate) objective: Objective,
     /// Weight of the collision-avoidance rows (0: off), like `equality`.
     pub(crate) collision: f64,
+    /// Whether the exponential terms of the slide and joint bounds are added;
+    /// false when the caller keeps those unknowns inside their boxes itself
+    /// (the refinement's active set, see [`crate::boxes`]).
+    pub(crate) variable_bounds: bool,
 }
 
 /// The normal equations at a point: `JᵀJ` (row-major, lower triangle) and `Jᵀr`.
@@ -320,6 +350,51 @@ pub(crate) struct Evaluator {
     pad_cols: Vec<Vector3<f64>>,
     rows: Vec<f64>,
     avoidance: AvoidanceBuffers,
+    /// When set, [`Evaluator::evaluate`] also stores the equality rows here.
+    pub(crate) record: Option<EqualityRows>,
+}
+
+/// The equality rows of the contacts (position, and the pad's orientation),
+/// as one evaluation wrote them: residuals `c` and their dense Jacobian `a`
+/// (`rows × n`, row-major), in the units of the evaluation's weights.
+#[derive(Debug, Clone)]
+pub(crate) struct EqualityRows {
+    pub(crate) a: Vec<f64>,
+    pub(crate) c: Vec<f64>,
+    pub(crate) rows: usize,
+}
+
+impl EqualityRows {
+    /// Room for every equality row of `problem` over `n` unknowns.
+    pub(crate) fn new(problem: &GraspProblem, n: usize) -> Self {
+        let most = 4 * problem.contacts.len();
+        Self {
+            a: vec![0.0; most * n],
+            c: vec![0.0; most],
+            rows: 0,
+        }
+    }
+
+    /// Copies `other`'s rows into `self` (same problem and unknowns), without allocating.
+    pub(crate) fn copy_from(&mut self, other: &Self) {
+        self.a.copy_from_slice(&other.a);
+        self.c.copy_from_slice(&other.c);
+        self.rows = other.rows;
+    }
+
+    /// Appends the rows `block` (`r.len()` rows over the columns `vars`).
+    fn push(&mut self, n: usize, vars: &[usize], block: &[f64], r: &[f64]) {
+        let m = vars.len();
+        for (k, &rk) in r.iter().enumerate() {
+            let row = &mut self.a[self.rows * n..(self.rows + 1) * n];
+            row.fill(0.0);
+            for (&var, &value) in vars.iter().zip(&block[k * m..(k + 1) * m]) {
+                row[var] = value;
+            }
+            self.c[self.rows] = rk;
+            self.rows += 1;
+        }
+    }
 }
 
 impl Evaluator {
@@ -333,6 +408,7 @@ impl Evaluator {
             pad_cols: vec![Vector3::zeros(); max_dofs],
             rows: vec![0.0; MAX_CONTACT_ROWS * max_cols],
             avoidance: AvoidanceBuffers::default(),
+            record: None,
         }
     }
 
@@ -379,6 +455,9 @@ impl Evaluator {
         out.jtr.iter_mut().for_each(|v| *v = 0.0);
         let mut cost = 0.0;
         let mut near = true;
+        if let Some(record) = self.record.as_mut() {
+            record.rows = 0;
+        }
         let sw_pos = weights.equality.sqrt() / options.position_tolerance;
         let sw_ori = weights.equality.sqrt() / options.orientation_tolerance;
         let (kappa, cap) = (weights.sharpness, options.exponent_cap);
@@ -484,11 +563,20 @@ impl Evaluator {
                 }
             };
             // Accumulate the block into JᵀJ (lower triangle; `vars` ascends) and Jᵀr.
+            if let Some(record) = self.record.as_mut() {
+                let equalities = match contact.grasp {
+                    GraspType::Pinch => 4,
+                    GraspType::Precision => 3,
+                };
+                record.push(n, &cc.vars, &self.rows[..equalities * m], &r[..equalities]);
+            }
             for (k, &rk) in r[..rows_used].iter().enumerate() {
                 cost += add_row(out, n, &cc.vars, &self.rows[k * m..(k + 1) * m], rk);
             }
             // Slide bounds 0 <= l <= L.
-            if let (Some(l), Some(var)) = (slide, layout.slide_var[ci]) {
+            if let (true, Some(l), Some(var)) =
+                (weights.variable_bounds, slide, layout.slide_var[ci])
+            {
                 let inv = 1.0 / finger.geometry.length;
                 cost += add_bound(
                     out,
@@ -503,7 +591,12 @@ impl Evaluator {
             }
         }
         // Joint bounds (DOF and mimic joints).
-        for b in &layout.joint_bounds {
+        let joint_bounds = if weights.variable_bounds {
+            &layout.joint_bounds[..]
+        } else {
+            &[]
+        };
+        for b in joint_bounds {
             let v = b.multiplier * x.q[b.dof] + b.offset;
             let slope = b.multiplier * b.inv_range;
             cost += add_bound(

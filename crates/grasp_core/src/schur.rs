@@ -245,6 +245,7 @@ mod tests {
             sharpness: 50.0,
             objective: Objective::default(),
             collision: 0.0,
+            variable_bounds: true,
         };
         Evaluator::new(hand).evaluate(
             hand,

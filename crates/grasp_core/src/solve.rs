@@ -164,8 +164,19 @@ pub fn solve(
     let mut repairs = 0;
     let mut iterations = 0;
     let mut workspace: Option<LmWorkspace> = None;
+    // With an objective: the refined answers so far, the best kept with its objective value.
+    let objective = !options.objective.is_none();
+    let mut optimum: Option<(Candidate, f64)> = None;
+    let mut optima = 0;
+    let given = initial.dofs.is_some() || initial.wrist.is_some();
     for start in 0..=options.max_restarts {
-        let mut x = start_state(hand, problem, initial, start, &layout, &mut rng);
+        // The second start of an objective solve is the solver's own heuristic
+        // (start 0 without the caller's initial guess).
+        let mut x = if objective && given && start == 1 {
+            start_state(hand, problem, &Initial::default(), 0, &layout, &mut rng)
+        } else {
+            start_state(hand, problem, initial, start, &layout, &mut rng)
+        };
         let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
         let (mut found, used) = run_start(&ctx, ws, &mut x);
         iterations += used;
@@ -205,6 +216,19 @@ pub fn solve(
         } else {
             Some(found)
         };
+        let accepted = match accepted {
+            Some(c) if objective => {
+                let value = objective_value(&ctx, ws, &c);
+                if optimum.as_ref().is_none_or(|(_, v)| value < *v) {
+                    optimum = Some((c, value));
+                }
+                optima += 1;
+                (optima >= options.objective_starts)
+                    .then(|| optimum.take().map(|(c, _)| c))
+                    .flatten()
+            }
+            other => other,
+        };
         if let Some(c) = accepted {
             return Ok(finish(
                 hand,
@@ -224,6 +248,16 @@ pub fn solve(
             } else {
                 Termination::RestartsExhausted
             };
+            if let Some((c, _)) = optimum.take() {
+                return Ok(finish(
+                    hand,
+                    problem,
+                    c,
+                    Termination::Verified,
+                    iterations,
+                    start,
+                ));
+            }
             // A verified answer that collides beats one that does not verify.
             if let Some((c, _)) = colliding.take() {
                 return Ok(finish(
@@ -244,6 +278,29 @@ pub fn solve(
         option: "max_restarts",
         message: "no start was run".into(),
     })
+}
+
+/// The secondary objective `½ Σ r²` of a verified candidate, for choosing among
+/// the refined answers of several starts.
+fn objective_value(ctx: &Context<'_>, ws: &mut LmWorkspace, c: &Candidate) -> f64 {
+    let x = State {
+        wrist: c.wrist,
+        q: c.verification.dofs.clone(),
+        slides: c
+            .verification
+            .contacts
+            .iter()
+            .map(|r| r.slide.unwrap_or(0.0))
+            .collect(),
+    };
+    ws.evaluator.objective_value(
+        ctx.hand,
+        ctx.problem,
+        ctx.layout,
+        &x,
+        ctx.options.objective,
+        &mut ws.candidate,
+    )
 }
 
 fn finish(
@@ -327,6 +384,7 @@ fn repair(
         sharpness: from.sharpness.max(options.sharpness_initial),
         objective: Objective::default(),
         collision: from.penalty.max(options.penalty_initial),
+        variable_bounds: true,
     };
     let mut lambda = options.lambda_initial;
     let mut used = 0;
@@ -434,6 +492,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
         sharpness: options.sharpness_initial,
         objective: Objective::default(),
         collision: 0.0,
+        variable_bounds: true,
     };
     let mut lambda = options.lambda_initial;
     let mut used = 0;

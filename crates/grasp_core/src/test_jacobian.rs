@@ -202,7 +202,7 @@ proptest! {
         sharp in 5.0f64..200.0,
         fixed in any::<bool>(),
     ) {
-        let weights = Weights { equality: eq, sharpness: sharp, objective: Objective { joint_margin: 0.7, force: 0.3 }, collision: 0.0 };
+        let weights = Weights { equality: eq, sharpness: sharp, objective: Objective { joint_margin: 0.7, force: 0.3 }, collision: 0.0, variable_bounds: true };
         for hand in [Hand::dlr_hand2(), mixed_hand()] {
             // u outside [0, 1] puts DOF beyond their limits: bound terms active.
             let q = dofs_in_limits(&hand, &u[..hand.n_dofs()]);

@@ -73,21 +73,56 @@ fn joint_margin_makes_different_starts_agree() {
         if spread <= 1e-3 {
             agreeing += 1;
         }
-        if spread <= 2e-2 {
+        if spread <= 1e-6 {
             close += 1;
         }
     }
-    // Measured: 6/20 within 1e-3 rad and 17/20 within 2e-2 rad (the issue asks for
-    // 1e-3 everywhere: not met). The refinement converges linearly and can stall
-    // where a joint sits on its limit.
+    // Measured: 18/20 within 1e-3 rad (those 18 within 2e-8 rad). In each of the
+    // other two, the starts reach two local optima of the objective (different
+    // objective values), both verified.
     assert!(
-        agreeing >= 5,
+        agreeing >= 18,
         "{agreeing}/{total} problems converged to within 1e-3 rad"
     );
-    assert!(
-        close >= 15,
-        "{close}/{total} problems converged to within 2e-2 rad"
-    );
+    assert_eq!(close, agreeing, "no problem is merely close");
+}
+
+#[test]
+fn more_objective_starts_never_give_a_worse_objective() {
+    let hand = Hand::dlr_hand2();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let one = margin_options();
+    let three = SolveOptions {
+        objective_starts: 3,
+        ..margin_options()
+    };
+    let mut better = 0;
+    for seed in 0..24u64 {
+        let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
+        let problem = common::problem_of(&hand, &g);
+        let a = solve(&hand, &problem, &one, &Initial::default(), seed).unwrap();
+        let b = solve(&hand, &problem, &three, &Initial::default(), seed).unwrap();
+        assert!(a.feasible && b.feasible);
+        common::independent_check(&hand, &b, &g.points, &g.normals, &g.grasp, 1e-3).unwrap();
+        // Σ d⁴ over the joints: what the refinement minimises (weight 1).
+        let cost = |s: &grasp_core::Solution| -> f64 {
+            hand.joints()
+                .iter()
+                .filter(|j| j.coupling.is_some() && j.upper > j.lower)
+                .map(|j| {
+                    let d = (j.value(&s.dofs) - 0.5 * (j.upper + j.lower))
+                        / (0.5 * (j.upper - j.lower));
+                    d.powi(4)
+                })
+                .sum()
+        };
+        assert!(cost(&b) <= cost(&a) + 1e-12, "{} > {}", cost(&b), cost(&a));
+        if cost(&b) < cost(&a) - 1e-9 {
+            better += 1;
+        }
+    }
+    // Measured: a better optimum in 6 of the 24.
+    assert!(better >= 1, "three starts never found a better optimum");
 }
 
 #[test]
@@ -156,7 +191,7 @@ fn wrist_box_cone_held_joints_and_rest_posture() {
     let (mut ok_plain, mut ok_box) = (0, 0);
     let palm_normal = Vector3::x(); // the DLR palm frame: +x is the palmar normal
     for i in 0..40 {
-        let g = reachable(&hand, &[0, 1, 2], &[GraspType::Pinch; 3], &mut rng).unwrap();
+        let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
         let t = g.wrist.translation.vector;
         let boxed = WristBox::new(t - Vector3::repeat(0.01), t + Vector3::repeat(0.01)).unwrap();
         let axis_w = g.wrist.rotation * palm_normal;

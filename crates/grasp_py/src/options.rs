@@ -87,6 +87,7 @@ impl PySolveOptions {
         time_budget = None,
         objective = None,
         refine_iterations = None,
+        objective_starts = None,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -110,6 +111,7 @@ impl PySolveOptions {
         time_budget: Option<f64>,
         objective: Option<ObjectiveArg>,
         refine_iterations: Option<i128>,
+        objective_starts: Option<i128>,
     ) -> PyResult<Self> {
         let time_budget = time_budget
             .map(|s| {
@@ -179,6 +181,9 @@ impl PySolveOptions {
         if let Some(v) = refine_iterations {
             inner.refine_iterations = count(v, "refine_iterations")?;
         }
+        if let Some(v) = objective_starts {
+            inner.objective_starts = count(v, "objective_starts")?;
+        }
         if let Some(o) = objective {
             inner.objective = o.parse()?;
         }
@@ -224,6 +229,11 @@ impl PySolveOptions {
     #[getter]
     fn refine_iterations(&self) -> usize {
         self.inner.refine_iterations
+    }
+    /// Verified starts refined before the best objective is returned.
+    #[getter]
+    fn objective_starts(&self) -> usize {
+        self.inner.objective_starts
     }
     /// Look for a proof that the contacts are out of reach before solving.
     #[getter]
@@ -304,7 +314,7 @@ impl PySolveOptions {
              max_stages={}, \
              penalty_initial={:?}, penalty_growth={:?}, sharpness_initial={:?}, \
              sharpness_growth={:?}, exponent_cap={:?}, lambda_initial={:?}, time_budget={budget}, \
-             objective={{'joint_margin': {:?}, 'force': {:?}}}, refine_iterations={})",
+             objective={{'joint_margin': {:?}, 'force': {:?}}}, refine_iterations={}, objective_starts={})",
             o.position_tolerance,
             o.orientation_tolerance,
             o.precision_max_axis_dot,
@@ -325,6 +335,7 @@ impl PySolveOptions {
             o.objective.joint_margin,
             o.objective.force,
             o.refine_iterations,
+            o.objective_starts,
         )
     }
 }
