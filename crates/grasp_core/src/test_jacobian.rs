@@ -8,7 +8,7 @@ use proptest::prelude::*;
 
 use crate::kinematics::{finger_state, FingerState};
 use crate::problem::{GraspProblem, GraspType};
-use crate::residuals::{Evaluator, Layout, NormalEquations, State, Weights};
+use crate::residuals::{EqualityRows, Evaluator, Layout, NormalEquations, State, Weights};
 use crate::{ApproachCone, Hand, Objective, SolveOptions, WristBox};
 
 /// A hand with a prismatic, a continuous and a mimic joint, to cover every joint kind.
@@ -239,6 +239,42 @@ proptest! {
             for (i, fd) in fd.into_iter().enumerate() {
                 // `at.jtr` holds Jᵀr of ½Σr² (objective_value is ½Σr²).
                 assert_relative_eq!(at.jtr[i], fd, epsilon = 1e-6 * (1.0 + f0), max_relative = 1e-4);
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The equality rows the refinement records: each row of `A` against the
+    /// central difference of its residual.
+    #[test]
+    fn recorded_equality_rows_match_finite_differences(
+        u in prop::collection::vec(0.05f64..0.95, 12),
+        fixed in any::<bool>(),
+    ) {
+        let options = SolveOptions::default();
+        let weights = Weights { equality: 1.0, sharpness: 50.0, objective: Objective::default(), collision: 0.0, variable_bounds: false };
+        for hand in [Hand::dlr_hand2(), mixed_hand()] {
+            let q = dofs_in_limits(&hand, &u[..hand.n_dofs()]);
+            let (problem, state) = mixed_problem(&hand, &q, fixed);
+            let layout = Layout::new(&hand, &problem);
+            let n = layout.n_vars;
+            let mut ev = Evaluator::new(&hand);
+            ev.record = Some(EqualityRows::new(&problem, n));
+            let mut scratch = NormalEquations::new(n);
+            ev.evaluate(&hand, &problem, &options, &layout, &state, weights, &mut scratch);
+            let at = ev.record.clone().unwrap();
+            prop_assert!(at.rows > 0);
+            for row in 0..at.rows {
+                let fd = fd_gradient(&layout, &state, |s| {
+                    ev.evaluate(&hand, &problem, &options, &layout, s, weights, &mut scratch);
+                    ev.record.as_ref().unwrap().c[row]
+                });
+                for (j, fd) in fd.into_iter().enumerate() {
+                    assert_relative_eq!(at.a[row * n + j], fd, epsilon = 1e-5, max_relative = 1e-4);
+                }
             }
         }
     }
