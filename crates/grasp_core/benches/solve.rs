@@ -81,6 +81,7 @@ fn batch(c: &mut Criterion) {
             normals: g.normals,
             fingers: names.clone(),
             grasp: g.grasp,
+            ..BatchProblem::default()
         })
         .collect();
     let mut group = c.benchmark_group("dlr/batch_1000_pinch");

@@ -201,11 +201,7 @@ impl GraspProblem {
     /// # Errors
     /// [`Error::NonFinite`] for a pose with NaN or infinite entries.
     pub fn with_fixed_wrist(mut self, x_wh: Isometry3<f64>) -> Result<Self> {
-        if !x_wh.to_homogeneous().iter().all(|v| v.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "fixed wrist pose".into(),
-            });
-        }
+        check_fixed_wrist(&x_wh)?;
         self.fixed_wrist = Some(x_wh);
         Ok(self)
     }
@@ -281,8 +277,21 @@ impl GraspProblem {
     }
 }
 
-/// DOF values from named joint values (mid range elsewhere), each within its limits.
-fn dofs_within_limits(
+/// The check of [`GraspProblem::with_fixed_wrist`]: every entry finite.
+pub(crate) fn check_fixed_wrist(x_wh: &Isometry3<f64>) -> Result<()> {
+    if x_wh.to_homogeneous().iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite {
+            what: "fixed wrist pose".into(),
+        })
+    }
+}
+
+/// DOF values from named joint values (mid range elsewhere), each within its limits;
+/// the check of [`GraspProblem::with_held_joints`] and
+/// [`GraspProblem::with_rest_posture`].
+pub(crate) fn dofs_within_limits(
     hand: &Hand,
     values: &[(&str, f64)],
     option: &'static str,
