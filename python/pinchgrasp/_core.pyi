@@ -541,8 +541,8 @@ def solve(
     initial: Solution | Mapping[str, Any] | None = None,
     fixed_wrist: ArrayLike | None = None,
     options: SolveOptions | None = None,
-    wrist_box: tuple[Sequence[float], Sequence[float]] | None = None,
-    approach: tuple[Sequence[float], Sequence[float], float] | None = None,
+    wrist_box: tuple[ArrayLike, ArrayLike] | None = None,
+    approach: tuple[ArrayLike, ArrayLike, float] | None = None,
     hold: Mapping[str, float] | None = None,
     rest: Mapping[str, float] | None = None,
     obstacles: Sequence[_Obstacle] | None = None,
@@ -573,12 +573,13 @@ def solve(
         A start: a previous Solution, or a mapping with optional keys
         ``"wrist"`` ((4, 4) ``X_WH``) and ``"joints"`` (joint name -> value).
     fixed_wrist : array_like, shape (4, 4), optional
-        Hold the wrist at this ``X_WH``; only the finger joints move.
+        Hold the wrist at this ``X_WH`` (world <- URDF root link, translation
+        in metres); only the finger joints move.
     options : SolveOptions, optional
         Solver settings; defaults if None.
-    wrist_box : (lower, upper), optional
+    wrist_box : (lower, upper), each array_like of shape (3,), optional
         The wrist origin stays in this axis-aligned box (world frame, metres).
-    approach : (hand_axis, direction, max_angle), optional
+    approach : (hand_axis (3,), direction (3,), max_angle), optional
         ``hand_axis`` (hand frame, e.g. the palm normal) stays within ``max_angle``
         (rad) of the world ``direction``.
     hold : mapping, optional
@@ -700,6 +701,11 @@ def solve_batch(
     seed: int = 0,
     threads: int | None = None,
     options: SolveOptions | None = None,
+    fixed_wrist: ArrayLike | None = None,
+    wrist_box: tuple[ArrayLike, ArrayLike] | None = None,
+    approach: tuple[ArrayLike, ArrayLike, float] | None = None,
+    hold: Mapping[str, float] | None = None,
+    rest: Mapping[str, float] | None = None,
     progress: Callable[[int, int], object] | None = None,
     obstacles: Sequence[_Obstacle] | None = None,
     avoid_collisions: bool = False,
@@ -725,6 +731,21 @@ def solve_batch(
         Worker threads; None uses all cores.
     options : SolveOptions, optional
         Solver settings for every problem.
+    fixed_wrist : array_like, shape (4, 4) or (B, 4, 4), optional
+        Hold the wrist at this ``X_WH`` (world <- URDF root link, translation in
+        metres): one pose for every problem, or one per problem. Only the finger
+        joints move.
+    wrist_box : (lower, upper), each array_like of shape (3,) or (B, 3), optional
+        The wrist origin stays in this axis-aligned box (world frame, metres):
+        one box for every problem, or one per problem (row i for problem i).
+    approach : (hand_axis (3,), direction (3,), max_angle), optional
+        In every problem, ``hand_axis`` (hand frame, e.g. the palm normal) stays
+        within ``max_angle`` (rad) of the world ``direction``.
+    hold : mapping, optional
+        Joints held at these values (rad or m) in every problem.
+    rest : mapping, optional
+        Posture (rad or m) of the joints that move no contact's finger, in every
+        problem; the others stay at mid range.
     progress : callable, optional
         Called as ``progress(done, total)`` after each chunk of problems.
 
@@ -749,7 +770,27 @@ def solve_batch(
     -------
     BatchResult
         A bad problem reports its error in its own slot; the batch goes on.
-        Ctrl-C stops the batch within one chunk (KeyboardInterrupt).
+        Ctrl-C stops the batch within one chunk (KeyboardInterrupt). Problem i
+        gives exactly the Solution of ``solve`` with the same constraints and
+        seed ``seed + i``.
+
+    Raises
+    ------
+    ShapeError
+        For ``points``/``normals``/``fingers``/``grasp``, ``fixed_wrist`` or
+        ``wrist_box`` of another shape, or with B other than the number of problems,
+        and for an ``approach`` of another form.
+    NonFiniteError
+        For NaN or infinity in ``fixed_wrist``, ``wrist_box``, ``approach``,
+        ``hold`` or ``rest``.
+    TransformError
+        For a ``fixed_wrist`` that is not a rigid transform.
+    UnknownNameError
+        For an unknown joint in ``hold`` or ``rest``.
+    OptionError
+        For invalid options: ``threads``, a box with lower > upper (its message
+        names the problem), an approach with a zero axis or an angle outside
+        [0, pi], a held or rest value outside its joint's limits.
     """
 
 def generate_problem(

@@ -14,7 +14,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyList;
 
 use crate::collision::{scene_from_args, CollisionArgs};
-use crate::conv::{count, non_negative, rows3};
+use crate::constraints::{approach as approach_cone, joint_values, named, wrist_boxes};
+use crate::conv::{count, isometries, non_negative, rows3, OneOrEach};
 use crate::errors::{option_error, shape_error, PyGraspError};
 use crate::hand::PyHand;
 use crate::options::PySolveOptions;
@@ -241,11 +242,13 @@ fn per_problem<T: Clone>(
 #[pyo3(
     signature = (
         hand, points, normals, *, fingers=None, grasp=BatchGraspArg::Same(GraspArg::default()),
-        seed=0, threads=None, options=None, progress=None, obstacles=None, avoid_collisions=false,
+        seed=0, threads=None, options=None, fixed_wrist=None, wrist_box=None, approach=None,
+        hold=None, rest=None, progress=None, obstacles=None, avoid_collisions=false,
         self_collision=true, collision_tolerance=1e-3, contact_region=0.015
     ),
     text_signature = "(hand, points, normals, *, fingers=None, grasp='pinch', seed=0, \
-                      threads=None, options=None, progress=None, obstacles=None, \
+                      threads=None, options=None, fixed_wrist=None, wrist_box=None, \
+                      approach=None, hold=None, rest=None, progress=None, obstacles=None, \
                       avoid_collisions=False, self_collision=True, \
                       collision_tolerance=0.001, contact_region=0.015)"
 )]
@@ -260,6 +263,11 @@ pub(crate) fn solve_batch(
     seed: i128,
     threads: Option<i128>,
     options: Option<PyRef<'_, PySolveOptions>>,
+    fixed_wrist: Option<&Bound<'_, PyAny>>,
+    wrist_box: Option<&Bound<'_, PyAny>>,
+    approach: Option<&Bound<'_, PyAny>>,
+    hold: Option<std::collections::HashMap<String, f64>>,
+    rest: Option<std::collections::HashMap<String, f64>>,
     progress: Option<Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
     avoid_collisions: bool,
@@ -278,6 +286,12 @@ pub(crate) fn solve_batch(
             contact_region,
         },
     )?;
+    let fixed_wrist = fixed_wrist
+        .map(|w| isometries(w, "fixed_wrist"))
+        .transpose()?;
+    let wrist_box = wrist_box.map(wrist_boxes).transpose()?;
+    let approach = approach.map(approach_cone).transpose()?;
+    let (hold, rest) = (joint_values(hold), joint_values(rest));
     let seed = non_negative(seed, "seed")?;
     let threads = threads.map(|t| count(t, "threads")).transpose()?;
     let points = read_sets(points, "points")?;
@@ -312,18 +326,46 @@ pub(crate) fn solve_batch(
             per_problem(None, Some(parsed?), b, "grasp")?
         }
     };
+    let (shared_wrist, wrists) =
+        OneOrEach::split(fixed_wrist, b, "fixed_wrist", "(4, 4) or (B, 4, 4)", |n| {
+            format!("({n}, 4, 4)")
+        })?;
+    let (shared_box, boxes) = OneOrEach::split(
+        wrist_box,
+        b,
+        "wrist_box",
+        "(lower, upper), each of shape (3,) or (B, 3)",
+        |n| format!("lower and upper ({n}, 3)"),
+    )?;
     let problems: Vec<BatchProblem> = points
         .into_iter()
         .zip(normals)
         .zip(fingers)
         .zip(grasp)
-        .map(|(((points, normals), fingers), grasp)| BatchProblem {
-            points,
-            normals,
-            fingers,
-            grasp,
-        })
+        .zip(wrists.into_iter().zip(boxes))
+        .map(
+            |((((points, normals), fingers), grasp), (fixed_wrist, wrist_box))| BatchProblem {
+                points,
+                normals,
+                fingers,
+                grasp,
+                fixed_wrist,
+                wrist_box,
+            },
+        )
         .collect();
+    let (hold, rest) = (named(&hold), named(&rest));
+    let shared = BatchOptions {
+        scene: scene.as_ref(),
+        fixed_wrist: shared_wrist,
+        wrist_box: shared_box,
+        approach,
+        hold: &hold,
+        rest: &rest,
+        ..BatchOptions::default()
+    };
+    // The shared constraints raise here, also for an empty batch.
+    shared.validate(&core).map_err(PyGraspError)?;
     let options: SolveOptions = options.map(|o| o.inner).unwrap_or_default();
     let pool = match threads {
         Some(0) => return Err(option_error("threads", "must be >= 1 (None: all cores)").into()),
@@ -346,8 +388,7 @@ pub(crate) fn solve_batch(
         let chunk = &problems[start..(start + CHUNK).min(b)];
         let batch = BatchOptions {
             seed: seed.wrapping_add(start as u64),
-            scene: scene.as_ref(),
-            ..BatchOptions::default()
+            ..shared
         };
         let (core, pool) = (&*core, pool.as_ref());
         let out = run(py, move || {

@@ -16,7 +16,7 @@ use pyo3::prelude::*;
 use crate::errors::{option_error, shape_error, PyGraspError};
 
 /// Reads any array-like of numbers as a float64 array, with its shape.
-fn read_array(
+pub(crate) fn read_array(
     obj: &Bound<'_, PyAny>,
     what: &str,
     expected: &str,
@@ -33,7 +33,8 @@ fn read_array(
     Ok((shape, values))
 }
 
-fn shape_str(shape: &[usize]) -> String {
+/// A shape as NumPy prints it: `(3,)`, `(2, 4, 4)`.
+pub(crate) fn shape_str(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
         _ => format!(
@@ -77,6 +78,88 @@ pub(crate) fn isometry(
         return Err(shape_error(option, "(4, 4)", shape_str(&shape)));
     }
     isometry_from_rows(&rows, option).map_err(PyGraspError)
+}
+
+/// One value for every problem of a batch, or one value per problem.
+#[derive(Debug, Clone)]
+pub(crate) enum OneOrEach<T> {
+    /// The same value for every problem.
+    One(T),
+    /// One value per problem, in problem order.
+    Each(Vec<T>),
+}
+
+impl<T: Clone> OneOrEach<T> {
+    /// `(shared, per problem)`: `One` as the shared value, `Each` as `b` values
+    /// (`None` everywhere when absent).
+    ///
+    /// # Errors
+    /// `ShapeError` naming `what` when `Each` has other than `b` values;
+    /// `expected` describes the accepted shapes, e.g. `"(4, 4) or (B, 4, 4)"`,
+    /// and `got` the received one.
+    pub(crate) fn split(
+        this: Option<Self>,
+        b: usize,
+        what: &str,
+        expected: &str,
+        got: impl Fn(usize) -> String,
+    ) -> Result<(Option<T>, Vec<Option<T>>), PyGraspError> {
+        match this {
+            None => Ok((None, vec![None; b])),
+            Some(Self::One(v)) => Ok((Some(v), vec![None; b])),
+            Some(Self::Each(v)) if v.len() == b => Ok((None, v.into_iter().map(Some).collect())),
+            Some(Self::Each(v)) => Err(shape_error(
+                what,
+                format!("{expected} with B = {b}, the number of problems"),
+                got(v.len()),
+            )),
+        }
+    }
+}
+
+/// A core error of problem `i` of a batch, its message naming the problem.
+pub(crate) fn of_problem(e: grasp_core::Error, i: usize) -> grasp_core::Error {
+    use grasp_core::Error as E;
+    match e {
+        E::NonFinite { what } => E::NonFinite {
+            what: format!("{what} of problem {i}"),
+        },
+        E::InvalidOption { option, message } => E::InvalidOption {
+            option,
+            message: format!("problem {i}: {message}"),
+        },
+        other => other,
+    }
+}
+
+/// A `(4, 4)` rigid transform for every problem, or a `(B, 4, 4)` stack of one
+/// per problem (checked as [`isometry`]; errors of the stack name the problem,
+/// as `option[i]`).
+///
+/// # Errors
+/// As [`isometry`]; `ShapeError` for a shape other than `(4, 4)` or `(B, 4, 4)`.
+pub(crate) fn isometries(
+    obj: &Bound<'_, PyAny>,
+    option: &'static str,
+) -> Result<OneOrEach<Isometry3<f64>>, PyGraspError> {
+    const EXPECTED: &str = "(4, 4) or (B, 4, 4)";
+    let (shape, m) = read_array(obj, option, EXPECTED)?;
+    let rows = |r: &[f64], what: &str| -> Result<Isometry3<f64>, PyGraspError> {
+        let r: &[f64; 16] = r
+            .try_into()
+            .map_err(|_| shape_error(option, EXPECTED, shape_str(&shape)))?;
+        isometry_from_rows(r, what).map_err(PyGraspError)
+    };
+    match shape.as_slice() {
+        [4, 4] => Ok(OneOrEach::One(rows(&m, option)?)),
+        [_, 4, 4] => m
+            .chunks_exact(16)
+            .enumerate()
+            .map(|(i, r)| rows(r, &format!("{option}[{i}]")))
+            .collect::<Result<_, _>>()
+            .map(OneOrEach::Each),
+        _ => Err(shape_error(option, EXPECTED, shape_str(&shape))),
+    }
 }
 
 /// A rigid transform as a fresh C-ordered `(4, 4)` float64 array.

@@ -12,6 +12,7 @@
 
 mod batch;
 mod collision;
+mod constraints;
 mod conv;
 mod errors;
 mod finger;

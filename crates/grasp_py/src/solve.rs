@@ -2,12 +2,14 @@
 
 use std::sync::Arc;
 
-use grasp_core::{ApproachCone, Error, GraspProblem, GraspType, Initial, SolveOptions, WristBox};
-use nalgebra::Vector3;
+use grasp_core::{Error, GraspProblem, GraspType, Initial, SolveOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyMapping;
 
 use crate::collision::{scene_from_args, CollisionArgs};
+use crate::constraints::{
+    approach as approach_cone, joint_values, named, wrist_box as one_wrist_box,
+};
 use crate::conv::{isometry, non_negative, rows3};
 use crate::errors::{shape_error, PyGraspError};
 use crate::hand::{dofs_from_mapping, PyHand};
@@ -127,11 +129,6 @@ fn initial_start(hand: &grasp_core::Hand, obj: Option<&Bound<'_, PyAny>>) -> PyR
     Ok(start)
 }
 
-/// `(name, value)` pairs borrowed from owned ones.
-fn named(v: &[(String, f64)]) -> Vec<(&str, f64)> {
-    v.iter().map(|(n, x)| (n.as_str(), *x)).collect()
-}
-
 /// Solve for a wrist pose and joint values that realise the contacts.
 #[pyfunction]
 #[pyo3(
@@ -159,8 +156,8 @@ pub(crate) fn solve(
     initial: Option<&Bound<'_, PyAny>>,
     fixed_wrist: Option<&Bound<'_, PyAny>>,
     options: Option<PyRef<'_, PySolveOptions>>,
-    wrist_box: Option<([f64; 3], [f64; 3])>,
-    approach: Option<([f64; 3], [f64; 3], f64)>,
+    wrist_box: Option<&Bound<'_, PyAny>>,
+    approach: Option<&Bound<'_, PyAny>>,
     hold: Option<std::collections::HashMap<String, f64>>,
     rest: Option<std::collections::HashMap<String, f64>>,
     obstacles: Option<&Bound<'_, PyAny>>,
@@ -180,20 +177,9 @@ pub(crate) fn solve(
             contact_region,
         },
     )?;
-    let wrist_box = wrist_box
-        .map(|(lo, hi)| WristBox::new(Vector3::from(lo), Vector3::from(hi)))
-        .transpose()
-        .map_err(PyGraspError)?;
-    let approach = approach
-        .map(|(axis, dir, angle)| ApproachCone::new(Vector3::from(axis), Vector3::from(dir), angle))
-        .transpose()
-        .map_err(PyGraspError)?;
-    let sorted = |m: Option<std::collections::HashMap<String, f64>>| {
-        let mut v: Vec<(String, f64)> = m.unwrap_or_default().into_iter().collect();
-        v.sort_by(|a, b| a.0.cmp(&b.0));
-        v
-    };
-    let (hold, rest) = (sorted(hold), sorted(rest));
+    let wrist_box = wrist_box.map(one_wrist_box).transpose()?;
+    let approach = approach.map(approach_cone).transpose()?;
+    let (hold, rest) = (joint_values(hold), joint_values(rest));
     let seed = non_negative(seed, "seed")?;
     let points = rows3(points, "points")?;
     let normals = rows3(normals, "normals")?;
