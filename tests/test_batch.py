@@ -8,6 +8,7 @@ import sys
 import textwrap
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -119,3 +120,162 @@ def test_ctrl_c_stops_a_long_batch_promptly(tmp_path: Path) -> None:
     assert proc.returncode == 3, out
     assert "interrupted" in out
     assert waited < 3.0, f"took {waited:.2f} s to stop"
+
+
+# Wrist constraints and joint holds: an object placed at several poses (one translated
+# contact set per problem), each with its own wrist box around its known wrist.
+PLACEMENTS = np.array([[0.0, 0.0, 0.0], [0.06, 0.0, 0.0], [0.0, -0.05, 0.04], [-0.04, 0.03, -0.06]])
+PALM_NORMAL = np.array([1.0, 0.0, 0.0])  # DLR palm frame: +x is the palmar normal
+
+
+def _placed(hand: pg.Hand) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray]:
+    """Problem seed 11 moved by each placement; points, normals (B, n, 3), wrists (B, 4, 4)."""
+    p = pg.generate_problem(hand, ["thumb", "index"], "pinch", seed=11)
+    points = p["points"][None] + PLACEMENTS[:, None, :]
+    normals = np.repeat(p["normals"][None], len(PLACEMENTS), axis=0)
+    wrists = np.repeat(p["wrist"][None], len(PLACEMENTS), axis=0)
+    wrists[:, :3, 3] += PLACEMENTS
+    return p, points, normals, wrists
+
+
+def test_constrained_batch_equals_constrained_solves(dlr: pg.Hand) -> None:
+    p, points, normals, wrists = _placed(dlr)
+    t = wrists[:, :3, 3]
+    lower, upper = t - 0.01, t + 0.01  # disjoint boxes, one per placement
+    held = p["joints"]["thumb_abduction"]
+    constraints = {
+        "approach": (PALM_NORMAL, p["wrist"][:3, 0], np.radians(20.0)),
+        "hold": {"thumb_abduction": held},
+        "rest": {"ring_proximal_flexion": 1.0},
+    }
+    kw = {"fingers": p["fingers"], "seed": 5, **constraints}
+    one = pg.solve_batch(dlr, points, normals, wrist_box=(lower, upper), threads=1, **kw)
+    two = pg.solve_batch(dlr, points, normals, wrist_box=(lower, upper), threads=2, **kw)
+    np.testing.assert_array_equal(one.wrists, two.wrists)
+    np.testing.assert_array_equal(one.joints, two.joints)
+    for i in range(len(PLACEMENTS)):
+        single = pg.solve(
+            dlr,
+            points[i],
+            normals[i],
+            fingers=p["fingers"],
+            seed=5 + i,
+            wrist_box=(lower[i], upper[i]),
+            **constraints,
+        )
+        np.testing.assert_array_equal(single.wrist, one[i].wrist)
+        assert single.joints == one[i].joints
+        assert single.feasible == one.feasible[i]
+    assert one.feasible.all(), [s.reason for s in one.solutions if s is not None]
+    origin = one.wrists[:, :3, 3]
+    assert np.all(origin >= lower - 1e-5) and np.all(origin <= upper + 1e-5)
+    cos = np.clip(one.wrists[:, :3, :3] @ PALM_NORMAL @ p["wrist"][:3, 0], -1.0, 1.0)
+    assert np.all(np.arccos(cos) <= np.radians(20.0) + 1e-4)
+    names = one.joint_names
+    np.testing.assert_array_equal(one.joints[:, names.index("thumb_abduction")], held)
+    np.testing.assert_array_equal(one.joints[:, names.index("ring_proximal_flexion")], 1.0)
+
+
+def test_one_box_for_every_problem(dlr: pg.Hand) -> None:
+    # A (3,) box is shared: every answer's wrist origin lies in the box of placement 0.
+    p, points, normals, wrists = _placed(dlr)
+    t = wrists[0, :3, 3]
+    box = (t - 0.01, t + 0.01)
+    result = pg.solve_batch(dlr, points, normals, fingers=p["fingers"], seed=9, wrist_box=box)
+    for i in range(len(PLACEMENTS)):
+        single = pg.solve(
+            dlr, points[i], normals[i], fingers=p["fingers"], seed=9 + i, wrist_box=box
+        )
+        np.testing.assert_array_equal(single.wrist, result[i].wrist)
+        assert single.joints == result[i].joints
+    assert result.feasible[0]
+    origin = result.wrists[result.feasible, :3, 3]
+    assert np.all(origin >= box[0] - 1e-5) and np.all(origin <= box[1] + 1e-5)
+
+
+def test_fixed_wrist_shared_and_per_problem(dlr: pg.Hand) -> None:
+    sets = [pg.generate_problem(dlr, FINGERS, seed=100 + i) for i in range(3)]
+    points = np.stack([s["points"] for s in sets])
+    normals = np.stack([s["normals"] for s in sets])
+    wrists = np.stack([s["wrist"] for s in sets])
+    each = pg.solve_batch(dlr, points, normals, fixed_wrist=wrists, seed=3, threads=2)
+    shared = pg.solve_batch(dlr, points, normals, fixed_wrist=wrists[1], seed=3, threads=1)
+    for i in range(3):
+        own = pg.solve(
+            dlr, points[i], normals[i], fingers=FINGERS, seed=3 + i, fixed_wrist=wrists[i]
+        )
+        np.testing.assert_array_equal(own.wrist, each[i].wrist)
+        assert own.joints == each[i].joints
+        first = pg.solve(
+            dlr, points[i], normals[i], fingers=FINGERS, seed=3 + i, fixed_wrist=wrists[1]
+        )
+        np.testing.assert_array_equal(first.wrist, shared[i].wrist)
+        assert first.joints == shared[i].joints
+    np.testing.assert_allclose(each.wrists, wrists, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(shared.wrists, np.repeat(wrists[1:2], 3, axis=0), rtol=0, atol=1e-12)
+    assert each.feasible.sum() >= 2
+
+
+def _bad_constraint_inputs(wrist: np.ndarray) -> list[tuple[dict[str, Any], type[Exception]]]:
+    t = wrist[:3, 3]
+    nan_wrist = wrist.copy()
+    nan_wrist[0, 3] = np.nan
+    return [
+        ({"fixed_wrist": np.eye(3)}, pg.ShapeError),
+        ({"fixed_wrist": nan_wrist}, pg.NonFiniteError),
+        ({"fixed_wrist": np.diag([1.0, 1.0, -1.0, 1.0])}, pg.TransformError),
+        ({"wrist_box": (t - 0.01, (t + 0.01)[:2])}, pg.ShapeError),
+        ({"wrist_box": (t,)}, pg.ShapeError),
+        ({"wrist_box": (t - 0.01, t + [np.nan, 0.0, 0.0])}, pg.NonFiniteError),
+        ({"wrist_box": (t + 0.01, t - 0.01)}, pg.OptionError),
+        ({"approach": (PALM_NORMAL, PALM_NORMAL[:2], 0.3)}, pg.ShapeError),
+        ({"approach": (PALM_NORMAL, PALM_NORMAL)}, pg.ShapeError),
+        ({"approach": (PALM_NORMAL, PALM_NORMAL, np.nan)}, pg.NonFiniteError),
+        ({"hold": {"thumb_abduction": np.nan}}, pg.NonFiniteError),
+        ({"hold": {"no_such_joint": 0.0}}, pg.UnknownNameError),
+        ({"rest": {"no_such_joint": 0.0}}, pg.UnknownNameError),
+        ({"hold": {"thumb_abduction": 3.0}}, pg.OptionError),
+    ]
+
+
+def test_constraint_errors_are_those_of_solve(dlr: pg.Hand) -> None:
+    p, points, normals, _ = _placed(dlr)
+    for kw, expected in _bad_constraint_inputs(p["wrist"]):
+        with pytest.raises(expected) as from_solve:
+            pg.solve(dlr, points[0], normals[0], fingers=p["fingers"], **kw)
+        with pytest.raises(expected) as from_batch:
+            pg.solve_batch(dlr, points, normals, fingers=p["fingers"], **kw)
+        assert type(from_batch.value) is type(from_solve.value), kw
+        assert isinstance(from_batch.value, pg.PinchGraspError)
+    # Shared joint constraints are checked up front, also for an empty batch.
+    with pytest.raises(pg.UnknownNameError):
+        pg.solve_batch(
+            dlr, np.zeros((0, 2, 3)), np.zeros((0, 2, 3)), fingers=p["fingers"], hold={"x": 0.0}
+        )
+
+
+def test_per_problem_constraint_errors(dlr: pg.Hand) -> None:
+    p, points, normals, wrists = _placed(dlr)
+    t = wrists[:, :3, 3]
+    kw = {"fingers": p["fingers"]}
+    with pytest.raises(pg.ShapeError, match="B = 4"):
+        pg.solve_batch(dlr, points, normals, fixed_wrist=wrists[:3], **kw)
+    with pytest.raises(pg.ShapeError, match="B = 4"):
+        pg.solve_batch(dlr, points, normals, wrist_box=(t[:3] - 0.01, t[:3] + 0.01), **kw)
+    with pytest.raises(pg.ShapeError):  # one per problem and one for all mixed
+        pg.solve_batch(dlr, points, normals, wrist_box=(t - 0.01, t[0] + 0.01), **kw)
+    with pytest.raises(pg.ShapeError):
+        pg.solve_batch(dlr, points, normals, fixed_wrist=wrists[:, :3], **kw)
+    with pytest.raises(pg.ShapeError):  # a stack is for solve_batch only
+        pg.solve(dlr, points[0], normals[0], wrist_box=(t - 0.01, t + 0.01), **kw)
+    bad = wrists.copy()
+    bad[2, 1, 3] = np.inf
+    with pytest.raises(pg.NonFiniteError, match=r"fixed_wrist\[2\]"):
+        pg.solve_batch(dlr, points, normals, fixed_wrist=bad, **kw)
+    lower, upper = t - 0.01, t + 0.01
+    lower[3, 0] = upper[3, 0] + 0.1  # lower > upper in problem 3 only, as solve refuses
+    with pytest.raises(pg.OptionError, match="problem 3"):
+        pg.solve_batch(dlr, points, normals, wrist_box=(lower, upper), **kw)
+    lower[3, 0] = np.nan
+    with pytest.raises(pg.NonFiniteError, match="problem 3"):
+        pg.solve_batch(dlr, points, normals, wrist_box=(lower, upper), **kw)
