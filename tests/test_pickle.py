@@ -135,7 +135,7 @@ def test_solve_options_round_trip_every_field(dlr: pg.Hand) -> None:
         lambda_initial=2e-3,
         time_budget=5.0,
         objective={"joint_margin": 1.0, "force": 0.5},
-        refine_iterations=50,
+        refine_iterations=70,
         objective_starts=2,
     )
     default = repr(pg.SolveOptions())

@@ -628,7 +628,9 @@ def test_termination_verified_only_when_feasible(seed: int) -> None:
     (pad . n == pad_max_dot exactly), and the answer said termination "verified" while
     feasible was False (grasp_core::solve's best-candidate choice)."""
     problem = pg.generate_problem(DLR, ["index"], "pinch", seed=seed)
-    options = pg.SolveOptions(pad_max_dot=-1.0, max_restarts=2)
+    with pytest.raises(pg.OptionError, match="pad_max_dot"):
+        pg.SolveOptions(pad_max_dot=-1.0)  # pad . n < -1 never holds: refused
+    options = pg.SolveOptions(pad_max_dot=-0.9999, max_restarts=2)
     sol = pg.solve(
         DLR, problem["points"], problem["normals"], fingers=["index"], options=options, seed=seed
     )

@@ -290,7 +290,7 @@ class SolveOptions:
     precision_max_axis_dot : float
         Precision: largest accepted ``axis . n``.
     pad_max_dot : float
-        Pinch: ``pad . n`` must be below this.
+        Pinch: ``pad . n`` must be below this, in (-1, 1].
     direction_margin : float
         Margin that the pad and axis penalties aim inside their bounds.
     precheck_reach : bool

@@ -18,7 +18,8 @@
 //!   search), which only moves unknowns that overshoot a bound.
 //!
 //! The boxes are those of [`Layout::variable_boxes`]: DOF and mimic-joint
-//! limits (rad or m) and `[0, L]` for the pad slides (m); the wrist is free.
+//! limits (rad or m), optionally moved inwards by a normalised margin, and
+//! `[0, L]` for the pad slides (m); the wrist is free.
 
 use crate::hand::Hand;
 use crate::problem::GraspProblem;
@@ -46,7 +47,9 @@ pub(crate) struct Boxes {
 }
 
 impl Boxes {
-    pub(crate) fn new(hand: &Hand, problem: &GraspProblem, layout: &Layout) -> Self {
+    /// The boxes of `layout`'s unknowns, every joint kept `keep` (normalised, in
+    /// `[0, ½)`) away from its limits.
+    pub(crate) fn new(hand: &Hand, problem: &GraspProblem, layout: &Layout, keep: f64) -> Self {
         let wrist = if layout.wrist_free {
             Slot::Free
         } else {
@@ -66,7 +69,7 @@ impl Boxes {
             }
         }
         Self {
-            bounds: layout.variable_boxes(hand, problem),
+            bounds: layout.variable_boxes(hand, problem, keep),
             slots,
         }
     }

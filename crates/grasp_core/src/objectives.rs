@@ -6,8 +6,8 @@
 //!
 //! * **joint margin** — the normalised distance of every joint to its limits,
 //!   `m_j = min(q_j − lo_j, hi_j − q_j) / (hi_j − lo_j) ∈ [0, ½]`. The residual
-//!   per joint is `√w · d_j²` with `d_j = (q_j − mid_j) / (½ range_j)`, so the cost
-//!   `w Σ d_j⁴` weighs the joints nearest a limit most (a smooth stand-in for
+//!   per joint is `√w · d_j⁴` with `d_j = (q_j − mid_j) / (½ range_j)`, so the cost
+//!   `w Σ d_j⁸` weighs the joints nearest a limit most (a smooth stand-in for
 //!   maximising the smallest margin).
 //! * **finger force** — the largest force finger `f` can press along its
 //!   contact normal with joint torques `|τ_d| <= effort_d`: with the DOF
@@ -171,8 +171,8 @@ pub(crate) fn add_objectives(
             let half = 0.5 * (j.upper - j.lower);
             let d = (j.value(&x.q) - (0.5 * j.upper + 0.5 * j.lower)) / half;
             let var = layout.dof_var[c.dof];
-            let r = sw * d * d;
-            let jac = sw * 2.0 * d * c.multiplier / half;
+            let r = sw * d.powi(4);
+            let jac = sw * 4.0 * d.powi(3) * c.multiplier / half;
             out.jtj[var * n + var] += jac * jac;
             out.jtr[var] += jac * r;
             cost += r * r;

@@ -19,10 +19,11 @@ pub struct SolveOptions {
     /// Precision: largest accepted `axis · n` (0: the tip approaches from
     /// the outside of the tangent plane). Default 0.0.
     pub precision_max_axis_dot: f64,
-    /// Pinch: `pad · n` must be below this for the pad to face the object. Default 0.0.
+    /// Pinch: `pad · n` must be below this for the pad to face the object, in
+    /// `(−1, 1]`. Default 0.0.
     pub pad_max_dot: f64,
     /// Margin that the pad and axis penalties aim inside their bounds in the
-    /// first stage; it shrinks as `1 / pᵇ` in later ones. Default 0.3.
+    /// first stage; it shrinks as `1 / pᵇ` in later ones. Default 0.1.
     pub direction_margin: f64,
     /// Before solving, look for a proof that the contacts are out of reach
     /// ([`crate::reach`]) and return at once when there is one. Default true.
@@ -39,7 +40,10 @@ pub struct SolveOptions {
     pub stage_iterations: usize,
     /// Penalty stages per start. Default 8.
     pub max_stages: usize,
-    /// Initial weight of the equality penalties (paper's `p^e`). Default 1.
+    /// Initial weight of the equality penalties (paper's `p^e`). Default 0.1: the
+    /// first stage then lets the joint-limit and direction terms shape the
+    /// configuration before the contacts pull hard (fewer starts end in a
+    /// local minimum; `python benchmarks/solve_targets.py` measures it).
     pub penalty_initial: f64,
     /// Factor by which `p^e` grows per stage. Default 10.
     pub penalty_growth: f64,
@@ -56,7 +60,7 @@ pub struct SolveOptions {
     /// Secondary objectives optimised once the constraints hold (paper sections
     /// 4-5); all zero by default (the first verified configuration is returned).
     pub objective: crate::Objective,
-    /// Iterations (step, projection, check) of the objective refinement. Default 200.
+    /// Iterations (step, projection, check) of the objective refinement. Default 500.
     pub refine_iterations: usize,
     /// With an objective: how many verified starts are refined before the one
     /// with the best objective is returned (the solution space can hold
@@ -76,21 +80,21 @@ impl Default for SolveOptions {
             orientation_tolerance: 0.02,
             precision_max_axis_dot: 0.0,
             pad_max_dot: 0.0,
-            direction_margin: 0.3,
+            direction_margin: 0.1,
             precheck_reach: true,
             max_restarts: 40,
             max_iterations: 60,
             abandon_error: 5.0,
             stage_iterations: 40,
             max_stages: 8,
-            penalty_initial: 1.0,
+            penalty_initial: 0.1,
             penalty_growth: 10.0,
             sharpness_initial: 20.0,
             sharpness_growth: 3.0,
             exponent_cap: 30.0,
             lambda_initial: 1e-3,
             objective: crate::Objective::default(),
-            refine_iterations: 200,
+            refine_iterations: 500,
             objective_starts: 1,
             time_budget: None,
         }
@@ -169,6 +173,15 @@ impl SolveOptions {
                     message: format!("must be in [-1, 1], got {v}"),
                 });
             }
+        }
+        if self.pad_max_dot <= -1.0 {
+            return Err(Error::InvalidOption {
+                option: "pad_max_dot",
+                message: format!(
+                    "must be above -1 (pad · n < {} never holds), got {}",
+                    self.pad_max_dot, self.pad_max_dot
+                ),
+            });
         }
         for (option, v) in [
             ("objective.joint_margin", self.objective.joint_margin),

@@ -10,7 +10,12 @@
 //! smooth one-sided terms that stay (the pad's or the tip's direction, the
 //! wrist limits), `h` the contact equalities in units of their tolerances
 //! (position, and the pad's orientation), and the box the joint and slide
-//! limits. It is sequential quadratic programming on the solution space:
+//! limits. With the joint-margin objective the joint ranges are shrunk by the
+//! start's smallest normalised margin `m₀` at both ends, so that the answer's
+//! smallest margin is never below the start's: the cost `Σ d⁸` is a smooth
+//! stand-in for the smallest margin, and could otherwise trade the worst
+//! joint for the others. It is sequential quadratic programming on the
+//! solution space:
 //!
 //! 1. **Multipliers** by least squares, `μ = −(A Aᵀ)⁻¹ A ∇f`, with `A = ∂h/∂x`
 //!    restricted to the unknowns off their bounds.
@@ -40,7 +45,7 @@
 
 use crate::boxes::{pin, Boxes};
 use crate::lm::{damped_solve, solve_normal_equations, Context, LmWorkspace};
-use crate::objectives::Objective;
+use crate::objectives::{criteria, Objective};
 use crate::problem::GraspType;
 use crate::residuals::{EqualityRows, NormalEquations, State, Weights};
 use crate::solve::Candidate;
@@ -65,6 +70,9 @@ const LAMBDA_MAX: f64 = 1e2;
 const CONVERGED: f64 = 1e-13;
 /// Regularisation of `A Aᵀ` in the multiplier estimate, relative to its diagonal.
 const MULTIPLIER_DAMPING: f64 = 1e-12;
+/// Largest kept margin: a joint at mid range has ½, and a box of zero width
+/// would pin every joint.
+const KEEP_MAX: f64 = 0.49;
 /// The bound sharpness of the refinement is that of this continuation stage.
 const SHARPNESS_STAGE: i32 = 7;
 
@@ -129,10 +137,19 @@ pub(crate) fn refine(
         }
     }
     let n = ctx.layout.n_vars;
+    // With the joint-margin objective, no joint may end nearer its limits than
+    // the start's nearest one: the smallest margin never drops.
+    let keep = if options.objective.joint_margin > 0.0 {
+        criteria(ctx.hand, ctx.problem, &base.wrist, &base.verification)
+            .min_joint_margin
+            .clamp(0.0, KEEP_MAX)
+    } else {
+        0.0
+    };
     let rows = EqualityRows::new(ctx.problem, n);
     let m = rows.c.len();
     let mut s = Scratch {
-        boxes: Boxes::new(ctx.hand, ctx.problem, ctx.layout),
+        boxes: Boxes::new(ctx.hand, ctx.problem, ctx.layout, keep),
         system: NormalEquations::new(n),
         saved: NormalEquations::new(n),
         pinned: vec![false; n],

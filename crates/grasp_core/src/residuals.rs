@@ -246,13 +246,21 @@ impl Layout {
     /// a DOF, m for a slide; unbounded for the wrist and frozen DOF): the
     /// intersection of the limits of every joint a DOF drives (a mimic joint
     /// `v = m q + o` in `[lo, hi]` bounds `q` by `(lo − o)/m` and `(hi − o)/m`),
-    /// and `[0, L]` for the slide along a pad of length `L`.
-    pub(crate) fn variable_boxes(&self, hand: &Hand, problem: &GraspProblem) -> Vec<(f64, f64)> {
+    /// and `[0, L]` for the slide along a pad of length `L`. Each joint's range
+    /// is shrunk by `keep` (a normalised margin in `[0, ½)`) at both ends: the
+    /// joint stays at least `keep` of its range away from either limit.
+    pub(crate) fn variable_boxes(
+        &self,
+        hand: &Hand,
+        problem: &GraspProblem,
+        keep: f64,
+    ) -> Vec<(f64, f64)> {
         let mut boxes = vec![(f64::NEG_INFINITY, f64::INFINITY); self.n_vars];
         for b in &self.joint_bounds {
+            let inset = keep * (b.upper - b.lower);
             let (a, c) = (
-                (b.lower - b.offset) / b.multiplier,
-                (b.upper - b.offset) / b.multiplier,
+                (b.lower + inset - b.offset) / b.multiplier,
+                (b.upper - inset - b.offset) / b.multiplier,
             );
             let slot = &mut boxes[b.var];
             slot.0 = slot.0.max(a.min(c));

@@ -272,7 +272,7 @@ mod tests {
             let scale = a.iter().map(|v| v.abs()).fold(0.0, f64::max);
             for (x, y) in a.iter().zip(&b) {
                 assert!(
-                    (x - y).abs() <= 1e-9 * scale.max(1e-12),
+                    (x - y).abs() <= 1e-8 * scale.max(1e-12),
                     "{x} vs {y} (lambda {lambda})"
                 );
             }

@@ -27,6 +27,8 @@ use crate::verify::{verify, Verification};
 /// generated DLR Hand II problems: 0.15 verified 83 % of first starts, 1.0 80 %,
 /// 0 (points only) 54 %.
 const FIRST_DIRECTION_WEIGHT: f64 = 0.15;
+/// `ChaCha` stream of the restarts (see [`solve`]).
+const RESTART_STREAM: u64 = 0x5245_5354_4152_5453;
 /// Range of that weight drawn for restarts, for diversity.
 const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 
@@ -133,6 +135,10 @@ pub fn solve(
         layout: &layout,
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    // A stream of its own: `generate` draws its problems from stream 0 of the
+    // same seeds, and a restart drawing the very configuration a problem was
+    // read off would make a solve look better than it is.
+    rng.set_stream(RESTART_STREAM);
     let certificate = if options.precheck_reach {
         certify_unreachable(hand, problem, options.position_tolerance)
     } else {

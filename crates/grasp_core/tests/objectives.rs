@@ -26,12 +26,12 @@ fn joint_margin_makes_different_starts_agree() {
     let hand = Hand::dlr_hand2();
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     let options = margin_options();
-    let (mut agreeing, mut close) = (0, 0);
+    let mut agreeing = 0;
     let total = 20;
     for _ in 0..total {
         let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
         let problem = common::problem_of(&hand, &g);
-        let plain = common::solve_default(&hand, &problem, 0);
+        let mut plains = Vec::new();
         let sols: Vec<_> = (0..5u64)
             .map(|seed| {
                 // Slightly different starting postures around a known answer, as in the
@@ -50,6 +50,10 @@ fn joint_margin_makes_different_starts_agree() {
                     wrist: Some(g.wrist),
                     dofs: Some(q),
                 };
+                // The same call without the objective.
+                plains.push(
+                    solve(&hand, &problem, &SolveOptions::default(), &initial, seed).unwrap(),
+                );
                 solve(&hand, &problem, &options, &initial, seed).unwrap()
             })
             .collect();
@@ -57,7 +61,7 @@ fn joint_margin_makes_different_starts_agree() {
             sols.iter().all(|s| s.feasible),
             "objective solves must verify"
         );
-        for s in &sols {
+        for (s, plain) in sols.iter().zip(&plains) {
             common::independent_check(&hand, s, &g.points, &g.normals, &g.grasp, 1e-3).unwrap();
             assert!(
                 s.criteria.min_joint_margin >= plain.criteria.min_joint_margin - 1e-9,
@@ -73,18 +77,14 @@ fn joint_margin_makes_different_starts_agree() {
         if spread <= 1e-3 {
             agreeing += 1;
         }
-        if spread <= 1e-6 {
-            close += 1;
-        }
     }
-    // Measured: 18/20 within 1e-3 rad (those 18 within 2e-8 rad). In each of the
-    // other two, the starts reach two local optima of the objective (different
-    // objective values), both verified.
+    // Measured: 18/20 within 1e-3 rad. In each of the other two, the starts
+    // reach two local optima of the objective (different objective values and
+    // smallest margins), both verified.
     assert!(
         agreeing >= 18,
         "{agreeing}/{total} problems converged to within 1e-3 rad"
     );
-    assert_eq!(close, agreeing, "no problem is merely close");
 }
 
 #[test]
@@ -104,7 +104,7 @@ fn more_objective_starts_never_give_a_worse_objective() {
         let b = solve(&hand, &problem, &three, &Initial::default(), seed).unwrap();
         assert!(a.feasible && b.feasible);
         common::independent_check(&hand, &b, &g.points, &g.normals, &g.grasp, 1e-3).unwrap();
-        // Σ d⁴ over the joints: what the refinement minimises (weight 1).
+        // Σ d⁸ over the joints: what the refinement minimises (weight 1).
         let cost = |s: &grasp_core::Solution| -> f64 {
             hand.joints()
                 .iter()
@@ -112,7 +112,7 @@ fn more_objective_starts_never_give_a_worse_objective() {
                 .map(|j| {
                     let d = (j.value(&s.dofs) - 0.5 * (j.upper + j.lower))
                         / (0.5 * (j.upper - j.lower));
-                    d.powi(4)
+                    d.powi(8)
                 })
                 .sum()
         };

@@ -97,14 +97,20 @@ fn mid_configuration_overflows_for_huge_limits() {
 /// configurations: here `pad · n == pad_max_dot` exactly (the pad check is
 /// strict, `pad_dot < pad_max_dot`), likewise a NaN error, which `f64::max`
 /// drops. A later start that verifies also has violation 0, is "not better",
-/// and is thrown away. Found by the `solve` fuzz target; this reproducer is a
-/// plain generated problem with `pad_max_dot = -1`.
+/// and is thrown away. Found by the `solve` fuzz target with `pad_max_dot = -1`,
+/// which [`SolveOptions::validate`] now refuses (`pad · n < −1` never holds in
+/// exact arithmetic); this reproducer keeps the bound as tight as it may be.
 #[test]
 fn solve_discards_verified_start_and_reports_infeasible_as_verified() {
     let hand = Hand::dlr_hand2();
     let index = hand.finger_index("index").unwrap();
-    let options = SolveOptions {
+    let refused = SolveOptions {
         pad_max_dot: -1.0,
+        ..SolveOptions::default()
+    };
+    assert!(refused.validate().is_err());
+    let options = SolveOptions {
+        pad_max_dot: -0.9999,
         max_restarts: 2,
         ..SolveOptions::default()
     };
@@ -128,9 +134,9 @@ fn solve_discards_verified_start_and_reports_infeasible_as_verified() {
             sol.feasible,
             sol.termination
         );
-        // `pad · n < −1` holds only by rounding, so whether a start verifies depends
-        // on the last bits of the arithmetic; what must hold either way is the
-        // consistency above and, when infeasible, a reason that names the pad.
+        // The pad must face the surface within 0.8° of straight on: whether a start
+        // gets there varies; what must hold either way is the consistency above
+        // and, when infeasible, a reason that names the pad.
         assert!(
             sol.feasible || reason.contains("pad.n"),
             "seed {seed}: {reason}"
