@@ -128,35 +128,45 @@ pub(crate) fn arrowhead_solve(
         }
         let (y_mat, rest) = ys[base..].split_at_mut(len * MAX_GLOBAL);
         let (y_vec, tail) = rest.split_at_mut(len);
-        // Y = L⁻¹ Cᵀ with C[r][i] = jtj[(w + r), start + i]; y = L⁻¹ g.
+        // Y = L⁻¹ Cᵀ with C[r][i] = jtj[(w + r), start + i]; y = L⁻¹ g. Row i of
+        // Y is the column of C minus multiples of the rows above it: contiguous
+        // axpys over the global unknowns.
         for i in 0..len {
-            for r in 0..g {
-                let mut v = eq.jtj[(w + r) * n + start + i];
-                for k in 0..i {
-                    v -= l[i * MAX_BLOCK + k] * y_mat[k * MAX_GLOBAL + r];
-                }
-                y_mat[i * MAX_GLOBAL + r] = v / l[i * MAX_BLOCK + i];
+            let (above, from_i) = y_mat.split_at_mut(i * MAX_GLOBAL);
+            let row = &mut from_i[..g];
+            for (r, v) in row.iter_mut().enumerate() {
+                *v = eq.jtj[(w + r) * n + start + i];
             }
             let mut v = -eq.jtr[start + i];
             for k in 0..i {
-                v -= l[i * MAX_BLOCK + k] * y_vec[k];
+                let lik = l[i * MAX_BLOCK + k];
+                for (a, &b) in row
+                    .iter_mut()
+                    .zip(&above[k * MAX_GLOBAL..k * MAX_GLOBAL + g])
+                {
+                    *a -= lik * b;
+                }
+                v -= lik * y_vec[k];
             }
-            y_vec[i] = v / l[i * MAX_BLOCK + i];
+            let lii = l[i * MAX_BLOCK + i];
+            for a in row.iter_mut() {
+                *a /= lii;
+            }
+            y_vec[i] = v / lii;
         }
+        // S −= Yᵀ Y, rhs −= Yᵀ y: one rank-one update per row of Y.
         for (i, &yi) in y_vec.iter().enumerate() {
             let row = &y_mat[i * MAX_GLOBAL..i * MAX_GLOBAL + g];
-            for r in 0..g {
-                rhs[r] -= row[r] * yi;
-                for c in 0..=r {
-                    s[r][c] -= row[r] * row[c];
+            for (r, &yr) in row.iter().enumerate() {
+                rhs[r] -= yr * yi;
+                for (sc, &yc) in s[r][..=r].iter_mut().zip(row) {
+                    *sc -= yr * yc;
                 }
             }
         }
-        // Keep L for the back substitution.
+        // Keep L for the back substitution (lower triangle, row-major).
         for i in 0..len {
-            for j in 0..len {
-                tail[i * len + j] = if j <= i { l[i * MAX_BLOCK + j] } else { 0.0 };
-            }
+            tail[i * len..=i * len + i].copy_from_slice(&l[i * MAX_BLOCK..=i * MAX_BLOCK + i]);
         }
         base += block_storage(len);
     }
