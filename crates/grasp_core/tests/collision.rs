@@ -1,14 +1,17 @@
 //! Collision checking and avoidance on simple shapes with known answers.
 #![allow(clippy::unwrap_used)]
 
-use std::sync::Arc;
+mod common;
+
+use std::sync::{Arc, OnceLock};
 
 use grasp_core::collision::{
-    check_collisions, CollisionOther, CollisionScene, CollisionSettings, HandCollision, ObjectMesh,
-    Obstacle,
+    check_collisions, read_mesh_file, CollisionOther, CollisionScene, CollisionSettings,
+    HandCollision, ObjectMesh, Obstacle, ShapeKind,
 };
 use grasp_core::{generate, solve, GraspProblem, GraspType, Hand, Initial, SolveOptions};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -242,5 +245,208 @@ fn avoidance_finds_collision_free_answers_more_often() {
     assert!(
         f_avoid * 10 >= v_avoid * 8,
         "avoid: only {f_avoid}/{v_avoid} collision-free"
+    );
+}
+
+// The distance grid ---------------------------------------------------------------------------
+
+/// YCB scans the grid is tested on (16k triangles each).
+const YCB: [&str; 3] = ["025_mug", "040_large_marker", "026_sponge"];
+
+/// The YCB meshes, loaded once; empty without the shared assets.
+fn ycb_meshes() -> &'static [Arc<ObjectMesh>] {
+    static MESHES: OnceLock<Vec<Arc<ObjectMesh>>> = OnceLock::new();
+    MESHES.get_or_init(|| {
+        let Some(shared) = common::shared_dir() else {
+            return Vec::new();
+        };
+        YCB.iter()
+            .map(|name| {
+                let path = shared
+                    .join("assets/objects/ycb")
+                    .join(name)
+                    .join("textured.obj");
+                let (v, t) = read_mesh_file(&path, &Vector3::new(1.0, 1.0, 1.0)).unwrap();
+                Arc::new(ObjectMesh::new(name, &v, &t).unwrap())
+            })
+            .collect()
+    })
+}
+
+#[test]
+fn grid_bounds_are_exact_enough_on_a_box() {
+    let b = box_mesh("b", Vector3::new(0.02, 0.03, 0.04));
+    let h = b.grid_spacing();
+    let x = Isometry3::translation(0.1, -0.2, 0.3);
+    for p in [
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.019, 0.0, 0.0),
+        Vector3::new(0.0, 0.0305, 0.0),
+        Vector3::new(0.025, 0.01, -0.01),
+        Vector3::new(0.2, 0.0, 0.0),
+    ] {
+        let p_w = x * Point3::from(p);
+        let (sd, _) = b.signed_distance(&x, &p_w.coords);
+        let (lo, hi) = b.distance_bounds(&x, &p_w.coords);
+        assert!(lo <= sd && sd <= hi, "{p:?}: {lo} <= {sd} <= {hi}");
+        if sd.abs() < 0.1 * h {
+            assert!(hi - lo <= 2.0 * 3f64.sqrt() * h, "{p:?}: {lo}..{hi}, h {h}");
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// Anywhere around a YCB scan, and near its surface in particular, the
+    /// grid's bounds hold parry's exact signed distance; within a tenth of a
+    /// spacing of the surface they are at most 2√3 spacings apart.
+    #[test]
+    fn grid_bounds_hold_the_exact_signed_distance_on_ycb_scans(
+        which in 0usize..3,
+        vertex in 0usize..100_000,
+        offset in prop::array::uniform3(-0.01f64..0.01),
+        scale in prop_oneof![Just(0.02), Just(0.2), Just(1.0)],
+        far in prop::array::uniform3(0.0f64..1.0),
+    ) {
+        let meshes = ycb_meshes();
+        prop_assume!(!meshes.is_empty());
+        let mesh = &meshes[which];
+        let x_wo = Isometry3::from_parts(
+            Translation3::new(0.3, -0.1, 0.05),
+            UnitQuaternion::from_euler_angles(0.3, -0.7, 1.1),
+        );
+        let vertices = mesh.trimesh().vertices();
+        let v = vertices[vertex % vertices.len()];
+        let near = Vector3::new(v.x, v.y, v.z) + Vector3::from(offset) * scale;
+        let bb = mesh.trimesh().local_aabb();
+        let (lo, hi) = (Vector3::new(bb.mins.x, bb.mins.y, bb.mins.z), Vector3::new(bb.maxs.x, bb.maxs.y, bb.maxs.z));
+        let across = lo - Vector3::repeat(0.02) + (hi - lo + Vector3::repeat(0.04)).component_mul(&Vector3::from(far));
+        let h = mesh.grid_spacing();
+        for p_o in [near, across] {
+            let p_w = (x_wo * Point3::from(p_o)).coords;
+            let (sd, _) = mesh.signed_distance(&x_wo, &p_w);
+            let (lower, upper) = mesh.distance_bounds(&x_wo, &p_w);
+            prop_assert!(lower <= sd && sd <= upper, "{}: {lower} <= {sd} <= {upper}", mesh.name());
+            if sd.abs() < 0.1 * h {
+                prop_assert!(upper - lower <= 2.0 * 3f64.sqrt() * h, "{}: {lower}..{upper}", mesh.name());
+            }
+        }
+    }
+}
+
+/// Points of a hand shape's volume in its frame (m): a lattice through a box,
+/// a cylinder or a sphere, with the surface (shrunk by 0.1 %) and the centre.
+fn volume_points(kind: &ShapeKind) -> Vec<Vector3<f64>> {
+    let steps = [-1.0, -0.5, 0.0, 0.5, 1.0].map(|t: f64| 0.999 * t);
+    let mut out = Vec::new();
+    for &a in &steps {
+        for &b in &steps {
+            for &c in &steps {
+                match kind {
+                    ShapeKind::Box { size } => {
+                        out.push(Vector3::new(a, b, c).component_mul(&(size * 0.5)));
+                    }
+                    ShapeKind::Sphere { radius } if a * a + b * b + c * c <= 1.0 => {
+                        out.push(Vector3::new(a, b, c) * *radius);
+                    }
+                    ShapeKind::Cylinder { radius, length } if a * a + b * b <= 1.0 => {
+                        out.push(Vector3::new(a * radius, b * radius, c * 0.5 * length));
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    out
+}
+
+/// An independent re-check of the fast check on the YCB scans: hands placed at
+/// random across each object; wherever a point of a link's volume is deeper
+/// in the object than the tolerance (by parry's exact signed distance), the
+/// check must report that link; and a configuration it calls collision-free
+/// has no such point.
+#[test]
+fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
+    let meshes = ycb_meshes();
+    if meshes.is_empty() {
+        eprintln!("skipped: no shared assets");
+        return;
+    }
+    let hand = Hand::dlr_hand2();
+    let model = Arc::new(HandCollision::new(&hand).unwrap());
+    let settings = CollisionSettings {
+        self_collision: false,
+        ..CollisionSettings::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut colliding, mut free) = (0, 0);
+    for mesh in meshes {
+        let x_wo = Isometry3::identity();
+        let scene = CollisionScene::new(
+            &hand,
+            Arc::clone(&model),
+            vec![Obstacle {
+                mesh: Arc::clone(mesh),
+                pose: x_wo,
+            }],
+            settings,
+        )
+        .unwrap();
+        let bb = mesh.trimesh().local_aabb();
+        let centre = Vector3::new(bb.center().x, bb.center().y, bb.center().z);
+        for _ in 0..60 {
+            let q: Vec<f64> = hand
+                .dofs()
+                .iter()
+                .map(|d| rng.random_range(d.lower..=d.upper))
+                .collect();
+            let axis = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let offset = Vector3::new(
+                rng.random_range(-0.12..0.12),
+                rng.random_range(-0.12..0.12),
+                rng.random_range(-0.12..0.12),
+            );
+            let x_wh = Isometry3::from_parts(
+                Translation3::from(centre + offset),
+                UnitQuaternion::from_scaled_axis(axis * 3.0),
+            );
+            let report = check_collisions(&hand, &scene, &x_wh, &q, &[]).unwrap();
+            let poses = hand.link_poses(&q).unwrap();
+            for shape in model.shapes() {
+                let x_ws = x_wh * poses[shape.link] * shape.origin;
+                let deepest = volume_points(&shape.kind)
+                    .iter()
+                    .map(|p| {
+                        mesh.signed_distance(&x_wo, &(x_ws * Point3::from(*p)).coords)
+                            .0
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                if deepest < -settings.tolerance {
+                    assert!(
+                        report.hits.iter().any(|h| h.link == shape.link),
+                        "{}: link {} is {:.2} mm deep, not reported: {:?}",
+                        mesh.name(),
+                        hand.links()[shape.link].name,
+                        -deepest * 1e3,
+                        report.hits
+                    );
+                }
+            }
+            if report.collision_free() {
+                free += 1;
+            } else {
+                colliding += 1;
+            }
+        }
+    }
+    eprintln!("random placements: {colliding} colliding, {free} free");
+    assert!(
+        colliding > 10 && free > 10,
+        "{colliding} colliding, {free} free"
     );
 }

@@ -1,15 +1,15 @@
 //! The collision check after a solve (paper section 3: "checked afterwards with
-//! fast collision detection"): every hand shape against every obstacle through
-//! the mesh's BVH, and non-adjacent links against each other.
+//! fast collision detection"): every hand shape against every obstacle (the
+//! distance grid first, the mesh's BVH and exact contact queries for the parts
+//! near the surface; see `query::penetration_beyond`), and non-adjacent links
+//! against each other.
 
 use nalgebra::{Isometry3, Vector3};
 
 use parry3d_f64::bounding_volume::BoundingVolume;
 
 use super::convert::to_pose;
-use super::query::{
-    exact_depth_beyond, link_pair_depth, penetration_witnesses, shape_frames, Exclusion,
-};
+use super::query::{link_pair_depth, penetration_beyond, shape_frames, Exclusion};
 use super::scene::CollisionScene;
 use crate::error::Result;
 use crate::hand::Hand;
@@ -87,7 +87,6 @@ pub fn check_collisions(
     let model = &scene.model;
     let settings = &scene.settings;
     let mut hits = Vec::new();
-    let mut witnesses = Vec::new();
     let object_boxes: Vec<_> = scene
         .obstacles
         .iter()
@@ -112,34 +111,14 @@ pub fn check_collisions(
                 {
                     continue;
                 }
-                witnesses.clear();
-                penetration_witnesses(
+                let found = penetration_beyond(
                     shape,
                     &x_wl,
                     &obstacle.mesh,
                     &obstacle.pose,
-                    0.0,
+                    settings.tolerance,
                     exclude,
-                    true,
-                    &mut witnesses,
                 );
-                let estimate = witnesses
-                    .iter()
-                    .min_by(|a, b| a.dist.total_cmp(&b.dist))
-                    .copied();
-                let found = match estimate {
-                    Some(w) if -w.dist > settings.tolerance => Some((-w.dist, w.point)),
-                    // Shallower than the samples can tell: exact triangle queries.
-                    _ => exact_depth_beyond(
-                        &*shape.shape,
-                        &x_ws,
-                        &obstacle.mesh,
-                        &obstacle.pose,
-                        settings.tolerance,
-                        exclude,
-                    )
-                    .map(|d| (d, (x_ws * nalgebra::Point3::origin()).coords)),
-                };
                 if let Some((depth, point)) = found {
                     if deepest.is_none_or(|(d, _)| depth > d) {
                         deepest = Some((depth, point));

@@ -1,13 +1,17 @@
 //! Hand–object and hand–self collisions with parry3d (f64).
 //!
-//! * [`ObjectMesh`]: an object's triangles in its frame `O` with a BVH; placed
-//!   in the world by `X_WO` as an [`Obstacle`].
+//! * [`ObjectMesh`]: an object's triangles in its frame `O` with a BVH and a
+//!   distance grid (`grid.rs`: guaranteed bounds on the signed distance
+//!   anywhere in constant time); placed in the world by `X_WO` as an
+//!   [`Obstacle`].
 //! * [`HandCollision`]: the URDF `<collision>` shapes of every link (boxes,
 //!   cylinders, spheres, meshes as convex hulls), or fallback capsules.
-//! * [`check_collisions`]: after a solve, each link against each obstacle
-//!   (triangles inside the shape's bounding box only) and non-adjacent links
-//!   against each other; penetration up to a tolerance, and any touch of a
-//!   finger's distal link near its intended contact, is contact, not collision.
+//! * [`check_collisions`]: after a solve, each link against each obstacle and
+//!   non-adjacent links against each other; penetration up to a tolerance, and
+//!   any touch of a finger's distal link near its intended contact, is
+//!   contact, not collision. The grid decides the shapes clearly apart from
+//!   (or clearly deep in) the object; parry's exact queries (BVH, contact
+//!   queries on triangles) run only on the parts of shapes near the surface.
 //! * Avoidance (`avoid`): the signed distance below a clearance margin becomes a
 //!   penalty residual in the same Levenberg-Marquardt problem (see the module
 //!   docs of `avoid.rs` for its Jacobian); solutions that verify but still
@@ -20,6 +24,7 @@
 pub(crate) mod avoid;
 mod check;
 mod convert;
+mod grid;
 mod hand_shapes;
 mod mesh_file;
 mod object;
@@ -27,6 +32,7 @@ mod query;
 mod scene;
 
 pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
+pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
 pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
 pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
 pub use object::{ObjectMesh, MAX_TRIANGLES};

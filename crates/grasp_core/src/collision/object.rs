@@ -1,11 +1,14 @@
 //! Object meshes: triangles in the object frame `O` with a bounding-volume
 //! hierarchy (parry's [`TriMesh`]), placed in the world by a pose `X_WO`.
 
+use std::sync::Arc;
+
 use nalgebra::{Isometry3, Vector3};
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 
 use super::convert::{from_vector, to_vector};
+use super::grid::DistanceGrid;
 use crate::error::{Error, Result};
 
 /// Largest accepted number of triangles. Building parry's mesh with its BVH
@@ -25,6 +28,11 @@ pub struct ObjectMesh {
     mesh: TriMesh,
     /// Pseudo-normals were computed: inside tests are meaningful.
     oriented: bool,
+    /// Bounds on the signed distance anywhere, for the fast decisions.
+    grid: Arc<DistanceGrid>,
+    /// Per vertex, the first triangle using it: a loop over triangles visits
+    /// each vertex once by taking it only from its owner.
+    owner: Arc<[u32]>,
 }
 
 impl std::fmt::Debug for ObjectMesh {
@@ -33,7 +41,8 @@ impl std::fmt::Debug for ObjectMesh {
             .field("name", &self.name)
             .field("triangles", &self.mesh.num_triangles())
             .field("oriented", &self.oriented)
-            .finish()
+            .field("grid_spacing", &self.grid.spacing())
+            .finish_non_exhaustive()
     }
 }
 
@@ -84,10 +93,22 @@ impl ObjectMesh {
                     false,
                 ),
             };
+        let grid = Arc::new(DistanceGrid::build(&mesh, oriented));
+        let mut owner = vec![u32::MAX; mesh.vertices().len()];
+        for (t, tri) in mesh.indices().iter().enumerate() {
+            for &v in tri {
+                let slot = &mut owner[v as usize];
+                if *slot == u32::MAX {
+                    *slot = u32::try_from(t).unwrap_or(u32::MAX);
+                }
+            }
+        }
         Ok(Self {
             name: name.to_owned(),
             mesh,
             oriented,
+            grid,
+            owner: owner.into(),
         })
     }
 
@@ -113,6 +134,35 @@ impl ObjectMesh {
     #[must_use]
     pub fn trimesh(&self) -> &TriMesh {
         &self.mesh
+    }
+
+    /// The distance grid (object frame).
+    pub(crate) fn grid(&self) -> &DistanceGrid {
+        &self.grid
+    }
+
+    /// True when triangle `t` is the one a triangle loop takes vertex `v` from.
+    pub(crate) fn owns(&self, t: u32, v: u32) -> bool {
+        self.owner.get(v as usize) == Some(&t)
+    }
+
+    /// Spacing of the distance grid (m), set by the object's size (see
+    /// `collision::grid`): the bounds of [`Self::distance_bounds`] are within
+    /// about twice this of each other near the surface.
+    #[must_use]
+    pub fn grid_spacing(&self) -> f64 {
+        self.grid.spacing()
+    }
+
+    /// Guaranteed bounds `(lower, upper)` (m) on the signed distance of a world
+    /// point to the mesh placed at `X_WO` (negative inside, when
+    /// [`Self::is_oriented`]), from the distance grid in constant time; either
+    /// may be infinite. [`Self::signed_distance`] lies between them for a
+    /// closed, consistently oriented mesh (and for any mesh without an inside).
+    #[must_use]
+    pub fn distance_bounds(&self, x_wo: &Isometry3<f64>, p_w: &Vector3<f64>) -> (f64, f64) {
+        let local = x_wo.inverse_transform_point(&(*p_w).into()).coords;
+        self.grid.bounds(&local)
     }
 
     /// Signed distance of a world point to the surface of the mesh placed at
