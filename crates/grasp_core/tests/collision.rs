@@ -295,6 +295,41 @@ fn grid_bounds_are_exact_enough_on_a_box() {
     }
 }
 
+/// A box with one face missing joins its inside to its outside: the grid must
+/// not label the inside by a test made outside. Inside the box its bounds hold
+/// what the exact query says (parry's pseudo-normals call it inside; above the
+/// open face they do too, which no grid label could follow).
+#[test]
+fn grid_bounds_hold_in_a_box_with_an_open_face() {
+    let closed = box_mesh("b", Vector3::new(0.05, 0.05, 0.05));
+    let v: Vec<Vector3<f64>> = closed
+        .trimesh()
+        .vertices()
+        .iter()
+        .map(|p| Vector3::new(p.x, p.y, p.z))
+        .collect();
+    // Drop the two z+ triangles.
+    let t: Vec<[u32; 3]> = closed
+        .trimesh()
+        .indices()
+        .iter()
+        .copied()
+        .filter(|tri| !tri.iter().all(|&i| v[i as usize].z > 0.0))
+        .collect();
+    assert_eq!(t.len(), 10);
+    let open = ObjectMesh::new("open", &v, &t).unwrap();
+    let x = Isometry3::identity();
+    for p in [
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.01, -0.02, -0.03),
+        Vector3::new(0.0, 0.0, 0.04),
+    ] {
+        let (sd, _) = open.signed_distance(&x, &p);
+        let (lo, hi) = open.distance_bounds(&x, &p);
+        assert!(lo <= sd && sd <= hi, "{p:?}: {lo} <= {sd} <= {hi}");
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 

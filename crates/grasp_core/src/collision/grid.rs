@@ -15,8 +15,12 @@
 //!   node holds no surface, so two neighbours with `u > h/2` each are on the
 //!   same side; sides are flood-filled over those links and one exact inside
 //!   test (parry's pseudo-normals) per connected component decides each.
-//!   Nodes within `h/2` of the surface keep an unknown side. A mesh that is not
-//!   oriented has no inside: every node is outside (as for the exact queries).
+//!   Nodes within `h/2` of the surface keep an unknown side. A mesh with a hole
+//!   wider than about `h` joins inside and outside in one component: eight
+//!   more tests per component (spread over it, and its deepest node) must
+//!   agree with the first, or the component's side stays unknown. A mesh that
+//!   is not oriented has no inside: every node is outside (as for the exact
+//!   queries).
 //!
 //! The signed distance `sd` is 1-Lipschitz, so each corner `n` of the cell
 //! holding `p`, at `δ = |p − n|`, bounds it: when `u(n) > δ`, `p` lies in the
@@ -46,6 +50,9 @@ const PAD_CELLS: usize = 2;
 /// component of far nodes, a few microseconds each); later components keep an
 /// unknown side, which only makes queries there fall back to exact ones.
 const MAX_SIDE_QUERIES: usize = 4096;
+/// Exact inside tests per connected component beyond its first (spread over
+/// it, and its deepest node) that must agree with the first.
+const SIDE_CHECKS: usize = 8;
 /// Subtracted from lower and added to upper bounds (m), for rounding.
 const ROUNDING: f64 = 1e-9;
 
@@ -189,6 +196,7 @@ impl DistanceGrid {
         let mut side = vec![UNKNOWN; n];
         let mut seen = vec![false; n];
         let mut queue: Vec<usize> = Vec::new();
+        let mut members: Vec<usize> = Vec::new();
         let mut queries = 0;
         let [nx, ny, nz] = self.dims;
         for start in 0..n {
@@ -210,8 +218,10 @@ impl DistanceGrid {
             seen[start] = true;
             queue.clear();
             queue.push(start);
+            members.clear();
             while let Some(at) = queue.pop() {
                 side[at] = value;
+                members.push(at);
                 let (i, j, k) = (at % nx, (at / nx) % ny, at / (nx * ny));
                 let mut visit = |next: usize| {
                     if !seen[next] && self.dist[next] > half {
@@ -236,6 +246,31 @@ impl DistanceGrid {
                 }
                 if k + 1 < nz {
                     visit(at + nx * ny);
+                }
+            }
+            // A mesh with a hole wider than the spacing joins its inside to its
+            // outside in one component, which one test would label wholesale.
+            // Test a few more members, spread over the component and its
+            // deepest node: any disagreement leaves the whole component unknown
+            // (queries there fall back to the exact ones).
+            if value != UNKNOWN && members.len() > 1 {
+                let deepest = members
+                    .iter()
+                    .copied()
+                    .max_by(|&a, &b| self.dist[a].total_cmp(&self.dist[b]))
+                    .unwrap_or(start);
+                let last = members.len() - 1;
+                let spread = (1..SIDE_CHECKS).map(|m| members[m * last / (SIDE_CHECKS - 1)]);
+                let disagree = std::iter::once(deepest).chain(spread).any(|at| {
+                    queries += 1;
+                    let (i, j, k) = (at % nx, (at / nx) % ny, at / (nx * ny));
+                    let inside = mesh.contains_local_point(to_vector(&self.node(i, j, k)));
+                    inside != (value == INSIDE)
+                });
+                if disagree {
+                    for &at in &members {
+                        side[at] = UNKNOWN;
+                    }
                 }
             }
         }
