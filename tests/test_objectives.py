@@ -81,3 +81,27 @@ def test_objective_starts_is_an_option_with_a_checked_range(dlr: pg.Hand) -> Non
     assert pg.SolveOptions(objective_starts=3).objective_starts == 3
     with pytest.raises(pg.OptionError, match="objective_starts"):
         pg.SolveOptions(objective_starts=0)
+
+
+def test_joint_margin_answers_agree_from_different_starts(dlr: pg.Hand) -> None:
+    p = pg.generate_problem(dlr, ["thumb", "index"], "pinch", seed=4)
+    opts = pg.SolveOptions(objective="joint_margin", objective_starts=6)
+    answers = []
+    for k, wiggle in enumerate((-0.05, 0.0, 0.05)):
+        joints = {
+            name: float(np.clip(v + wiggle, *dlr.joint_limits[name]))
+            for name, v in p["joints"].items()
+            if name in dlr.dof_names
+        }
+        sol = pg.solve(
+            dlr,
+            p["points"],
+            p["normals"],
+            fingers=p["fingers"],
+            seed=k,
+            options=opts,
+            initial={"wrist": p["wrist"], "joints": joints},
+        )
+        assert sol.feasible, sol.reason
+        answers.append(sol.dofs)
+    assert np.max(np.abs(np.array(answers) - answers[0])) <= 1e-3

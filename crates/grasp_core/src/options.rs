@@ -64,9 +64,12 @@ pub struct SolveOptions {
     pub refine_iterations: usize,
     /// With an objective: how many verified starts are refined before the one
     /// with the best objective is returned (the solution space can hold
-    /// several local optima). The second start is the solver's own heuristic
-    /// when the caller gave one, then random restarts. Default 1: the first
-    /// refined answer, the local optimum nearest the start (paper section 4).
+    /// several local optima). After the first, the starts do not depend on the
+    /// seed or the caller's start (the solver's own heuristic when the caller
+    /// gave one, then random ones from a fixed stream), so that calls from
+    /// different seeds or starts compare their optimum with the same others.
+    /// Default 1: the first refined answer, the local optimum nearest the
+    /// start (paper section 4).
     pub objective_starts: usize,
     /// Wall-clock budget for the whole solve; `None` for none. A budget makes
     /// the result depend on machine speed. Default `None`.

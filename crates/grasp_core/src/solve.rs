@@ -27,6 +27,8 @@ use crate::verify::{verify, Verification};
 /// generated DLR Hand II problems: 0.15 verified 83 % of first starts, 1.0 80 %,
 /// 0 (points only) 54 %.
 const FIRST_DIRECTION_WEIGHT: f64 = 0.15;
+/// Seed of the further starts of an objective solve (see [`solve`]).
+const EXPLORE_SEED: u64 = 0x0b5e_55ed;
 /// `ChaCha` stream of the restarts (see [`solve`]).
 const RESTART_STREAM: u64 = 0x5245_5354_4152_5453;
 /// Range of that weight drawn for restarts, for diversity.
@@ -174,12 +176,31 @@ pub fn solve(
     let objective = !options.objective.is_none();
     let mut optimum: Option<(Candidate, f64)> = None;
     let mut optima = 0;
+    let mut tried_heuristic = false;
+    // With the joint-margin objective: the smallest margin of the first verified answer.
+    let mut margin_floor: Option<f64> = None;
     let given = initial.dofs.is_some() || initial.wrist.is_some();
+    // Once an objective solve has its first refined answer, its further starts
+    // (`objective_starts`) come from a stream that depends on neither `seed`
+    // nor `initial`: every call compares its own optimum with the same others,
+    // so calls from different seeds or starts agree whenever one of those is
+    // the best. The first of them is the solver's own heuristic (start 0
+    // without the caller's guess) when the caller gave one.
+    let mut explore = ChaCha8Rng::seed_from_u64(EXPLORE_SEED);
+    explore.set_stream(RESTART_STREAM);
     for start in 0..=options.max_restarts {
-        // The second start of an objective solve is the solver's own heuristic
-        // (start 0 without the caller's initial guess).
-        let mut x = if objective && given && start == 1 {
-            start_state(hand, problem, &Initial::default(), 0, &layout, &mut rng)
+        let mut x = if objective && optima > 0 {
+            let heuristic = given && optima == 1 && !tried_heuristic;
+            tried_heuristic |= heuristic;
+            let index = usize::from(!heuristic);
+            start_state(
+                hand,
+                problem,
+                &Initial::default(),
+                index,
+                &layout,
+                &mut explore,
+            )
         } else {
             start_state(hand, problem, initial, start, &layout, &mut rng)
         };
@@ -187,8 +208,15 @@ pub fn solve(
         let (mut found, used) = run_start(&ctx, ws, &mut x);
         iterations += used;
         let verified = found.verification.feasible();
-        if verified && !options.objective.is_none() {
-            let (refined, used) = refine(&ctx, ws, &mut x, &found);
+        if verified && objective {
+            if margin_floor.is_none() && options.objective.joint_margin > 0.0 {
+                // The first verified answer is what the plain solve returns.
+                let m = criteria(hand, problem, &found.wrist, &found.verification);
+                margin_floor = Some(m.min_joint_margin);
+            }
+            // Each refinement keeps its own start's smallest margin: the later
+            // starts' refinements then do not depend on the caller's start.
+            let (refined, used) = refine(&ctx, ws, &mut x, &found, 0.0);
             iterations += used;
             if let Some(r) = refined {
                 found = r;
@@ -225,7 +253,12 @@ pub fn solve(
         let accepted = match accepted {
             Some(c) if objective => {
                 let value = objective_value(&ctx, ws, &c);
-                if optimum.as_ref().is_none_or(|(_, v)| value < *v) {
+                // A later start's answer nearer a limit than the first verified
+                // one is not taken (the smallest margin never drops).
+                let floor = margin_floor.unwrap_or(0.0);
+                let kept = floor <= 0.0
+                    || criteria(hand, problem, &c.wrist, &c.verification).min_joint_margin >= floor;
+                if kept && optimum.as_ref().is_none_or(|(_, v)| value < *v) {
                     optimum = Some((c, value));
                 }
                 optima += 1;

@@ -21,14 +21,15 @@ fn margin_options() -> SolveOptions {
     }
 }
 
-#[test]
-fn joint_margin_makes_different_starts_agree() {
+/// On 20 reachable DLR pinch problems, solves from five nearby starts (seeds 0-4)
+/// with `options`: every answer verifies (and passes the independent check),
+/// and its smallest margin is at least that of the same call without the
+/// objective. Returns on how many problems the five agree within 1e-3 rad.
+fn starts_agreeing(options: &SolveOptions) -> usize {
     let hand = Hand::dlr_hand2();
     let mut rng = ChaCha8Rng::seed_from_u64(17);
-    let options = margin_options();
     let mut agreeing = 0;
-    let total = 20;
-    for _ in 0..total {
+    for _ in 0..20 {
         let g = reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
         let problem = common::problem_of(&hand, &g);
         let mut plains = Vec::new();
@@ -54,7 +55,7 @@ fn joint_margin_makes_different_starts_agree() {
                 plains.push(
                     solve(&hand, &problem, &SolveOptions::default(), &initial, seed).unwrap(),
                 );
-                solve(&hand, &problem, &options, &initial, seed).unwrap()
+                solve(&hand, &problem, options, &initial, seed).unwrap()
             })
             .collect();
         assert!(
@@ -78,13 +79,30 @@ fn joint_margin_makes_different_starts_agree() {
             agreeing += 1;
         }
     }
-    // Measured: 18/20 within 1e-3 rad. In each of the other two, the starts
-    // reach two local optima of the objective (different objective values and
-    // smallest margins), both verified.
+    agreeing
+}
+
+#[test]
+fn joint_margin_makes_nearby_starts_agree() {
+    // Measured: 18/20. In each of the other two, the starts reach two local optima
+    // of the objective (different objective values and smallest margins).
+    let agreeing = starts_agreeing(&margin_options());
     assert!(
         agreeing >= 18,
-        "{agreeing}/{total} problems converged to within 1e-3 rad"
+        "{agreeing}/20 problems agree within 1e-3 rad"
     );
+}
+
+#[test]
+fn joint_margin_with_six_objective_starts_makes_every_start_agree() {
+    // The further starts do not depend on the caller's: all five calls compare
+    // their own optimum with the same five others.
+    let options = SolveOptions {
+        objective_starts: 6,
+        ..margin_options()
+    };
+    let agreeing = starts_agreeing(&options);
+    assert_eq!(agreeing, 20, "{agreeing}/20 problems agree within 1e-3 rad");
 }
 
 #[test]
