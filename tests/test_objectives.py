@@ -105,3 +105,22 @@ def test_joint_margin_answers_agree_from_different_starts(dlr: pg.Hand) -> None:
         assert sol.feasible, sol.reason
         answers.append(sol.dofs)
     assert np.max(np.abs(np.array(answers) - answers[0])) <= 1e-3
+
+
+def test_objective_solves_always_return_an_answer(dlr: pg.Hand) -> None:
+    """Was: with both objectives, a refined first answer whose smallest margin came out
+    below its start's by rounding was dropped, and the solve raised "no start was run"
+    (benchmarks/objectives.py, two-finger precision)."""
+    opts = pg.SolveOptions(objective={"joint_margin": 1.0, "force": 1.0})
+    for seed in range(100):
+        p = pg.generate_problem(dlr, ["thumb", "index"], "precision", seed=seed)
+        sol = pg.solve(
+            dlr,
+            p["points"],
+            p["normals"],
+            fingers=p["fingers"],
+            grasp="precision",
+            seed=seed,
+            options=opts,
+        )
+        assert sol.feasible, (seed, sol.reason)

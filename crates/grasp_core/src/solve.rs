@@ -27,6 +27,9 @@ use crate::verify::{verify, Verification};
 /// generated DLR Hand II problems: 0.15 verified 83 % of first starts, 1.0 80 %,
 /// 0 (points only) 54 %.
 const FIRST_DIRECTION_WEIGHT: f64 = 0.15;
+/// Rounding allowed when a later start's smallest margin is compared with the
+/// first verified answer's (normalised).
+const MARGIN_SLACK: f64 = 1e-12;
 /// Seed of the further starts of an objective solve (see [`solve`]).
 const EXPLORE_SEED: u64 = 0x0b5e_55ed;
 /// `ChaCha` stream of the restarts (see [`solve`]).
@@ -255,9 +258,12 @@ pub fn solve(
                 let value = objective_value(&ctx, ws, &c);
                 // A later start's answer nearer a limit than the first verified
                 // one is not taken (the smallest margin never drops).
+                // The first is always taken: its refinement kept its margin.
                 let floor = margin_floor.unwrap_or(0.0);
-                let kept = floor <= 0.0
-                    || criteria(hand, problem, &c.wrist, &c.verification).min_joint_margin >= floor;
+                let kept = optima == 0
+                    || floor <= 0.0
+                    || criteria(hand, problem, &c.wrist, &c.verification).min_joint_margin
+                        >= floor - MARGIN_SLACK;
                 if kept && optimum.as_ref().is_none_or(|(_, v)| value < *v) {
                     optimum = Some((c, value));
                 }
