@@ -27,6 +27,9 @@ use crate::verify::{verify, Verification};
 /// generated DLR Hand II problems: 0.15 verified 83 % of first starts, 1.0 80 %,
 /// 0 (points only) 54 %.
 const FIRST_DIRECTION_WEIGHT: f64 = 0.15;
+/// Least equality and collision weight of a repair (the weights of the stage
+/// where the start verified, when larger).
+const REPAIR_PENALTY_FLOOR: f64 = 1.0;
 /// Rounding allowed when a later start's smallest margin is compared with the
 /// first verified answer's (normalised).
 const MARGIN_SLACK: f64 = 1e-12;
@@ -425,10 +428,10 @@ fn repair(
 ) -> (Option<Candidate>, usize) {
     let options = ctx.options;
     let mut weights = Weights {
-        equality: from.penalty.max(options.penalty_initial),
+        equality: from.penalty.max(REPAIR_PENALTY_FLOOR),
         sharpness: from.sharpness.max(options.sharpness_initial),
         objective: Objective::default(),
-        collision: from.penalty.max(options.penalty_initial),
+        collision: from.penalty.max(REPAIR_PENALTY_FLOOR),
         variable_bounds: true,
     };
     let mut lambda = options.lambda_initial;
