@@ -38,65 +38,60 @@ def main() -> None:
     hand = pg.Hand.dlr_hand2()
     print("| fingers | grasp | objective | verified | median ms | min margin | weakest force N |")
     print("|---|---|---|---|---|---|---|")
-    for fingers in (["thumb", "index"], ["thumb", "index", "middle", "ring"]):
-        for grasp in ("pinch", "precision"):
-            problems = [
-                pg.generate_problem(hand, fingers, grasp, seed=s) for s in range(args.count)
-            ]
-            for name, objective in OBJECTIVES.items():
-                options = None if objective is None else pg.SolveOptions(objective=objective)
-                times, margins, forces, verified = [], [], [], 0
-                for seed, p in enumerate(problems):
-                    t0 = time.perf_counter()
-                    sol = pg.solve(
-                        hand,
-                        p["points"],
-                        p["normals"],
-                        fingers=fingers,
-                        grasp=grasp,
-                        seed=seed,
-                        options=options,
-                    )
-                    times.append(time.perf_counter() - t0)
-                    verified += sol.feasible
-                    margins.append(sol.criteria["min_joint_margin"])
-                    forces.append(min(sol.criteria["max_normal_force"]))
-                print(
-                    f"| {len(fingers)} | {grasp} | {name} | {verified}/{args.count} "
-                    f"| {1e3 * statistics.median(times):.3f} | {statistics.mean(margins):.3f} "
-                    f"| {statistics.median(forces):.1f} |",
-                    flush=True,
-                )
+    for fingers, grasp, problems in _cases(hand, args.count):
+        for name, objective in OBJECTIVES.items():
+            options = None if objective is None else pg.SolveOptions(objective=objective)
+            times, margins, forces, verified = [], [], [], 0
+            for seed, p in enumerate(problems):
+                sol, seconds = _timed_solve(hand, p, grasp, seed, options=options)
+                times.append(seconds)
+                verified += sol.feasible
+                margins.append(sol.criteria["min_joint_margin"])
+                forces.append(min(sol.criteria["max_normal_force"]))
+            print(
+                f"| {len(fingers)} | {grasp} | {name} | {verified}/{args.count} "
+                f"| {1e3 * statistics.median(times):.3f} | {statistics.mean(margins):.3f} "
+                f"| {statistics.median(forces):.1f} |",
+                flush=True,
+            )
     print()
     print("| fingers | grasp | wrist | verified | wrist inside | median ms |")
     print("|---|---|---|---|---|---|")
+    for fingers, grasp, problems in _cases(hand, args.count):
+        for name in WRIST_CASES:
+            times, verified, inside = [], 0, 0
+            for seed, p in enumerate(problems):
+                kwargs, check = _wrist_case(name, p["wrist"])
+                sol, seconds = _timed_solve(hand, p, grasp, seed, **kwargs)
+                times.append(seconds)
+                verified += sol.feasible
+                inside += sol.feasible and check(sol.wrist)
+            print(
+                f"| {len(fingers)} | {grasp} | {name} | {verified}/{args.count} "
+                f"| {inside}/{args.count} | {1e3 * statistics.median(times):.3f} |",
+                flush=True,
+            )
+
+
+def _cases(hand: pg.Hand, count: int) -> list[tuple[list[str], str, list[dict[str, Any]]]]:
+    """Two and four fingers, pinch and precision: ``count`` generated problems each."""
+    out = []
     for fingers in (["thumb", "index"], ["thumb", "index", "middle", "ring"]):
         for grasp in ("pinch", "precision"):
-            problems = [
-                pg.generate_problem(hand, fingers, grasp, seed=s) for s in range(args.count)
-            ]
-            for name in WRIST_CASES:
-                times, verified, inside = [], 0, 0
-                for seed, p in enumerate(problems):
-                    kwargs, check = _wrist_case(name, p["wrist"])
-                    t0 = time.perf_counter()
-                    sol = pg.solve(
-                        hand,
-                        p["points"],
-                        p["normals"],
-                        fingers=fingers,
-                        grasp=grasp,
-                        seed=seed,
-                        **kwargs,
-                    )
-                    times.append(time.perf_counter() - t0)
-                    verified += sol.feasible
-                    inside += sol.feasible and check(sol.wrist)
-                print(
-                    f"| {len(fingers)} | {grasp} | {name} | {verified}/{args.count} "
-                    f"| {inside}/{args.count} | {1e3 * statistics.median(times):.3f} |",
-                    flush=True,
-                )
+            problems = [pg.generate_problem(hand, fingers, grasp, seed=s) for s in range(count)]
+            out.append((fingers, grasp, problems))
+    return out
+
+
+def _timed_solve(
+    hand: pg.Hand, p: dict[str, Any], grasp: str, seed: int, **kwargs: Any
+) -> tuple[pg.Solution, float]:
+    """Solve problem ``p``; the solution and the wall time in seconds."""
+    t0 = time.perf_counter()
+    sol = pg.solve(
+        hand, p["points"], p["normals"], fingers=p["fingers"], grasp=grasp, seed=seed, **kwargs
+    )
+    return sol, time.perf_counter() - t0
 
 
 WRIST_CASES = ("free", "box ±1 cm", "palm normal ≤ 20°", "fixed")

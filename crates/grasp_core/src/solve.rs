@@ -296,18 +296,10 @@ pub fn solve(
             } else {
                 Termination::RestartsExhausted
             };
-            if let Some((c, _)) = optimum.take() {
-                return Ok(finish(
-                    hand,
-                    problem,
-                    c,
-                    Termination::Verified,
-                    iterations,
-                    start,
-                ));
-            }
-            // A verified answer that collides beats one that does not verify.
-            if let Some((c, _)) = colliding.take() {
+            // The best refined answer so far, else a verified answer that
+            // collides: either beats one that does not verify.
+            let verified = optimum.take().or_else(|| colliding.take());
+            if let Some((c, _)) = verified {
                 return Ok(finish(
                     hand,
                     problem,
