@@ -316,14 +316,8 @@ pub(crate) fn penetration_beyond(
     if deepest.is_some() {
         return deepest;
     }
-    let search = near_surface_box(
-        &shape.shape.compute_local_aabb(),
-        &x_os,
-        object,
-        0.0,
-        exclusion_in(&x_ow, exclude),
-    )?;
-    // Samples the grid leaves open: exact signed distances.
+    // Samples the grid leaves open: exact signed distances (before the cell
+    // search, which a penetrating sample makes unnecessary).
     for &(c_l, rho) in shape.samples.iter().filter(|_| undecided) {
         let c_w = (x_link * Point3::from(c_l)).coords;
         if exclude.is_some_and(|(c, r)| (c_w - c).norm() < r) {
@@ -343,6 +337,13 @@ pub(crate) fn penetration_beyond(
     if deepest.is_some() {
         return deepest;
     }
+    let search = near_surface_box(
+        &shape.shape.compute_local_aabb(),
+        &x_os,
+        object,
+        0.0,
+        exclusion_in(&x_ow, exclude),
+    )?;
     exact_depth_beyond(
         &*shape.shape,
         &x_ws,
