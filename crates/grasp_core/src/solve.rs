@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::collision::{check_collisions, CollisionScene};
 use crate::error::{Error, Result};
 use crate::hand::Hand;
-use crate::initial::{random_configuration, rigid_fit, unit};
+use crate::initial::{lerp, random_configuration, rigid_fit, unit};
 use crate::lm::{run_stage, Context, LmWorkspace, StageEnd};
 use crate::objectives::{criteria, Objective};
 use crate::options::SolveOptions;
@@ -27,6 +27,12 @@ use crate::verify::{verify, Verification};
 /// generated DLR Hand II problems: 0.15 verified 83 % of first starts, 1.0 80 %,
 /// 0 (points only) 54 %.
 const FIRST_DIRECTION_WEIGHT: f64 = 0.15;
+/// The second start's joints sit at this fraction of their ranges (from the
+/// lower limit): a more open hand than mid range. On 1500 generated DLR Hand II
+/// four-finger pinches (seeds 40 000 on) the share verified within two starts
+/// rose from 0.896 (a random second start) to 0.926, and the 90th percentile of
+/// LM iterations fell from 96 to 69; the other test hands stayed within ±0.01.
+const OPEN_HAND_FRACTION: f64 = 0.35;
 /// Least equality and collision weight of a repair (the weights of the stage
 /// where the start verified, when larger).
 const REPAIR_PENALTY_FLOOR: f64 = 1.0;
@@ -154,7 +160,7 @@ pub fn solve(
     };
     if let Some(certificate) = certificate {
         // Report the start configuration and the certificate; no iteration can help.
-        let x = start_state(hand, problem, initial, 0, &layout, &mut rng);
+        let x = start_state(hand, problem, initial, StartKind::Given, &layout, &mut rng);
         let verification = verify(hand, problem, &x.wrist, &x.q, options);
         let violation = verification.violation(options);
         let start = Candidate {
@@ -198,17 +204,28 @@ pub fn solve(
         let mut x = if objective && optima > 0 {
             let heuristic = given && optima == 1 && !tried_heuristic;
             tried_heuristic |= heuristic;
-            let index = usize::from(!heuristic);
+            let kind = if heuristic {
+                StartKind::Given
+            } else {
+                StartKind::Random
+            };
             start_state(
                 hand,
                 problem,
                 &Initial::default(),
-                index,
+                kind,
                 &layout,
                 &mut explore,
             )
         } else {
-            start_state(hand, problem, initial, start, &layout, &mut rng)
+            start_state(
+                hand,
+                problem,
+                initial,
+                StartKind::of(start),
+                &layout,
+                &mut rng,
+            )
         };
         let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
         let (mut found, used) = run_start(&ctx, ws, &mut x);
@@ -470,23 +487,56 @@ fn repair(
     (candidate, used)
 }
 
-/// The state of start number `start`: the caller's or mid-range for the first,
-/// random joints for the others; the wrist fixed, given, or rigidly fitted.
+/// How a start's joints are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum StartKind {
+    /// The caller's joints (and wrist), else mid range.
+    Given,
+    /// An open hand: every bounded DOF at [`OPEN_HAND_FRACTION`] of its range.
+    OpenHand,
+    /// Random joints in the central 80 % of each range.
+    Random,
+}
+
+impl StartKind {
+    /// The kind of start number `start` of a solve: the caller's, then an
+    /// open hand, then random ones.
+    fn of(start: usize) -> Self {
+        match start {
+            0 => Self::Given,
+            1 => Self::OpenHand,
+            _ => Self::Random,
+        }
+    }
+}
+
+/// The state of a start of `kind`; the wrist fixed, given (for
+/// [`StartKind::Given`]), or rigidly fitted to the contacts.
 fn start_state(
     hand: &Hand,
     problem: &GraspProblem,
     initial: &Initial,
-    start: usize,
+    kind: StartKind,
     layout: &Layout,
     rng: &mut ChaCha8Rng,
 ) -> State {
-    let mut q = if start == 0 {
-        initial
+    let mut q = match kind {
+        StartKind::Given => initial
             .dofs
             .clone()
-            .unwrap_or_else(|| hand.mid_configuration())
-    } else {
-        random_configuration(hand, rng)
+            .unwrap_or_else(|| hand.mid_configuration()),
+        StartKind::OpenHand => hand
+            .dofs
+            .iter()
+            .map(|d| {
+                if d.lower.is_finite() && d.upper.is_finite() {
+                    lerp(d.lower, d.upper, OPEN_HAND_FRACTION)
+                } else {
+                    0.0
+                }
+            })
+            .collect(),
+        StartKind::Random => random_configuration(hand, rng),
     };
     for (v, (frozen, value)) in q
         .iter_mut()
@@ -496,14 +546,14 @@ fn start_state(
             *v = *value;
         }
     }
-    let weight = if start == 0 {
-        FIRST_DIRECTION_WEIGHT
-    } else {
+    let weight = if kind == StartKind::Random {
         let (lo, hi) = RESTART_DIRECTION_WEIGHTS;
         lo + (hi - lo) * unit(rng)
+    } else {
+        FIRST_DIRECTION_WEIGHT
     };
-    let wrist = match (problem.fixed_wrist, initial.wrist, start) {
-        (Some(w), _, _) | (None, Some(w), 0) => w,
+    let wrist = match (problem.fixed_wrist, initial.wrist, kind) {
+        (Some(w), _, _) | (None, Some(w), StartKind::Given) => w,
         _ => rigid_fit(hand, problem, &q, weight),
     };
     let slides = problem
