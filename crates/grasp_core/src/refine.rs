@@ -11,8 +11,7 @@
 //! wrist limits), `h` the contact equalities in units of their tolerances
 //! (position, and the pad's orientation), and the box the joint and slide
 //! limits. With the joint-margin objective the joint ranges are shrunk at both
-//! ends by the start's smallest normalised margin `m₀` (or the solve's floor,
-//! that of its first verified answer, when larger), so that the answer's
+//! ends by the start's smallest normalised margin `m₀`, so that the answer's
 //! smallest margin is never below it: the cost `Σ d⁸` is a smooth
 //! stand-in for the smallest margin, and could otherwise trade the worst
 //! joint for the others. It is sequential quadratic programming on the
@@ -118,14 +117,13 @@ struct Gram {
 
 /// Refines the verified candidate `base`; returns the best verified point found
 /// (`None` when none improved on `base`) and the residual evaluations used.
-/// With the joint-margin objective every joint keeps at least `floor` (and at
-/// least `base`'s smallest margin) of its range from its limits.
+/// With the joint-margin objective every joint keeps at least `base`'s
+/// smallest margin of its range from its limits.
 pub(crate) fn refine(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,
     x: &mut State,
     base: &Candidate,
-    floor: f64,
 ) -> (Option<Candidate>, usize) {
     let options = ctx.options;
     x.wrist = base.wrist;
@@ -146,7 +144,6 @@ pub(crate) fn refine(
     let keep = if options.objective.joint_margin > 0.0 {
         criteria(ctx.hand, ctx.problem, &base.wrist, &base.verification)
             .min_joint_margin
-            .max(floor)
             .clamp(0.0, KEEP_MAX)
     } else {
         0.0

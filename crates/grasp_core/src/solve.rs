@@ -1,6 +1,9 @@
 //! The solve: penalty continuation (`pᵉ, pᵇ → ∞`, paper section 3.3) around
-//! Levenberg-Marquardt, from a rigid-fit or given start, with seeded restarts,
-//! stopping as soon as a configuration verifies.
+//! Levenberg-Marquardt, stopping as soon as a configuration verifies. The
+//! starts: the caller's (or the mid-range hand rigidly fitted to the
+//! contacts), then an open hand fitted the same way, then seeded random ones.
+//! With a secondary objective each verified start is refined
+//! ([`crate::refine`]) and `objective_starts` of them are compared.
 
 use std::time::Instant;
 
@@ -239,7 +242,7 @@ pub fn solve(
             }
             // Each refinement keeps its own start's smallest margin: the later
             // starts' refinements then do not depend on the caller's start.
-            let (refined, used) = refine(&ctx, ws, &mut x, &found, 0.0);
+            let (refined, used) = refine(&ctx, ws, &mut x, &found);
             iterations += used;
             if let Some(r) = refined {
                 found = r;
