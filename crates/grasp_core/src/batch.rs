@@ -9,7 +9,7 @@
 //! approach cone, held joints, rest posture) are set for every problem in
 //! [`BatchOptions`]; a fixed wrist or a wrist box of one [`BatchProblem`]
 //! replaces the shared one for that problem (objects placed at different poses).
-//! Each problem is built exactly as a single [`solve`] would build it, so
+//! Each problem is built exactly as a single [`solve()`] would build it, so
 //! problem `i` of a batch gives the answer of `solve` with seed `seed + i`.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -117,7 +117,7 @@ impl BatchOptions<'_> {
         Ok(())
     }
 
-    /// Problem `p` as [`solve`] receives it: the contacts, then the fixed wrist,
+    /// Problem `p` as [`solve()`] receives it: the contacts, then the fixed wrist,
     /// wrist box, approach cone, held joints, rest posture and obstacles.
     fn problem(&self, hand: &Hand, p: &BatchProblem) -> Result<GraspProblem> {
         let names: Vec<&str> = p.fingers.iter().map(String::as_str).collect();

@@ -6,7 +6,7 @@
 //!
 //! Given a [`Hand`] (a URDF kinematic tree plus a [`FingerSpec`] per finger)
 //! and a [`GraspProblem`] (contact points and outward normals in the world
-//! frame, a finger and a [`GraspType`] per contact), [`solve`] finds the wrist
+//! frame, a finger and a [`GraspType`] per contact), [`solve()`] finds the wrist
 //! pose `X_WH` (world ← URDF root link) and every joint value that realise the
 //! grasp, or reports the best configuration found and why it fails.
 //!

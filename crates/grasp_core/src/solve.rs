@@ -42,9 +42,9 @@ const REPAIR_PENALTY_FLOOR: f64 = 1.0;
 /// Rounding allowed when a later start's smallest margin is compared with the
 /// first verified answer's (normalised).
 const MARGIN_SLACK: f64 = 1e-12;
-/// Seed of the further starts of an objective solve (see [`solve`]).
+/// Seed of the further starts of an objective solve (see [`solve()`]).
 const EXPLORE_SEED: u64 = 0x0b5e_55ed;
-/// `ChaCha` stream of the restarts (see [`solve`]).
+/// `ChaCha` stream of the restarts (see [`solve()`]).
 const RESTART_STREAM: u64 = 0x5245_5354_4152_5453;
 /// Range of that weight drawn for restarts, for diversity.
 const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
