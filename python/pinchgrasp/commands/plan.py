@@ -88,11 +88,15 @@ def run(args: argparse.Namespace) -> int:
     for g in result.grasps:
         sol = g.solution
         margin = sol.criteria.get("min_joint_margin", float("nan"))
-        collision = {True: "free", False: "COLLIDES", None: "unchecked"}[g.collision_free]
+        collision = {
+            True: "collision-free",
+            False: "colliding",
+            None: "collisions unchecked",
+        }[g.collision_free]
         print(
             f"  #{g.rank + 1}: quality {g.quality:.4f}, max error "
             f"{sol.max_position_error * 1e3:.3f} mm, min joint margin {margin:.3f}, "
-            f"collision {collision}, candidate {g.candidate}"
+            f"{collision}, candidate {g.candidate}"
         )
     if args.out:
         write_json(
