@@ -10,12 +10,16 @@
 //! (`Weights::variable_bounds = false`) and keeps each unknown `x_v` in its box
 //! `[lo_v, hi_v]` itself:
 //!
-//! * **pinning**: an unknown on a bound whose step would leave the box gets the
-//!   identity as its row and column of the normal matrix and 0 as its
-//!   right-hand side, so its step component is 0; the step is solved again
-//!   until no unknown on a bound leaves its box (at most once per unknown);
-//! * **clamping**: every trial point is put back into the boxes (a projected
-//!   search), which only moves unknowns that overshoot a bound.
+//! * **active set**: an unknown on a bound whose descent direction `−∇L` leads
+//!   out of its box (the bound's multiplier is positive) is *pinned*: it gets
+//!   the identity as its row and column of the normal matrix and 0 as its
+//!   right-hand side, so its step component is 0. Any other unknown on a bound
+//!   whose solved step would still leave the box is pinned too, and the step
+//!   solved again (at most once per unknown);
+//! * **ratio test**: a step is shortened to stop at the first bound it meets,
+//!   where that unknown is on its bound for the next step;
+//! * **clamping**: every trial point is put back into the boxes, which only
+//!   moves unknowns that overshoot a bound by rounding or in the projection.
 //!
 //! The boxes are those of [`Layout::variable_boxes`]: DOF and mimic-joint
 //! limits (rad or m), optionally moved inwards by a normalised margin, and
