@@ -297,7 +297,18 @@ pub fn solve(
             }
             other => other,
         };
-        if let Some(c) = accepted {
+        let out_of_time = options
+            .time_budget
+            .is_some_and(|budget| started.elapsed() >= budget);
+        let last = out_of_time || start == options.max_restarts;
+        // On the last start: the best refined answer so far, else a verified
+        // answer that collides; either beats one that does not verify.
+        let verified = accepted.or_else(|| {
+            last.then(|| optimum.take().or_else(|| colliding.take()))
+                .flatten()
+                .map(|(c, _)| c)
+        });
+        if let Some(c) = verified {
             return Ok(finish(
                 hand,
                 problem,
@@ -307,28 +318,12 @@ pub fn solve(
                 start,
             ));
         }
-        let out_of_time = options
-            .time_budget
-            .is_some_and(|budget| started.elapsed() >= budget);
-        if out_of_time || start == options.max_restarts {
+        if last {
             let termination = if out_of_time {
                 Termination::TimeBudget
             } else {
                 Termination::RestartsExhausted
             };
-            // The best refined answer so far, else a verified answer that
-            // collides: either beats one that does not verify.
-            let verified = optimum.take().or_else(|| colliding.take());
-            if let Some((c, _)) = verified {
-                return Ok(finish(
-                    hand,
-                    problem,
-                    c,
-                    Termination::Verified,
-                    iterations,
-                    start,
-                ));
-            }
             if let Some(b) = best.take() {
                 return Ok(finish(hand, problem, b, termination, iterations, start));
             }
