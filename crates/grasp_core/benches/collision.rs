@@ -116,11 +116,13 @@ fn collisions(c: &mut Criterion) {
     ] {
         let report = sol.collisions.clone().unwrap_or_default();
         eprintln!(
-            "{}: {label}: feasible {}, collision-free {}, {} hits",
+            "{}: {label}: feasible {}, collision-free {}, {} hits, {} LM iterations, {} restarts",
             mesh.name(),
             sol.feasible,
             report.collision_free(),
-            report.hits.len()
+            report.hits.len(),
+            sol.iterations,
+            sol.restarts
         );
         let sc = scene(false);
         c.bench_function(&format!("collision/full_hand_check_16k/{label}"), |b| {

@@ -1,34 +1,46 @@
-//! Collision avoidance inside the solve: a penalty residual per hand shape and
-//! obstacle on the signed distance `d` from parry's contact query,
+//! Collision avoidance inside the solve: a penalty residual per surface probe
+//! of a hand shape (`probes.rs`) closer than the clearance margin `m` to an
+//! obstacle, on the object's signed distance field `f` (`field.rs`, trilinear
+//! on the distance grid's lattice, object frame):
 //!
 //! ```text
-//! r = √w (m − d) / tol_pos      when d < m   (m: the clearance margin)
-//! ∂r/∂x = √w nᵀ ∂p/∂x / tol_pos
+//! r = √w (m − f(p)) / tol_pos      when f(p) < m
+//! ∂r/∂x = −√w ∇f(p)ᵀ ∂p/∂x / tol_pos
 //! ```
 //!
-//! where `p` is the witness point on the hand shape and `n` the unit normal
-//! from the shape towards the object (moving `p` along `n` shrinks `d` by as
-//! much). `∂p/∂x` is the point Jacobian of the link carrying the shape: the
-//! wrist (`∂p/∂δt = I`, `∂p/∂δω = −[p − t]×`) and the joints between the root
-//! and the link (`a × (p − o)` per revolute, `a` per prismatic joint, times the
-//! mimic multiplier). Rows stay inside the normal matrix's envelope: a link
-//! moved by DOF of two contacts' fingers at once (which no hand here has) is
-//! left out of the avoidance and only checked.
+//! with `p` the probe in the world and `∇f` turned into the world. `∂p/∂x` is
+//! the point Jacobian of the link carrying the shape: the wrist (`∂p/∂δt = I`,
+//! `∂p/∂δω = −[p − t]×`) and the joints between the root and the link
+//! (`a × (p − o)` per revolute, `a` per prismatic joint, times the mimic
+//! multiplier). A shape whose bounding sphere the distance grid proves more
+//! than `m` outside the object adds nothing; probes on a distal link within the
+//! contact region of its intended contact are left out. Each row costs eight
+//! loads of the field instead of a BVH query, so an evaluation with avoidance
+//! costs a few microseconds more than one without; the field is an estimate
+//! (within about a grid spacing of the true distance), and the check after the
+//! solve decides. Rows stay inside the normal matrix's envelope: a link moved
+//! by DOF of two contacts' fingers at once (which no hand here has) is left out
+//! of the avoidance and only checked.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use super::convert::{from_vector, to_vector};
 
 use super::check::contact_exclusion;
-use super::query::{penetration_witnesses, MeshHit};
 use super::scene::CollisionScene;
 use crate::hand::Hand;
 use crate::problem::GraspProblem;
 use crate::residuals::{add_row, NormalEquations, WRIST_VARS};
 
-/// Whether the avoidance rows also push out object vertices inside hand
-/// shapes (the check always looks at them). Without them an evaluation costs
-/// about a third, but on YCB mug pinches no colliding answer was repaired
-/// (0 of 8, against 3 of 8 with them).
-const AVOID_WITH_VERTICES: bool = true;
+/// Weight of one object probe's row relative to the contact rows' (a shape
+/// near the surface has tens of probes in reach). On 32 thumb-index pinches of
+/// the YCB mug, collision-free answers: 3 at 3, 10 at 1, 16 at 0.3, 14 at 0.1
+/// and at 0.03.
+const PROBE_WEIGHT: f64 = 0.3;
+
+/// The avoidance rows aim for the clearance margin plus this many grid
+/// spacings: the field is within about a spacing of the true distance.
+const FIELD_ALLOWANCE: f64 = 1.0;
 
 /// Which variables move each link, for the avoidance rows of one solve.
 #[derive(Debug, Clone)]
@@ -39,6 +51,21 @@ pub(crate) struct AvoidanceLayout {
     /// would leave the envelope (or it has no shape).
     link_vars: Vec<Option<Vec<(usize, usize)>>>,
     wrist_var: Option<usize>,
+    /// Ordered pairs of links tested against each other, with what moves the
+    /// first relative to the second.
+    self_pairs: Vec<SelfPair>,
+}
+
+/// Link `a`'s probes against link `b`'s shapes: the rows move `a` by the
+/// joints on its path from the root that are not on `b`'s (the wrist and
+/// shared joints move both alike), and `b`'s rows of the reversed pair move
+/// `b`; the cross terms are left out of each row's Jacobian.
+#[derive(Debug, Clone)]
+struct SelfPair {
+    a: usize,
+    b: usize,
+    joints: Vec<usize>,
+    vars: Vec<(usize, usize)>,
 }
 
 impl AvoidanceLayout {
@@ -84,10 +111,44 @@ impl AvoidanceLayout {
             }
             link_joints[link] = joints;
         }
+        let mut self_pairs = Vec::new();
+        let model = &scene.model;
+        for a in (0..n_links).filter(|_| scene.settings.self_collision) {
+            for b in 0..n_links {
+                if a == b
+                    || model.is_disabled(a, b)
+                    || model.link_shapes(a).is_empty()
+                    || model.link_shapes(b).is_empty()
+                {
+                    continue;
+                }
+                let joints: Vec<usize> = link_joints[a]
+                    .iter()
+                    .copied()
+                    .filter(|j| !link_joints[b].contains(j))
+                    .collect();
+                let mut vars: Vec<(usize, usize)> = joints
+                    .iter()
+                    .filter_map(|&j| hand.joints()[j].coupling.map(|c| c.dof))
+                    .filter(|&d| !frozen[d])
+                    .map(|d| (d, dof_var[d]))
+                    .collect();
+                vars.sort_unstable_by_key(|&(_, v)| v);
+                vars.dedup();
+                let inside = vars
+                    .iter()
+                    .enumerate()
+                    .all(|(i, &(_, b))| vars[..i].iter().all(|&(_, a)| first[b] <= a));
+                if inside && !vars.is_empty() {
+                    self_pairs.push(SelfPair { a, b, joints, vars });
+                }
+            }
+        }
         Self {
             link_joints,
             link_vars,
             wrist_var,
+            self_pairs,
         }
     }
 }
@@ -96,10 +157,14 @@ impl AvoidanceLayout {
 #[derive(Debug, Default)]
 pub(crate) struct AvoidanceBuffers {
     x_wl: Vec<Isometry3<f64>>,
+    /// Per joint: its axis and a point on it, world frame (m).
+    axis_w: Vec<(Vector3<f64>, Vector3<f64>)>,
     grad: Vec<f64>,
     cols: Vec<usize>,
     vals: Vec<f64>,
-    hits: Vec<MeshHit>,
+    /// The current cluster's row: `Σ rᵢ Jᵢ` over its probes, and `Σ rᵢ²`.
+    sum_rj: Vec<f64>,
+    sum_r2: f64,
 }
 
 /// Adds the avoidance rows at wrist `X_WH` and DOF `q` into `out`, with
@@ -116,7 +181,6 @@ pub(crate) fn add_avoidance_rows(
     buffers: &mut AvoidanceBuffers,
     out: &mut NormalEquations,
 ) -> f64 {
-    let n = out.jtr.len();
     let settings = scene.settings;
     let model = &scene.model;
     buffers.x_wl.clear();
@@ -124,66 +188,201 @@ pub(crate) fn add_avoidance_rows(
     for j in hand.joints() {
         buffers.x_wl[j.child_link] = buffers.x_wl[j.parent_link] * j.origin * j.motion(j.value(q));
     }
+    buffers.axis_w.clear();
+    for j in hand.joints() {
+        let frame = buffers.x_wl[j.parent_link] * j.origin;
+        buffers.axis_w.push((
+            frame.rotation * j.axis.into_inner(),
+            frame.translation.vector,
+        ));
+    }
     buffers.grad.resize(hand.n_dofs(), 0.0);
     let t_w = x_wh.translation.vector;
     let mut cost = 0.0;
     for (link, vars) in layout.link_vars.iter().enumerate() {
         let Some(vars) = vars else { continue };
         let exclude = contact_exclusion(hand, &problem.contacts, link, settings.contact_region);
+        let x_wlink = buffers.x_wl[link];
         for obstacle in &scene.obstacles {
+            let x_ow = obstacle.pose.inverse();
+            let x_ol = x_ow * x_wlink;
+            let (r_ol, t_ol) = (x_ol.rotation.to_rotation_matrix(), x_ol.translation.vector);
+            let exclude_o = exclude.map(|(c, r)| ((x_ow * Point3::from(c)).coords, r * r));
+            let (grid, field) = (obstacle.mesh.grid(), obstacle.mesh.field());
+            let margin = settings.margin + FIELD_ALLOWANCE * grid.spacing();
             for &s in model.link_shapes(link) {
                 let shape = &model.shapes()[s];
-                buffers.hits.clear();
-                penetration_witnesses(
-                    shape,
-                    &buffers.x_wl,
-                    &obstacle.mesh,
-                    &obstacle.pose,
-                    settings.margin,
-                    exclude,
-                    AVOID_WITH_VERTICES,
-                    &mut buffers.hits,
-                );
-                for hi in 0..buffers.hits.len() {
-                    let hit = buffers.hits[hi];
-                    let r = sw * (settings.margin - hit.dist);
-                    let (p, nrm) = (hit.point, hit.normal);
-                    for &(d, _) in vars {
-                        buffers.grad[d] = 0.0;
+                let (centre, radius) = shape.ball;
+                if grid.lower_exceeds(&(r_ol * centre + t_ol), radius + margin) {
+                    continue;
+                }
+                let probes = &shape.probes;
+                for (centre, radius, range) in &probes.clusters {
+                    if grid.lower_exceeds(&(r_ol * centre + t_ol), radius + margin) {
+                        continue;
                     }
-                    for &j in &layout.link_joints[link] {
-                        let joint = &hand.joints()[j];
-                        let Some(c) = joint.coupling else { continue };
-                        let frame = buffers.x_wl[joint.parent_link] * joint.origin;
-                        let axis = frame.rotation * joint.axis.into_inner();
-                        let dp: Vector3<f64> = if joint.is_rotational() {
-                            axis.cross(&(p - frame.translation.vector))
-                        } else {
-                            axis
+                    for probe in &probes.points[range.clone()] {
+                        let p_o = r_ol * probe + t_ol;
+                        if exclude_o.is_some_and(|(c, r2)| (p_o - c).norm_squared() < r2) {
+                            continue;
+                        }
+                        let Some((f, grad_o)) = field.sample(&p_o) else {
+                            continue;
                         };
-                        buffers.grad[c.dof] += c.multiplier * nrm.dot(&dp);
-                    }
-                    buffers.cols.clear();
-                    buffers.vals.clear();
-                    for &(d, v) in vars {
-                        buffers.cols.push(v);
-                        buffers.vals.push(sw * buffers.grad[d]);
-                    }
-                    if let Some(w) = layout.wrist_var {
-                        let rot = (p - t_w).cross(&nrm);
-                        for k in 0..3 {
-                            buffers.cols.push(w + k);
-                            buffers.vals.push(sw * nrm[k]);
+                        if f >= margin {
+                            continue;
                         }
-                        for k in 0..3 {
-                            buffers.cols.push(w + 3 + k);
-                            buffers.vals.push(sw * rot[k]);
-                        }
+                        // Moving p along nrm = −∇f lowers f: r grows by sw·nrm·dp.
+                        let nrm = -(obstacle.pose.rotation * grad_o);
+                        let p = (obstacle.pose * Point3::from(p_o)).coords;
+                        let row = Row {
+                            p,
+                            nrm,
+                            r: sw * PROBE_WEIGHT * (margin - f),
+                        };
+                        accumulate_probe(
+                            hand,
+                            &layout.link_joints[link],
+                            vars,
+                            layout.wrist_var.map(|w| (w, t_w)),
+                            &row,
+                            sw * PROBE_WEIGHT,
+                            buffers,
+                        );
                     }
-                    cost += add_row(out, n, &buffers.cols, &buffers.vals, r);
+                    cost += flush_cluster(buffers, out);
                 }
             }
         }
     }
+    let margin = settings.margin;
+    for pair in &layout.self_pairs {
+        let (xa, xb) = (buffers.x_wl[pair.a], buffers.x_wl[pair.b]);
+        for &sb in model.link_shapes(pair.b) {
+            let shape_b = &model.shapes()[sb];
+            let x_wsb = xb * shape_b.parry_origin;
+            let (centre_b, radius_b) = shape_b.ball;
+            let centre_b = (xb * Point3::from(centre_b)).coords;
+            for &sa in model.link_shapes(pair.a) {
+                let shape_a = &model.shapes()[sa];
+                let (centre_a, radius_a) = shape_a.ball;
+                let reach = radius_b + margin;
+                if ((xa * Point3::from(centre_a)).coords - centre_b).norm() > radius_a + reach {
+                    continue;
+                }
+                for (centre, radius, range) in &shape_a.probes.clusters {
+                    let c_w = (xa * Point3::from(*centre)).coords;
+                    if (c_w - centre_b).norm() > radius + reach {
+                        continue;
+                    }
+                    for probe in &shape_a.probes.points[range.clone()] {
+                        let p = (xa * Point3::from(*probe)).coords;
+                        let local = x_wsb.inverse_transform_point(&Point3::from(p)).coords;
+                        let proj = shape_b.shape.project_local_point(to_vector(&local), false);
+                        let offset = local - from_vector(proj.point);
+                        let d = offset.norm();
+                        if d < 1e-12 || (!proj.is_inside && d >= margin) {
+                            continue;
+                        }
+                        // Outward normal of b at the probe; the signed distance grows along it.
+                        let outward = if proj.is_inside {
+                            -offset / d
+                        } else {
+                            offset / d
+                        };
+                        let f = if proj.is_inside { -d } else { d };
+                        let row = Row {
+                            p,
+                            nrm: -(x_wsb.rotation * outward),
+                            r: sw * (margin - f),
+                        };
+                        accumulate_probe(hand, &pair.joints, &pair.vars, None, &row, sw, buffers);
+                    }
+                    cost += flush_cluster(buffers, out);
+                }
+            }
+        }
+    }
+    cost
+}
+
+/// One avoidance row: probe `p` (world, m), `nrm` the world direction in
+/// which moving `p` lowers its signed distance (`−∇f`), residual `r`.
+struct Row {
+    p: Vector3<f64>,
+    nrm: Vector3<f64>,
+    r: f64,
+}
+
+/// Adds `row`'s residual and Jacobian (through `joints`, their free DOF
+/// `vars`, and with `wrist = (var, t)` the wrist at `t`, world, m) to the
+/// current cluster's sums. Every probe of a cluster has the same columns.
+#[allow(clippy::too_many_arguments)]
+fn accumulate_probe(
+    hand: &Hand,
+    joints: &[usize],
+    vars: &[(usize, usize)],
+    wrist: Option<(usize, Vector3<f64>)>,
+    row: &Row,
+    sw: f64,
+    buffers: &mut AvoidanceBuffers,
+) {
+    let (p, nrm) = (row.p, row.nrm);
+    for &(d, _) in vars {
+        buffers.grad[d] = 0.0;
+    }
+    for &j in joints {
+        let joint = &hand.joints()[j];
+        let Some(c) = joint.coupling else { continue };
+        let (axis, at) = buffers.axis_w[j];
+        let dp: Vector3<f64> = if joint.is_rotational() {
+            axis.cross(&(p - at))
+        } else {
+            axis
+        };
+        buffers.grad[c.dof] += c.multiplier * nrm.dot(&dp);
+    }
+    buffers.cols.clear();
+    buffers.vals.clear();
+    for &(d, v) in vars {
+        buffers.cols.push(v);
+        buffers.vals.push(sw * buffers.grad[d]);
+    }
+    if let Some((w, t_w)) = wrist {
+        let rot = (p - t_w).cross(&nrm);
+        for k in 0..3 {
+            buffers.cols.push(w + k);
+            buffers.vals.push(sw * nrm[k]);
+        }
+        for k in 0..3 {
+            buffers.cols.push(w + 3 + k);
+            buffers.vals.push(sw * rot[k]);
+        }
+    }
+    if buffers.sum_r2 == 0.0 {
+        buffers.sum_rj.clear();
+        buffers.sum_rj.resize(buffers.vals.len(), 0.0);
+    }
+    for (acc, v) in buffers.sum_rj.iter_mut().zip(&buffers.vals) {
+        *acc += row.r * v;
+    }
+    buffers.sum_r2 += row.r * row.r;
+}
+
+/// Adds the current cluster as one row, `r = √Σ rᵢ²` with `J = Σ rᵢ Jᵢ / r`
+/// (its cost and gradient `Jᵀr` are the probes' own; its `JᵀJ` is their
+/// rank-one summary), and starts the next; returns `r²`.
+fn flush_cluster(buffers: &mut AvoidanceBuffers, out: &mut NormalEquations) -> f64 {
+    let r2 = buffers.sum_r2;
+    if r2 <= 0.0 {
+        return 0.0;
+    }
+    let r = r2.sqrt();
+    for v in &mut buffers.sum_rj {
+        *v /= r;
+    }
+    let n = out.jtr.len();
+    let cost = add_row(out, n, &buffers.cols, &buffers.sum_rj, r);
+    buffers.sum_r2 = 0.0;
     cost
 }

@@ -115,6 +115,19 @@ impl DistanceGrid {
         self.spacing
     }
 
+    /// The lattice: origin (object frame, m), spacing (m) and nodes per axis;
+    /// node `(i, j, k)` sits at `origin + spacing · (i, j, k)`, index
+    /// `i + nx (j + ny k)`.
+    pub(crate) fn lattice(&self) -> (Vector3<f64>, f64, [usize; 3]) {
+        (self.origin, self.spacing, self.dims)
+    }
+
+    /// Unsigned distance per node (m): exact below the spacing, else a lower
+    /// bound (module docs).
+    pub(crate) fn node_distances(&self) -> &[f64] {
+        &self.dist
+    }
+
     fn index(&self, i: usize, j: usize, k: usize) -> usize {
         i + self.dims[0] * (j + self.dims[1] * k)
     }

@@ -25,6 +25,7 @@ use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, Shar
 
 use super::convert::{from_vector, to_vector};
 use super::mesh_file::read_mesh_file;
+use super::probes::{shape_probes, Probes};
 use crate::error::Result;
 use crate::hand::Hand;
 use crate::urdf::Geometry;
@@ -89,9 +90,21 @@ pub struct LinkShape {
     /// Sample spheres `(centre, radius)` in the link frame (m): corners, rims,
     /// an inscribed core; see [`shape_samples`].
     pub(crate) samples: Vec<(Vector3<f64>, f64)>,
+    /// Points on the surface, link frame (m), for the avoidance rows; see
+    /// [`shape_probes`].
+    pub(crate) probes: Probes,
+    /// A ball holding the shape, link frame: centre (m) and radius (m).
+    pub(crate) ball: (Vector3<f64>, f64),
 }
 
 impl LinkShape {
+    /// The ball holding `shape` at `X_LS = parry_origin`, link frame.
+    fn ball_of(shape: &SharedShape, parry_origin: &Isometry3<f64>) -> (Vector3<f64>, f64) {
+        let sphere = shape.compute_local_bounding_sphere();
+        let centre = parry_origin * nalgebra::Point3::from(from_vector(sphere.center()));
+        (centre.coords, sphere.radius())
+    }
+
     /// World pose of the parry shape given the link poses `X_WL`.
     pub(crate) fn world_pose(&self, x_wl: &[Isometry3<f64>]) -> Isometry3<f64> {
         x_wl[self.link] * self.parry_origin
@@ -151,6 +164,8 @@ impl HandCollision {
                         link: li,
                         origin: c.origin,
                         samples: shape_samples(&kind, &c.origin),
+                        probes: shape_probes(&kind, &c.origin),
+                        ball: LinkShape::ball_of(&shape, &(c.origin * turn)),
                         kind,
                         fallback: false,
                         shape,
@@ -391,13 +406,16 @@ fn resolve_mesh_path(filename: &str, base: Option<&Path>) -> std::result::Result
 fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
     let capsule = |a: Vector3<f64>, b: Vector3<f64>, r: f64| {
         let kind = ShapeKind::Capsule { a, b, radius: r };
+        let shape = SharedShape::new(Capsule::new(to_vector(&a), to_vector(&b), r));
         LinkShape {
             link,
             origin: Isometry3::identity(),
             samples: shape_samples(&kind, &Isometry3::identity()),
+            probes: shape_probes(&kind, &Isometry3::identity()),
+            ball: LinkShape::ball_of(&shape, &Isometry3::identity()),
             kind,
             fallback: true,
-            shape: SharedShape::new(Capsule::new(to_vector(&a), to_vector(&b), r)),
+            shape,
             parry_origin: Isometry3::identity(),
         }
     };
@@ -421,6 +439,8 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
             link,
             origin: Isometry3::identity(),
             samples: vec![(Vector3::zeros(), radius)],
+            probes: shape_probes(&ShapeKind::Sphere { radius }, &Isometry3::identity()),
+            ball: (Vector3::zeros(), radius),
             kind: ShapeKind::Sphere { radius },
             fallback: true,
             shape: SharedShape::new(Ball::new(radius)),

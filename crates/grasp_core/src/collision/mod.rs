@@ -24,10 +24,12 @@
 pub(crate) mod avoid;
 mod check;
 mod convert;
+mod field;
 mod grid;
 mod hand_shapes;
 mod mesh_file;
 mod object;
+mod probes;
 mod query;
 mod scene;
 

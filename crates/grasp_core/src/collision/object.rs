@@ -1,13 +1,14 @@
 //! Object meshes: triangles in the object frame `O` with a bounding-volume
 //! hierarchy (parry's [`TriMesh`]), placed in the world by a pose `X_WO`.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use nalgebra::{Isometry3, Vector3};
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 
 use super::convert::{from_vector, to_vector};
+use super::field::SignedField;
 use super::grid::DistanceGrid;
 use crate::error::{Error, Result};
 
@@ -30,9 +31,9 @@ pub struct ObjectMesh {
     oriented: bool,
     /// Bounds on the signed distance anywhere, for the fast decisions.
     grid: Arc<DistanceGrid>,
-    /// Per vertex, the first triangle using it: a loop over triangles visits
-    /// each vertex once by taking it only from its owner.
-    owner: Arc<[u32]>,
+    /// The signed field of the avoidance rows, built on first use (shared by
+    /// clones).
+    field: Arc<OnceLock<SignedField>>,
 }
 
 impl std::fmt::Debug for ObjectMesh {
@@ -94,21 +95,12 @@ impl ObjectMesh {
                 ),
             };
         let grid = Arc::new(DistanceGrid::build(&mesh, oriented));
-        let mut owner = vec![u32::MAX; mesh.vertices().len()];
-        for (t, tri) in mesh.indices().iter().enumerate() {
-            for &v in tri {
-                let slot = &mut owner[v as usize];
-                if *slot == u32::MAX {
-                    *slot = u32::try_from(t).unwrap_or(u32::MAX);
-                }
-            }
-        }
         Ok(Self {
             name: name.to_owned(),
             mesh,
             oriented,
             grid,
-            owner: owner.into(),
+            field: Arc::new(OnceLock::new()),
         })
     }
 
@@ -141,9 +133,11 @@ impl ObjectMesh {
         &self.grid
     }
 
-    /// True when triangle `t` is the one a triangle loop takes vertex `v` from.
-    pub(crate) fn owns(&self, t: u32, v: u32) -> bool {
-        self.owner.get(v as usize) == Some(&t)
+    /// The signed field of the avoidance rows (object frame), built on the
+    /// first call (about as long as the grid on two cores).
+    pub(crate) fn field(&self) -> &SignedField {
+        self.field
+            .get_or_init(|| SignedField::build(&self.grid, &self.mesh, self.oriented))
     }
 
     /// Spacing of the distance grid (m), set by the object's size (see
