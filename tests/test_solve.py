@@ -111,6 +111,51 @@ def test_unreachable_is_never_feasible(dlr: pg.Hand, seed: int) -> None:
     assert "contacts 0 and 1 are" in fast.reason, fast.reason
 
 
+def _layouts(a: np.ndarray) -> dict[str, object]:
+    """The same float64 values as C-ordered, Fortran-ordered, strided, unaligned,
+    big-endian, read-only and list inputs."""
+    doubled = np.repeat(a, 2, axis=0)
+    unaligned = np.frombuffer(b"\0" + a.tobytes(), dtype=np.float64, offset=1).reshape(a.shape)
+    readonly = a.copy()
+    readonly.flags.writeable = False
+    out: dict[str, object] = {
+        "fortran": np.asfortranarray(a),
+        "strided": doubled[::2],
+        "unaligned": unaligned,
+        "big_endian": a.astype(">f8"),
+        "readonly": readonly,
+        "list": a.tolist(),
+    }
+    assert not out["fortran"].flags.c_contiguous or a.shape[0] == 1  # type: ignore[attr-defined]
+    assert not unaligned.flags.aligned
+    return out
+
+
+def test_array_layouts_give_the_same_answer(dlr: pg.Hand) -> None:
+    # Points, normals and a fixed wrist in every memory layout are read as the same values
+    # (the C-contiguous float64 fast path and the general path agree bit for bit).
+    problem = pg.generate_problem(dlr, ["thumb", "index", "middle"], "pinch", seed=7)
+    fingers = problem["fingers"]
+    ref = pg.solve(dlr, problem["points"], problem["normals"], fingers=fingers, seed=7)
+    fixed = pg.solve(
+        dlr, problem["points"], problem["normals"], fingers=fingers, seed=7,
+        fixed_wrist=problem["wrist"],
+    )  # fmt: skip
+    points, normals, wrists = (
+        _layouts(problem["points"]),
+        _layouts(problem["normals"]),
+        _layouts(problem["wrist"]),
+    )
+    for name in points:
+        sol = pg.solve(dlr, points[name], normals[name], fingers=fingers, seed=7)
+        assert sol.to_dict() == ref.to_dict(), name
+        sol = pg.solve(
+            dlr, problem["points"], problem["normals"], fingers=fingers, seed=7,
+            fixed_wrist=wrists[name],
+        )  # fmt: skip
+        assert sol.to_dict() == fixed.to_dict(), name
+
+
 def test_determinism(dlr: pg.Hand) -> None:
     problem = pg.generate_problem(dlr, ["thumb", "index", "middle", "ring"], seed=5)
     a = solve_generated(dlr, problem, 42)

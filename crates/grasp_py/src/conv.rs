@@ -2,25 +2,39 @@
 //!
 //! Inputs are read through `PyArrayLike` (lists are accepted, other dtypes cast
 //! to float64) and copied element by element into owned Rust values: nalgebra is
-//! column-major and NumPy row-major, so memory is never reinterpreted. Outputs
-//! are freshly allocated C-ordered float64 arrays.
+//! column-major and NumPy row-major, so memory is never reinterpreted. A
+//! C-contiguous float64 ndarray, the common case, is copied in one go without
+//! `PyArrayLike`'s borrow bookkeeping (the values and their order are the same).
+//! Outputs are freshly allocated C-ordered float64 arrays.
 
 use grasp_core::transform::isometry_from_rows;
 use nalgebra::Isometry3;
 use numpy::ndarray::Array2;
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyUntypedArrayMethods,
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods,
+    PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 
 use crate::errors::{option_error, shape_error, PyGraspError};
 
-/// Reads any array-like of numbers as a float64 array, with its shape.
+/// Reads any array-like of numbers as a float64 array, with its shape; the
+/// values in C (row-major) order.
 pub(crate) fn read_array(
     obj: &Bound<'_, PyAny>,
     what: &str,
     expected: &str,
 ) -> Result<(Vec<usize>, Vec<f64>), PyGraspError> {
+    // Fast path: a C-contiguous, aligned, native float64 ndarray is one slice copy.
+    // `to_vec` copies in memory order, which is C order only for C-contiguous arrays;
+    // any other array (Fortran order, strided, unaligned) takes the general path.
+    if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+        if array.is_c_contiguous() {
+            if let Ok(values) = array.to_vec() {
+                return Ok((array.shape().to_vec(), values));
+            }
+        }
+    }
     let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e| {
         shape_error(
             what,
