@@ -163,6 +163,55 @@ def test_solution_round_trip_and_reuse_as_initial(dlr: pg.Hand) -> None:
         assert again[0].to_dict() == again[1].to_dict()
 
 
+def _check_names_and_reason(
+    hand: pg.Hand, sol: pg.Solution, fingers: list[str], tol: float
+) -> None:
+    """The joint names, finger names and reason of ``sol`` against what they are read from."""
+    assert list(sol.joints) == hand.joint_names
+    assert {name for name, *_ in sol.limit_violations} <= set(hand.joint_names)
+    assert sol.fingers == fingers == [c.finger for c in sol.contacts]
+    if sol.feasible:
+        assert sol.reason == "verified"
+        return
+    assert sol.reason.endswith(f"stopped: {sol.termination}"), sol.reason
+    for i, c in enumerate(sol.contacts):
+        quoted = f"contact {i} ({c.finger}): position error {c.position_error * 1e3:.2f} mm"
+        assert (f"{quoted} > {tol * 1e3:.2f} mm;" in sol.reason) == (not c.position_ok)
+
+
+def test_names_and_reason_of_fresh_batch_and_round_tripped_solutions(dlr: pg.Hand) -> None:
+    # Joint names and the reason of an infeasible answer are read from the hand and the core's
+    # answer when asked for; each way of getting a Solution must give the same text.
+    fingers = ["thumb", "index", "middle"]
+    tight = pg.SolveOptions(position_tolerance=2e-4, max_restarts=0)  # quoted in the reason
+    runs: list[tuple[dict, pg.SolveOptions | None, float]] = []
+    for seed in range(4):
+        reachable = pg.generate_problem(dlr, fingers, "pinch", seed=seed)
+        far = pg.generate_problem(dlr, fingers, "pinch", seed=seed, reachable=False)
+        runs += [(reachable, None, 1e-3), (reachable, tight, 2e-4), (far, tight, 2e-4)]
+    reasons = set()
+    for seed, (p, options, tol) in enumerate(runs):
+        args = (dlr, p["points"], p["normals"])
+        first = pg.solve(*args, fingers=fingers, seed=seed, options=options)
+        # to_dict() first on one fresh solution, the attributes first on another.
+        d = pg.solve(*args, fingers=fingers, seed=seed, options=options).to_dict()
+        batch = pg.solve_batch(
+            dlr, p["points"][None], p["normals"][None], fingers=fingers, seed=seed,
+            options=options,
+        )  # fmt: skip
+        _check_names_and_reason(dlr, first, fingers, tol)
+        for other in (_round_trip(first), pg.Solution.from_dict(d), batch[0]):
+            assert isinstance(other, pg.Solution)
+            _check_names_and_reason(dlr, other, fingers, tol)
+            assert other.reason == first.reason == d["reason"]
+            assert other.joints == first.joints == d["joints"]
+            assert other.to_dict() == d
+        assert first.reason == first.reason  # a second read gives the same text
+        assert list(batch.joint_names) == dlr.joint_names
+        reasons.add(first.reason)
+    assert "verified" in reasons and len(reasons) > 2  # both kinds were checked
+
+
 def test_contact_reports_round_trip(dlr: pg.Hand) -> None:
     for grasp in ("pinch", "precision"):
         p = pg.generate_problem(dlr, FINGERS, grasp, seed=3)

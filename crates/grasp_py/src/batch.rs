@@ -67,7 +67,7 @@ impl PyBatchResult {
         match &self.results[i] {
             Ok(s) => Ok(Some(Py::new(
                 py,
-                PySolution::new(&self.hand, &self.options, s, &self.obstacle_names),
+                PySolution::new(&self.hand, &self.options, s.clone(), &self.obstacle_names),
             )?)),
             Err(_) => Ok(None),
         }
@@ -103,7 +103,7 @@ impl PyBatchResult {
         match &self.results[i] {
             Ok(s) => Py::new(
                 py,
-                PySolution::new(&self.hand, &self.options, s, &self.obstacle_names),
+                PySolution::new(&self.hand, &self.options, s.clone(), &self.obstacle_names),
             ),
             Err(e) => Err(PyGraspError(e.clone()).into()),
         }

@@ -1,4 +1,11 @@
 //! `Solution` and `ContactReport`: a solve's answer with every name resolved.
+//!
+//! A `Solution` of a solve keeps the hand (shared, not copied) for its joint
+//! names and formats the reason of an infeasible answer only when it is read:
+//! making one costs no string per joint, and reading a field gives what the
+//! eager copy gave.
+
+use std::sync::{Arc, OnceLock};
 
 use grasp_core::{Hand, SolveOptions};
 use nalgebra::Isometry3;
@@ -70,6 +77,46 @@ impl PyContactReport {
     }
 }
 
+/// The names of a solution's joints, in the order of its joint values.
+#[derive(Debug, Clone)]
+enum JointNames {
+    /// A solve's: the hand's movable joints, topological order (read on access).
+    Hand(Arc<Hand>),
+    /// `from_dict`'s: the names it was given.
+    Given(Vec<String>),
+}
+
+/// What the reason of an infeasible solve is formatted from, and the text once it is.
+#[derive(Debug, Clone)]
+struct Unverified {
+    hand: Arc<Hand>,
+    /// The tolerances the text quotes.
+    options: SolveOptions,
+    core: grasp_core::Solution,
+    text: OnceLock<String>,
+}
+
+/// `Solution.reason`.
+#[derive(Debug, Clone)]
+enum Reason {
+    /// A feasible solve's: "verified".
+    Verified,
+    /// An infeasible solve's: formatted from the core's answer when first read.
+    Infeasible(Box<Unverified>),
+    /// `from_dict`'s: the text it was given.
+    Given(String),
+}
+
+impl Reason {
+    fn text(&self) -> &str {
+        match self {
+            Self::Verified => "verified",
+            Self::Infeasible(u) => u.text.get_or_init(|| u.core.reason(&u.hand, &u.options)),
+            Self::Given(text) => text,
+        }
+    }
+}
+
 /// The result of a solve: a verified configuration, or the best one found and why it fails.
 ///
 /// `wrist` is X_WH, the URDF root link in the world frame; joint values are in
@@ -79,11 +126,13 @@ impl PyContactReport {
 pub(crate) struct PySolution {
     feasible: bool,
     pub(crate) wrist: Isometry3<f64>,
-    /// (joint name, value) for every movable joint, topological order.
-    pub(crate) joints: Vec<(String, f64)>,
+    /// Names of `joint_values`.
+    joint_names: JointNames,
+    /// Value (rad or m) of every movable joint, topological order.
+    joint_values: Vec<f64>,
     dofs: Vec<f64>,
     contacts: Vec<PyContactReport>,
-    reason: String,
+    reason: Reason,
     termination: &'static str,
     iterations: usize,
     restarts: usize,
@@ -97,11 +146,12 @@ pub(crate) struct PySolution {
 }
 
 impl PySolution {
-    /// Resolves names and reasons of a core solution.
+    /// Resolves the finger and obstacle names of a core solution; joint names and
+    /// the reason are read from the hand and the core's answer when asked for.
     pub(crate) fn new(
-        hand: &Hand,
+        hand: &Arc<Hand>,
         options: &SolveOptions,
-        s: &grasp_core::Solution,
+        s: grasp_core::Solution,
         obstacle_names: &[String],
     ) -> Self {
         let finger_names = hand.finger_names();
@@ -123,12 +173,6 @@ impl PySolution {
                 ok: c.ok(),
             })
             .collect();
-        let joints = hand
-            .joint_names()
-            .into_iter()
-            .map(str::to_owned)
-            .zip(s.joints.iter().copied())
-            .collect();
         let limit_violations = s
             .limit_violations
             .iter()
@@ -140,26 +184,57 @@ impl PySolution {
                 (name, v.value, v.lower, v.upper)
             })
             .collect();
+        let collisions = s
+            .collisions
+            .as_ref()
+            .map(|r| PyCollision::from_report(hand, obstacle_names, r));
+        let reason = if s.feasible {
+            Reason::Verified
+        } else {
+            Reason::Infeasible(Box::new(Unverified {
+                hand: Arc::clone(hand),
+                options: *options,
+                core: s.clone(),
+                text: OnceLock::new(),
+            }))
+        };
         Self {
             feasible: s.feasible,
             wrist: s.wrist,
-            joints,
-            dofs: s.dofs.clone(),
+            joint_names: JointNames::Hand(Arc::clone(hand)),
+            joint_values: s.joints,
+            dofs: s.dofs,
             contacts,
-            reason: s.reason(hand, options),
+            reason,
             termination: s.termination.as_str(),
             iterations: s.iterations,
             restarts: s.restarts,
             penalty: s.penalty,
             limit_violations,
-            criteria: s.criteria.clone(),
+            criteria: s.criteria,
             wrist_box_violation: s.wrist_box_violation,
             approach_violation: s.approach_violation,
-            collisions: s
-                .collisions
-                .as_ref()
-                .map(|r| PyCollision::from_report(hand, obstacle_names, r)),
+            collisions,
         }
+    }
+
+    /// (joint name, value (rad or m)) of every movable joint, in order.
+    pub(crate) fn named_joints(&self) -> impl Iterator<Item = (&str, f64)> + '_ {
+        let (of_hand, given) = match &self.joint_names {
+            JointNames::Hand(hand) => (
+                Some(
+                    hand.movable_joints()
+                        .map(|j| hand.joints()[j].name.as_str()),
+                ),
+                None,
+            ),
+            JointNames::Given(names) => (None, Some(names.iter().map(String::as_str))),
+        };
+        of_hand
+            .into_iter()
+            .flatten()
+            .chain(given.into_iter().flatten())
+            .zip(self.joint_values.iter().copied())
     }
 
     fn max_error(&self) -> f64 {
@@ -171,7 +246,7 @@ impl PySolution {
 
     fn joints_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, value) in &self.joints {
+        for (name, value) in self.named_joints() {
             d.set_item(name, value)?;
         }
         Ok(d)
@@ -250,7 +325,7 @@ impl PySolution {
     /// "verified", or which contacts and joints fail and by how much.
     #[getter]
     fn reason(&self) -> &str {
-        &self.reason
+        self.reason.text()
     }
 
     /// Why the solve stopped: "verified", "restarts_exhausted" or "time_budget".
@@ -371,9 +446,11 @@ impl PySolution {
         let joints_dict = joints_dict
             .cast::<PyDict>()
             .map_err(|_| option_error("solution dict", "'joints' must be a dict"))?;
-        let mut joints = Vec::with_capacity(joints_dict.len());
+        let mut joint_names = Vec::with_capacity(joints_dict.len());
+        let mut joint_values = Vec::with_capacity(joints_dict.len());
         for (k, v) in joints_dict.iter() {
-            joints.push((k.extract::<String>()?, v.extract::<f64>()?));
+            joint_names.push(k.extract::<String>()?);
+            joint_values.push(v.extract::<f64>()?);
         }
         let mut contacts = Vec::new();
         for c in get("contacts")?.try_iter()? {
@@ -413,10 +490,11 @@ impl PySolution {
         Ok(Self {
             feasible: get("feasible")?.extract()?,
             wrist,
-            joints,
+            joint_names: JointNames::Given(joint_names),
+            joint_values,
             dofs: get("dofs")?.extract()?,
             contacts,
-            reason: get("reason")?.extract()?,
+            reason: Reason::Given(get("reason")?.extract()?),
             termination: named(
                 "termination",
                 &termination,
@@ -472,7 +550,7 @@ impl PySolution {
         let errors: Vec<f64> = self.contacts.iter().map(|c| c.position_error).collect();
         d.set_item("errors", errors)?;
         d.set_item("max_position_error", self.max_error())?;
-        d.set_item("reason", &self.reason)?;
+        d.set_item("reason", self.reason.text())?;
         d.set_item("termination", self.termination)?;
         d.set_item("iterations", self.iterations)?;
         d.set_item("restarts", self.restarts)?;

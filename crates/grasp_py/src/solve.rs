@@ -85,10 +85,10 @@ fn initial_start(hand: &grasp_core::Hand, obj: Option<&Bound<'_, PyAny>>) -> PyR
     if let Ok(sol) = obj.cast::<PySolution>() {
         let sol = sol.get();
         let mut q = hand.mid_configuration();
-        for (name, value) in &sol.joints {
+        for (name, value) in sol.named_joints() {
             let j = hand.movable_joint_index(name).map_err(PyGraspError)?;
             if let (false, Some(c)) = (hand.joints()[j].is_mimic, hand.joints()[j].coupling) {
-                q[c.dof] = *value;
+                q[c.dof] = value;
             }
         }
         return Ok(Initial {
@@ -217,7 +217,7 @@ pub(crate) fn solve(
     Ok(PySolution::new(
         &hand.inner,
         &options,
-        &solution,
+        solution,
         &obstacle_names,
     ))
 }
