@@ -54,6 +54,8 @@ pub(crate) enum BatchGraspArg {
 #[pyclass(name = "BatchResult", module = "pinchgrasp", frozen)]
 pub(crate) struct PyBatchResult {
     hand: Arc<grasp_core::Hand>,
+    /// The hand's movable joint names, shared with its solutions.
+    joint_names: Arc<[String]>,
     options: SolveOptions,
     /// The core answers; Python objects are made on access (the batch itself
     /// stays parallel: nothing per problem is done under the GIL).
@@ -67,7 +69,13 @@ impl PyBatchResult {
         match &self.results[i] {
             Ok(s) => Ok(Some(Py::new(
                 py,
-                PySolution::new(&self.hand, &self.options, s.clone(), &self.obstacle_names),
+                PySolution::new(
+                    &self.hand,
+                    &self.joint_names,
+                    &self.options,
+                    s.clone(),
+                    &self.obstacle_names,
+                ),
             )?)),
             Err(_) => Ok(None),
         }
@@ -103,7 +111,13 @@ impl PyBatchResult {
         match &self.results[i] {
             Ok(s) => Py::new(
                 py,
-                PySolution::new(&self.hand, &self.options, s.clone(), &self.obstacle_names),
+                PySolution::new(
+                    &self.hand,
+                    &self.joint_names,
+                    &self.options,
+                    s.clone(),
+                    &self.obstacle_names,
+                ),
             ),
             Err(e) => Err(PyGraspError(e.clone()).into()),
         }
@@ -406,6 +420,7 @@ pub(crate) fn solve_batch(
     }
     Ok(PyBatchResult {
         hand: core,
+        joint_names: Arc::clone(&hand.joint_names),
         options,
         results,
         obstacle_names,

@@ -22,6 +22,8 @@ use crate::run::run;
 #[derive(Debug, Clone)]
 pub(crate) struct PyHand {
     pub(crate) inner: Arc<Hand>,
+    /// Names of the movable joints, topological order, shared by every `Solution`.
+    pub(crate) joint_names: Arc<[String]>,
     /// The collision model, built on first use.
     pub(crate) collision: Arc<std::sync::OnceLock<Arc<grasp_core::collision::HandCollision>>>,
 }
@@ -41,6 +43,7 @@ fn default_sidecar(urdf: &Path) -> PathBuf {
 impl PyHand {
     fn wrap(hand: Hand) -> Self {
         Self {
+            joint_names: hand.joint_names().into_iter().map(str::to_owned).collect(),
             inner: Arc::new(hand),
             collision: Arc::default(),
         }

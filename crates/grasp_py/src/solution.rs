@@ -1,9 +1,8 @@
 //! `Solution` and `ContactReport`: a solve's answer with every name resolved.
 //!
-//! A `Solution` of a solve keeps the hand (shared, not copied) for its joint
-//! names and formats the reason of an infeasible answer only when it is read:
-//! making one costs no string per joint, and reading a field gives what the
-//! eager copy gave.
+//! A `Solution` of a solve shares its joint names with the `Hand` and formats
+//! the reason of an infeasible answer only when it is read: making one costs no
+//! string per joint, and reading a field gives what an eager copy would.
 
 use std::sync::{Arc, OnceLock};
 
@@ -77,15 +76,6 @@ impl PyContactReport {
     }
 }
 
-/// The names of a solution's joints, in the order of its joint values.
-#[derive(Debug, Clone)]
-enum JointNames {
-    /// A solve's: the hand's movable joints, topological order (read on access).
-    Hand(Arc<Hand>),
-    /// `from_dict`'s: the names it was given.
-    Given(Vec<String>),
-}
-
 /// What the reason of an infeasible solve is formatted from, and the text once it is.
 #[derive(Debug, Clone)]
 struct Unverified {
@@ -126,8 +116,8 @@ impl Reason {
 pub(crate) struct PySolution {
     feasible: bool,
     pub(crate) wrist: Isometry3<f64>,
-    /// Names of `joint_values`.
-    joint_names: JointNames,
+    /// Names of `joint_values` (a solve's: the hand's, shared).
+    joint_names: Arc<[String]>,
     /// Value (rad or m) of every movable joint, topological order.
     joint_values: Vec<f64>,
     dofs: Vec<f64>,
@@ -146,10 +136,12 @@ pub(crate) struct PySolution {
 }
 
 impl PySolution {
-    /// Resolves the finger and obstacle names of a core solution; joint names and
-    /// the reason are read from the hand and the core's answer when asked for.
+    /// Resolves the finger and obstacle names of a core solution; `joint_names`
+    /// are the hand's movable joints (shared), and the reason of an infeasible
+    /// answer is formatted from `s` when first read.
     pub(crate) fn new(
         hand: &Arc<Hand>,
+        joint_names: &Arc<[String]>,
         options: &SolveOptions,
         s: grasp_core::Solution,
         obstacle_names: &[String],
@@ -201,7 +193,7 @@ impl PySolution {
         Self {
             feasible: s.feasible,
             wrist: s.wrist,
-            joint_names: JointNames::Hand(Arc::clone(hand)),
+            joint_names: Arc::clone(joint_names),
             joint_values: s.joints,
             dofs: s.dofs,
             contacts,
@@ -220,20 +212,9 @@ impl PySolution {
 
     /// (joint name, value (rad or m)) of every movable joint, in order.
     pub(crate) fn named_joints(&self) -> impl Iterator<Item = (&str, f64)> + '_ {
-        let (of_hand, given) = match &self.joint_names {
-            JointNames::Hand(hand) => (
-                Some(
-                    hand.movable_joints()
-                        .map(|j| hand.joints()[j].name.as_str()),
-                ),
-                None,
-            ),
-            JointNames::Given(names) => (None, Some(names.iter().map(String::as_str))),
-        };
-        of_hand
-            .into_iter()
-            .flatten()
-            .chain(given.into_iter().flatten())
+        self.joint_names
+            .iter()
+            .map(String::as_str)
             .zip(self.joint_values.iter().copied())
     }
 
@@ -490,7 +471,7 @@ impl PySolution {
         Ok(Self {
             feasible: get("feasible")?.extract()?,
             wrist,
-            joint_names: JointNames::Given(joint_names),
+            joint_names: joint_names.into(),
             joint_values,
             dofs: get("dofs")?.extract()?,
             contacts,

@@ -216,6 +216,7 @@ pub(crate) fn solve(
     })?;
     Ok(PySolution::new(
         &hand.inner,
+        &hand.joint_names,
         &options,
         solution,
         &obstacle_names,
