@@ -20,7 +20,7 @@ use crate::errors::{option_error, shape_error, PyGraspError};
 use crate::hand::PyHand;
 use crate::options::PySolveOptions;
 use crate::run::run;
-use crate::solution::PySolution;
+use crate::solution::{JointNames, PySolution};
 use crate::solve::GraspArg;
 
 /// Problems per chunk between two signal checks.
@@ -55,7 +55,7 @@ pub(crate) enum BatchGraspArg {
 pub(crate) struct PyBatchResult {
     hand: Arc<grasp_core::Hand>,
     /// The hand's movable joint names, shared with its solutions.
-    joint_names: Arc<[String]>,
+    joint_names: Arc<JointNames>,
     options: SolveOptions,
     /// The core answers; Python objects are made on access (the batch itself
     /// stays parallel: nothing per problem is done under the GIL).

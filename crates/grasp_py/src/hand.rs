@@ -12,6 +12,7 @@ use crate::conv::{isometry_to_py, vec_to_py};
 use crate::errors::{option_error, PyGraspError};
 use crate::finger::PyFingerSpec;
 use crate::run::run;
+use crate::solution::JointNames;
 
 /// A robot hand: the URDF kinematic tree plus a `FingerSpec` per finger.
 ///
@@ -23,7 +24,7 @@ use crate::run::run;
 pub(crate) struct PyHand {
     pub(crate) inner: Arc<Hand>,
     /// Names of the movable joints, topological order, shared by every `Solution`.
-    pub(crate) joint_names: Arc<[String]>,
+    pub(crate) joint_names: Arc<JointNames>,
     /// The collision model, built on first use.
     pub(crate) collision: Arc<std::sync::OnceLock<Arc<grasp_core::collision::HandCollision>>>,
 }
@@ -43,7 +44,9 @@ fn default_sidecar(urdf: &Path) -> PathBuf {
 impl PyHand {
     fn wrap(hand: Hand) -> Self {
         Self {
-            joint_names: hand.joint_names().into_iter().map(str::to_owned).collect(),
+            joint_names: Arc::new(JointNames::new(
+                hand.joint_names().into_iter().map(str::to_owned).collect(),
+            )),
             inner: Arc::new(hand),
             collision: Arc::default(),
         }

@@ -10,7 +10,8 @@ use grasp_core::{Hand, SolveOptions};
 use nalgebra::Isometry3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::collision::PyCollision;
 use crate::conv::{isometry, isometry_to_py, vec_to_py};
@@ -76,6 +77,36 @@ impl PyContactReport {
     }
 }
 
+/// Joint names (a hand's movable joints, topological order, or a `from_dict`'s),
+/// with their Python strings, made on the first `Solution.joints` read and then
+/// reused by every solution sharing the names.
+pub(crate) struct JointNames {
+    text: Vec<String>,
+    py: PyOnceLock<Py<PyTuple>>,
+}
+
+impl JointNames {
+    pub(crate) fn new(text: Vec<String>) -> Self {
+        Self {
+            text,
+            py: PyOnceLock::new(),
+        }
+    }
+
+    /// The names as a tuple of Python strings.
+    fn py<'py>(&self, py: Python<'py>) -> PyResult<&Bound<'py, PyTuple>> {
+        self.py
+            .get_or_try_init(py, || PyTuple::new(py, &self.text).map(Bound::unbind))
+            .map(|t| t.bind(py))
+    }
+}
+
+impl std::fmt::Debug for JointNames {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.text.fmt(f)
+    }
+}
+
 /// What the reason of an infeasible solve is formatted from, and the text once it is.
 #[derive(Debug, Clone)]
 struct Unverified {
@@ -117,7 +148,7 @@ pub(crate) struct PySolution {
     feasible: bool,
     pub(crate) wrist: Isometry3<f64>,
     /// Names of `joint_values` (a solve's: the hand's, shared).
-    joint_names: Arc<[String]>,
+    joint_names: Arc<JointNames>,
     /// Value (rad or m) of every movable joint, topological order.
     joint_values: Vec<f64>,
     dofs: Vec<f64>,
@@ -141,7 +172,7 @@ impl PySolution {
     /// answer is formatted from `s` when first read.
     pub(crate) fn new(
         hand: &Arc<Hand>,
-        joint_names: &Arc<[String]>,
+        joint_names: &Arc<JointNames>,
         options: &SolveOptions,
         s: grasp_core::Solution,
         obstacle_names: &[String],
@@ -213,6 +244,7 @@ impl PySolution {
     /// (joint name, value (rad or m)) of every movable joint, in order.
     pub(crate) fn named_joints(&self) -> impl Iterator<Item = (&str, f64)> + '_ {
         self.joint_names
+            .text
             .iter()
             .map(String::as_str)
             .zip(self.joint_values.iter().copied())
@@ -227,7 +259,8 @@ impl PySolution {
 
     fn joints_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, value) in self.named_joints() {
+        let names = self.joint_names.py(py)?;
+        for (name, value) in names.iter().zip(&self.joint_values) {
             d.set_item(name, value)?;
         }
         Ok(d)
@@ -471,7 +504,7 @@ impl PySolution {
         Ok(Self {
             feasible: get("feasible")?.extract()?,
             wrist,
-            joint_names: joint_names.into(),
+            joint_names: Arc::new(JointNames::new(joint_names)),
             joint_values,
             dofs: get("dofs")?.extract()?,
             contacts,
