@@ -1,10 +1,17 @@
 //! `Solution` and `ContactReport`: a solve's answer with every name resolved.
+//!
+//! A `Solution` of a solve shares its joint names with the `Hand` and formats
+//! the reason of an infeasible answer only when it is read: making one costs no
+//! string per joint, and reading a field gives what an eager copy would.
+
+use std::sync::{Arc, OnceLock};
 
 use grasp_core::{Hand, SolveOptions};
 use nalgebra::Isometry3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::collision::PyCollision;
 use crate::conv::{isometry, isometry_to_py, vec_to_py};
@@ -70,6 +77,67 @@ impl PyContactReport {
     }
 }
 
+/// Joint names (a hand's movable joints, topological order, or a `from_dict`'s),
+/// with their Python strings, made on the first `Solution.joints` read and then
+/// reused by every solution sharing the names.
+pub(crate) struct JointNames {
+    text: Vec<String>,
+    py: PyOnceLock<Py<PyTuple>>,
+}
+
+impl JointNames {
+    pub(crate) fn new(text: Vec<String>) -> Self {
+        Self {
+            text,
+            py: PyOnceLock::new(),
+        }
+    }
+
+    /// The names as a tuple of Python strings.
+    fn py<'py>(&self, py: Python<'py>) -> PyResult<&Bound<'py, PyTuple>> {
+        self.py
+            .get_or_try_init(py, || PyTuple::new(py, &self.text).map(Bound::unbind))
+            .map(|t| t.bind(py))
+    }
+}
+
+impl std::fmt::Debug for JointNames {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.text.fmt(f)
+    }
+}
+
+/// What the reason of an infeasible solve is formatted from, and the text once it is.
+#[derive(Debug, Clone)]
+struct Unverified {
+    hand: Arc<Hand>,
+    /// The tolerances the text quotes.
+    options: SolveOptions,
+    core: grasp_core::Solution,
+    text: OnceLock<String>,
+}
+
+/// `Solution.reason`.
+#[derive(Debug, Clone)]
+enum Reason {
+    /// A feasible solve's: "verified".
+    Verified,
+    /// An infeasible solve's: formatted from the core's answer when first read.
+    Infeasible(Box<Unverified>),
+    /// `from_dict`'s: the text it was given.
+    Given(String),
+}
+
+impl Reason {
+    fn text(&self) -> &str {
+        match self {
+            Self::Verified => "verified",
+            Self::Infeasible(u) => u.text.get_or_init(|| u.core.reason(&u.hand, &u.options)),
+            Self::Given(text) => text,
+        }
+    }
+}
+
 /// The result of a solve: a verified configuration, or the best one found and why it fails.
 ///
 /// `wrist` is X_WH, the URDF root link in the world frame; joint values are in
@@ -79,11 +147,13 @@ impl PyContactReport {
 pub(crate) struct PySolution {
     feasible: bool,
     pub(crate) wrist: Isometry3<f64>,
-    /// (joint name, value) for every movable joint, topological order.
-    pub(crate) joints: Vec<(String, f64)>,
+    /// Names of `joint_values` (a solve's: the hand's, shared).
+    joint_names: Arc<JointNames>,
+    /// Value (rad or m) of every movable joint, topological order.
+    joint_values: Vec<f64>,
     dofs: Vec<f64>,
     contacts: Vec<PyContactReport>,
-    reason: String,
+    reason: Reason,
     termination: &'static str,
     iterations: usize,
     restarts: usize,
@@ -97,11 +167,14 @@ pub(crate) struct PySolution {
 }
 
 impl PySolution {
-    /// Resolves names and reasons of a core solution.
+    /// Resolves the finger and obstacle names of a core solution; `joint_names`
+    /// are the hand's movable joints (shared), and the reason of an infeasible
+    /// answer is formatted from `s` when first read.
     pub(crate) fn new(
-        hand: &Hand,
+        hand: &Arc<Hand>,
+        joint_names: &Arc<JointNames>,
         options: &SolveOptions,
-        s: &grasp_core::Solution,
+        s: grasp_core::Solution,
         obstacle_names: &[String],
     ) -> Self {
         let finger_names = hand.finger_names();
@@ -123,12 +196,6 @@ impl PySolution {
                 ok: c.ok(),
             })
             .collect();
-        let joints = hand
-            .joint_names()
-            .into_iter()
-            .map(str::to_owned)
-            .zip(s.joints.iter().copied())
-            .collect();
         let limit_violations = s
             .limit_violations
             .iter()
@@ -140,26 +207,47 @@ impl PySolution {
                 (name, v.value, v.lower, v.upper)
             })
             .collect();
+        let collisions = s
+            .collisions
+            .as_ref()
+            .map(|r| PyCollision::from_report(hand, obstacle_names, r));
+        let reason = if s.feasible {
+            Reason::Verified
+        } else {
+            Reason::Infeasible(Box::new(Unverified {
+                hand: Arc::clone(hand),
+                options: *options,
+                core: s.clone(),
+                text: OnceLock::new(),
+            }))
+        };
         Self {
             feasible: s.feasible,
             wrist: s.wrist,
-            joints,
-            dofs: s.dofs.clone(),
+            joint_names: Arc::clone(joint_names),
+            joint_values: s.joints,
+            dofs: s.dofs,
             contacts,
-            reason: s.reason(hand, options),
+            reason,
             termination: s.termination.as_str(),
             iterations: s.iterations,
             restarts: s.restarts,
             penalty: s.penalty,
             limit_violations,
-            criteria: s.criteria.clone(),
+            criteria: s.criteria,
             wrist_box_violation: s.wrist_box_violation,
             approach_violation: s.approach_violation,
-            collisions: s
-                .collisions
-                .as_ref()
-                .map(|r| PyCollision::from_report(hand, obstacle_names, r)),
+            collisions,
         }
+    }
+
+    /// (joint name, value (rad or m)) of every movable joint, in order.
+    pub(crate) fn named_joints(&self) -> impl Iterator<Item = (&str, f64)> + '_ {
+        self.joint_names
+            .text
+            .iter()
+            .map(String::as_str)
+            .zip(self.joint_values.iter().copied())
     }
 
     fn max_error(&self) -> f64 {
@@ -171,7 +259,8 @@ impl PySolution {
 
     fn joints_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, value) in &self.joints {
+        let names = self.joint_names.py(py)?;
+        for (name, value) in names.iter().zip(&self.joint_values) {
             d.set_item(name, value)?;
         }
         Ok(d)
@@ -250,7 +339,7 @@ impl PySolution {
     /// "verified", or which contacts and joints fail and by how much.
     #[getter]
     fn reason(&self) -> &str {
-        &self.reason
+        self.reason.text()
     }
 
     /// Why the solve stopped: "verified", "restarts_exhausted" or "time_budget".
@@ -371,9 +460,11 @@ impl PySolution {
         let joints_dict = joints_dict
             .cast::<PyDict>()
             .map_err(|_| option_error("solution dict", "'joints' must be a dict"))?;
-        let mut joints = Vec::with_capacity(joints_dict.len());
+        let mut joint_names = Vec::with_capacity(joints_dict.len());
+        let mut joint_values = Vec::with_capacity(joints_dict.len());
         for (k, v) in joints_dict.iter() {
-            joints.push((k.extract::<String>()?, v.extract::<f64>()?));
+            joint_names.push(k.extract::<String>()?);
+            joint_values.push(v.extract::<f64>()?);
         }
         let mut contacts = Vec::new();
         for c in get("contacts")?.try_iter()? {
@@ -413,10 +504,11 @@ impl PySolution {
         Ok(Self {
             feasible: get("feasible")?.extract()?,
             wrist,
-            joints,
+            joint_names: Arc::new(JointNames::new(joint_names)),
+            joint_values,
             dofs: get("dofs")?.extract()?,
             contacts,
-            reason: get("reason")?.extract()?,
+            reason: Reason::Given(get("reason")?.extract()?),
             termination: named(
                 "termination",
                 &termination,
@@ -472,7 +564,7 @@ impl PySolution {
         let errors: Vec<f64> = self.contacts.iter().map(|c| c.position_error).collect();
         d.set_item("errors", errors)?;
         d.set_item("max_position_error", self.max_error())?;
-        d.set_item("reason", &self.reason)?;
+        d.set_item("reason", self.reason.text())?;
         d.set_item("termination", self.termination)?;
         d.set_item("iterations", self.iterations)?;
         d.set_item("restarts", self.restarts)?;
