@@ -53,10 +53,19 @@ const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 /// growth of the collision weight between them.
 const REPAIR_STAGES: usize = 2;
 const REPAIR_GROWTH: f64 = 10.0;
-/// Starts whose colliding answer gets a repair; later ones are only checked
-/// (a repair costs tens of evaluations with collision queries: this bounds the
-/// cost of problems that have no collision-free answer).
+/// Repairs per solve; once spent, the solve returns the least colliding
+/// verified answer (a repair costs tens of evaluations with avoidance rows:
+/// this bounds the cost of problems that have no collision-free answer).
 const MAX_REPAIRS: usize = 10;
+/// A colliding start no deeper than this (m) is repaired at once; deeper ones
+/// wait until [`DEFERRED_REPAIRS`] of them do, and go shallowest first. On 32
+/// thumb-index pinches of the YCB mug, 4 of 7 repairs from below 4 mm gave a
+/// collision-free answer, 19 of 187 from deeper (3 of 73 from beyond 20 mm);
+/// with 4, 6, 8 and 12 mm here, 17, 19, 19 and 19 of the 32 pinches ended
+/// collision-free, at a median of 87, 67, 51 and 50 ms.
+const SHALLOW_DEPTH: f64 = 8e-3;
+/// Deep colliding starts that wait before the shallowest is repaired.
+const DEFERRED_REPAIRS: usize = 6;
 
 /// Largest number of unknowns (wrist, DOF, slides) of one solve: its dense
 /// buffers take about `3 · 8 · n²` bytes (100 MB at the limit).
@@ -72,6 +81,7 @@ pub struct Initial {
 }
 
 /// The best answer of one start.
+#[derive(Clone)]
 pub(crate) struct Candidate {
     pub(crate) verification: Verification,
     pub(crate) wrist: Isometry3<f64>,
@@ -184,6 +194,8 @@ pub fn solve(
     let mut best: Option<Candidate> = None;
     // Verified but colliding (avoidance on): kept while restarts look for better.
     let mut colliding: Option<(Candidate, f64)> = None;
+    // Verified but colliding starts not repaired yet: depth (m), end state, answer.
+    let mut waiting: Vec<(f64, State, Candidate)> = Vec::new();
     let mut repairs = 0;
     let mut iterations = 0;
     let mut workspace: Option<LmWorkspace> = None;
@@ -255,23 +267,39 @@ pub fn solve(
             None
         } else if let Some(scene) = avoid {
             let depth = collision_depth(hand, problem, scene, &found);
-            let repaired = if depth <= 0.0 || repairs >= MAX_REPAIRS {
-                None
-            } else {
-                repairs += 1;
-                let (repaired, used) = repair(&ctx, ws, &mut x, &found, scene);
-                iterations += used;
-                repaired
-            };
             if depth <= 0.0 {
                 Some(found)
-            } else if repaired.is_some() {
-                repaired
             } else {
                 if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
-                    colliding = Some((found, depth));
+                    colliding = Some((found.clone(), depth));
                 }
-                None
+                // Repairs go shallowest first: one now when this start is
+                // shallow, else once DEFERRED_REPAIRS deep ones wait (or on
+                // the last start, or with a time budget).
+                waiting.push((depth, x.clone(), found));
+                let flush = waiting.len() >= DEFERRED_REPAIRS
+                    || start == options.max_restarts
+                    || options.time_budget.is_some();
+                let mut repaired = None;
+                while repaired.is_none() && repairs < MAX_REPAIRS {
+                    let Some(at) = waiting
+                        .iter()
+                        .enumerate()
+                        .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
+                        .map(|(i, _)| i)
+                    else {
+                        break;
+                    };
+                    if !(flush || waiting[at].0 <= SHALLOW_DEPTH) {
+                        break;
+                    }
+                    let (_, mut xs, from) = waiting.swap_remove(at);
+                    repairs += 1;
+                    let (r, used) = repair(&ctx, ws, &mut xs, &from, scene);
+                    iterations += used;
+                    repaired = r;
+                }
+                repaired
             }
         } else {
             Some(found)
@@ -300,7 +328,10 @@ pub fn solve(
         let out_of_time = options
             .time_budget
             .is_some_and(|budget| started.elapsed() >= budget);
-        let last = out_of_time || start == options.max_restarts;
+        // With avoidance, once every repair is spent on colliding answers,
+        // further starts would only be checked: the least colliding is returned.
+        let repaired_out = avoid.is_some() && repairs >= MAX_REPAIRS && colliding.is_some();
+        let last = out_of_time || start == options.max_restarts || repaired_out;
         // On the last start: the best refined answer so far, else a verified
         // answer that collides; either beats one that does not verify.
         let verified = accepted.or_else(|| {

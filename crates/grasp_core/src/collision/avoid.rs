@@ -218,8 +218,35 @@ pub(crate) fn add_avoidance_rows(
                 }
                 let probes = &shape.probes;
                 for (centre, radius, range) in &probes.clusters {
-                    if grid.lower_exceeds(&(r_ol * centre + t_ol), radius + margin) {
+                    let centre_o = r_ol * centre + t_ol;
+                    if grid.lower_exceeds(&centre_o, radius + margin) {
                         continue;
+                    }
+                    if grid.bounds(&centre_o).1 + radius < margin
+                        && exclude_o
+                            .is_none_or(|(c, r2)| (centre_o - c).norm() > r2.sqrt() + radius)
+                    {
+                        // Every probe is within the margin (the cluster is deep
+                        // in the object): its centre stands for them all.
+                        if let Some((f, grad_o)) = field.sample(&centre_o) {
+                            let weight = sw * PROBE_WEIGHT * (range.len() as f64).sqrt();
+                            let row = Row {
+                                p: (obstacle.pose * Point3::from(centre_o)).coords,
+                                nrm: -(obstacle.pose.rotation * grad_o),
+                                r: weight * (margin - f),
+                            };
+                            accumulate_probe(
+                                hand,
+                                &layout.link_joints[link],
+                                vars,
+                                layout.wrist_var.map(|w| (w, t_w)),
+                                &row,
+                                weight,
+                                buffers,
+                            );
+                            cost += flush_cluster(buffers, out);
+                            continue;
+                        }
                     }
                     for probe in &probes.points[range.clone()] {
                         let p_o = r_ol * probe + t_ol;

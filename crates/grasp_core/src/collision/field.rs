@@ -133,7 +133,8 @@ impl SignedField {
             if !(rel[a] >= 0.0 && rel[a] <= top) {
                 return None;
             }
-            cell[a] = (rel[a].floor() as usize).min(self.dims[a] - 2);
+            // Non-negative here: truncation is the floor.
+            cell[a] = (rel[a] as usize).min(self.dims[a] - 2);
             t[a] = rel[a] - cell[a] as f64;
         }
         let (nx, nxy) = (self.dims[0], self.dims[0] * self.dims[1]);
