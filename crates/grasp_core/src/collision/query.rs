@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{contact, PointQuery};
-use parry3d_f64::shape::Shape;
+use parry3d_f64::shape::{Shape, SupportMap};
 
 use super::convert::{from_vector, to_pose, to_vector};
 use super::hand_shapes::{HandCollision, LinkShape};
@@ -280,8 +280,9 @@ pub(crate) fn penetration_witnesses(
 /// of it); the [`near_surface_box`] (empty: no penetration). Then exactly:
 /// the samples the grid left open, by parry's signed distance; and when no
 /// sample is deeper than the tolerance, contact queries on the triangles in
-/// the near box ([`exact_depth_beyond`]), which also find object vertices
-/// inside the shape.
+/// the near box that a separating-direction bound leaves open
+/// ([`exact_depth_beyond`]), which also find object vertices inside the
+/// shape.
 pub(crate) fn penetration_beyond(
     shape: &LinkShape,
     x_wl: &[Isometry3<f64>],
@@ -358,8 +359,10 @@ pub(crate) fn penetration_beyond(
 
 /// The first triangle (outside `exclude`) in the object-frame box `search`
 /// that `shape` at `X_WS` penetrates deeper than `tolerance` (m), by exact
-/// contact queries on the triangles whose box in the shape frame meets the
-/// shape's; its depth.
+/// contact queries on the triangles that the overlap bound
+/// ([`overlap_at_most`]: the shape's box shrunk by the tolerance, the
+/// triangle's normal and the cross products of its edges with the shape's
+/// axes) does not prove at most `tolerance` deep; its depth.
 pub(crate) fn exact_depth_beyond(
     shape: &dyn Shape,
     x_ws: &Isometry3<f64>,
@@ -378,11 +381,11 @@ pub(crate) fn exact_depth_beyond(
         (to_vector(&local), r)
     });
     let identity = Pose::identity();
+    let support = shape.as_support_map();
     for tri_id in mesh.bvh().intersect_aabb(search) {
         let tri = mesh.triangle(tri_id);
         let corners = [tri.a, tri.b, tri.c].map(|p| pose_os.inverse_transform_point(p));
-        let tri_box = Aabb::from_points(corners);
-        if !tri_box.intersects(&local_box) {
+        if overlap_at_most(&local_box, support, &corners, tolerance) {
             continue;
         }
         if let Some((c, r)) = excluded_centre {
@@ -397,6 +400,60 @@ pub(crate) fn exact_depth_beyond(
         }
     }
     None
+}
+
+/// True when the triangle `corners` (shape frame) provably overlaps the convex
+/// shape with local box `local_box` (and support map `support`, when it has
+/// one) by at most `tolerance` (m), so that their penetration depth is at
+/// most `tolerance`.
+///
+/// For any unit direction `d`, translating the shape by `−w(d) d`, with the
+/// overlap `w(d) = max_{s∈S} d·s − min_{t∈T} d·t`, leaves shape and triangle
+/// on either side of a plane (and likewise for `−d`): the penetration depth
+/// (the shortest separating translation) is at most `max(min(w(d), w(−d)), 0)`.
+/// The directions tried are the shape frame's axes (`max d·s` bounded by the
+/// local box, so `w` only grows), then with the support map the triangle's
+/// normal and the cross products of its edges with the axes. For a box these
+/// are all the separating axes of box and triangle, whose smallest overlap is
+/// the penetration depth: the test is then exact.
+fn overlap_at_most(
+    local_box: &Aabb,
+    support: Option<&dyn SupportMap>,
+    corners: &[Vector; 3],
+    tolerance: f64,
+) -> bool {
+    let [a, b, c] = *corners;
+    let lo = a.min(b).min(c);
+    let hi = a.max(b).max(c);
+    if (lo - local_box.maxs).max_element() >= -tolerance
+        || (local_box.mins - hi).max_element() >= -tolerance
+    {
+        return true;
+    }
+    let Some(support) = support else {
+        return false;
+    };
+    let within = |d: Vector| {
+        let length = d.length();
+        if length.is_nan() || length <= 0.0 {
+            return false;
+        }
+        let along = [d.dot(a), d.dot(b), d.dot(c)];
+        let (low, high) = (
+            along[0].min(along[1]).min(along[2]),
+            along[0].max(along[1]).max(along[2]),
+        );
+        let allowed = tolerance * length;
+        d.dot(support.local_support_point(d)) - low <= allowed
+            || high - d.dot(support.local_support_point(-d)) <= allowed
+    };
+    let edges = [b - a, c - b, a - c];
+    within(edges[0].cross(edges[1]))
+        || edges.iter().any(|e| {
+            within(Vector::new(0.0, e.z, -e.y))
+                || within(Vector::new(-e.z, 0.0, e.x))
+                || within(Vector::new(e.y, -e.x, 0.0))
+        })
 }
 
 /// World poses and boxes of every shape of `model` at link poses `X_WL`.
@@ -442,4 +499,133 @@ pub(crate) fn link_pair_depth(
         }
     }
     deepest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, Triangle};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The shapes of the hand's collision models, a few centimetres across.
+    fn shapes() -> Vec<Box<dyn Shape>> {
+        let hull: Vec<Vector> = [
+            (0.0, 0.0, 0.0),
+            (0.02, 0.0, 0.001),
+            (0.0, 0.015, 0.0),
+            (0.003, 0.002, 0.012),
+            (0.018, 0.014, 0.009),
+            (0.01, -0.004, 0.006),
+        ]
+        .iter()
+        .map(|&(x, y, z)| Vector::new(x, y, z))
+        .collect();
+        vec![
+            Box::new(Cuboid::new(Vector::new(0.012, 0.004, 0.008))),
+            Box::new(Cylinder::new(0.015, 0.007)),
+            Box::new(Ball::new(0.009)),
+            Box::new(Capsule::new(
+                Vector::new(-0.01, 0.0, 0.002),
+                Vector::new(0.012, 0.003, 0.0),
+                0.006,
+            )),
+            Box::new(ConvexPolyhedron::from_convex_hull(&hull).expect("a hull")),
+        ]
+    }
+
+    /// Unit directions spread over the sphere (a Fibonacci lattice).
+    fn directions(n: usize) -> Vec<Vector> {
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let r = (1.0 - z * z).sqrt();
+                let phi = golden * i as f64;
+                Vector::new(r * phi.cos(), r * phi.sin(), z)
+            })
+            .collect()
+    }
+
+    /// Wherever the overlap bound skips a triangle, the penetration depth is
+    /// no deeper than the tolerance by two lower bounds of it: parry's contact
+    /// query (EPA, which stays inside the Minkowski difference) and the
+    /// deepest point of the triangle in the shape. For a box, a triangle kept
+    /// has overlaps above the tolerance along many directions (the smallest
+    /// is an upper bound of the depth): the bound is exact.
+    #[test]
+    fn overlap_bound_skips_no_triangle_deeper_than_the_tolerance() {
+        let tolerance = 1e-3;
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let identity = Pose::identity();
+        let dirs = directions(4000);
+        for (si, shape) in shapes().iter().enumerate() {
+            let support = shape.as_support_map().expect("a support map");
+            let local_box = shape.compute_local_aabb().loosened(0.004);
+            let (mut skipped, mut deeper) = (0, 0);
+            for _ in 0..4000 {
+                let mut point = |lo: Vector, hi: Vector| {
+                    Vector::new(
+                        rng.random_range(lo.x..hi.x),
+                        rng.random_range(lo.y..hi.y),
+                        rng.random_range(lo.z..hi.z),
+                    )
+                };
+                let centre = point(local_box.mins, local_box.maxs);
+                let spread = Vector::splat(0.003);
+                let corners = [0; 3].map(|_| centre + point(-spread, spread));
+                let tri = Triangle::new(corners[0], corners[1], corners[2]);
+                let epa = match contact(&identity, &**shape, &identity, &tri, 0.0) {
+                    Ok(Some(hit)) => -hit.dist,
+                    _ => 0.0,
+                };
+                let mut inside: f64 = 0.0;
+                for i in 0..=8 {
+                    for j in 0..=8 - i {
+                        let (u, v) = (f64::from(i) / 8.0, f64::from(j) / 8.0);
+                        let p = corners[0] * (1.0 - u - v) + corners[1] * u + corners[2] * v;
+                        let proj = shape.project_local_point(p, false);
+                        if proj.is_inside {
+                            inside = inside.max((proj.point - p).length());
+                        }
+                    }
+                }
+                let lower = epa.max(inside);
+                let skip = overlap_at_most(
+                    &shape.compute_local_aabb(),
+                    Some(support),
+                    &corners,
+                    tolerance,
+                );
+                assert!(
+                    !skip || lower <= tolerance + 1e-9,
+                    "shape {si}: skipped a triangle {:.3} mm deep: {corners:?}",
+                    lower * 1e3
+                );
+                if si == 0 && !skip {
+                    let upper = dirs
+                        .iter()
+                        .map(|&d| {
+                            let along = corners.map(|p| d.dot(p));
+                            let low = along[0].min(along[1]).min(along[2]);
+                            let high = along[0].max(along[1]).max(along[2]);
+                            (d.dot(support.local_support_point(d)) - low)
+                                .min(high - d.dot(support.local_support_point(-d)))
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(
+                        upper > tolerance - 1e-9,
+                        "box: kept a triangle at most {:.3} mm deep: {corners:?}",
+                        upper * 1e3
+                    );
+                }
+                skipped += usize::from(skip);
+                deeper += usize::from(lower > tolerance);
+            }
+            assert!(
+                skipped > 500 && deeper > 500,
+                "shape {si}: {skipped} skipped, {deeper} deeper"
+            );
+        }
+    }
 }
