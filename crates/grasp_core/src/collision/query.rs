@@ -456,6 +456,48 @@ fn overlap_at_most(
         })
 }
 
+/// True when the convex shapes `a` at `pose_a` and `b` at `pose_b` (world)
+/// provably penetrate each other by at most `tolerance` (m), by the overlap
+/// bound of [`overlap_at_most`] along the line between their origins, the
+/// axes of either and the cross products of an axis of each (all the
+/// separating axes of two boxes: exact for them). `false` for a shape without
+/// a support map.
+fn pair_overlap_at_most(
+    pose_a: &Pose,
+    a: &dyn Shape,
+    pose_b: &Pose,
+    b: &dyn Shape,
+    tolerance: f64,
+) -> bool {
+    let (Some(support_a), Some(support_b)) = (a.as_support_map(), b.as_support_map()) else {
+        return false;
+    };
+    // In the frame of `a`.
+    let ab = pose_a.inv_mul(pose_b);
+    let within = |d: Vector| {
+        let length = d.length();
+        if length.is_nan() || length <= 0.0 {
+            return false;
+        }
+        let d_b = ab.inverse_transform_vector(d);
+        let offset = d.dot(ab.translation);
+        let a_max = d.dot(support_a.local_support_point(d));
+        let a_min = d.dot(support_a.local_support_point(-d));
+        let b_max = offset + d_b.dot(support_b.local_support_point(d_b));
+        let b_min = offset + d_b.dot(support_b.local_support_point(-d_b));
+        let allowed = tolerance * length;
+        a_max - b_min <= allowed || b_max - a_min <= allowed
+    };
+    let axes = [Vector::X, Vector::Y, Vector::Z];
+    let axes_b = axes.map(|e| ab.transform_vector(e));
+    within(ab.translation)
+        || axes.into_iter().any(within)
+        || axes_b.into_iter().any(within)
+        || axes
+            .iter()
+            .any(|e| axes_b.iter().any(|f| within(e.cross(*f))))
+}
+
 /// World poses and boxes of every shape of `model` at link poses `X_WL`.
 pub(crate) fn shape_frames(
     model: &HandCollision,
@@ -474,7 +516,8 @@ pub(crate) fn shape_frames(
 
 /// The penetration depth (m) and a world witness point between links `a` and
 /// `b`, when deeper than `tolerance`, with shape poses and boxes from
-/// [`shape_frames`].
+/// [`shape_frames`]: parry's contact query on the pairs of shapes whose boxes
+/// meet and that [`pair_overlap_at_most`] leaves open.
 pub(crate) fn link_pair_depth(
     model: &HandCollision,
     a: usize,
@@ -490,6 +533,9 @@ pub(crate) fn link_pair_depth(
                 continue;
             }
             let (shape_a, shape_b) = (&model.shapes()[sa].shape, &model.shapes()[sb].shape);
+            if pair_overlap_at_most(&poses[sa], &**shape_a, &poses[sb], &**shape_b, tolerance) {
+                continue;
+            }
             if let Ok(Some(c)) = contact(&poses[sa], &**shape_a, &poses[sb], &**shape_b, 0.0) {
                 let depth = -c.dist;
                 if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
@@ -504,6 +550,7 @@ pub(crate) fn link_pair_depth(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use parry3d_f64::math::Rot3;
     use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, Triangle};
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -532,6 +579,100 @@ mod tests {
             )),
             Box::new(ConvexPolyhedron::from_convex_hull(&hull).expect("a hull")),
         ]
+    }
+
+    /// Wherever the pair bound skips two shapes, they penetrate no deeper
+    /// than the tolerance by two lower bounds: parry's contact query (EPA) and
+    /// the deepest point in both (the smaller of its depths in either). For
+    /// two boxes, a pair kept has overlaps above the tolerance along many
+    /// directions: the bound is exact.
+    #[test]
+    fn pair_bound_skips_no_pair_deeper_than_the_tolerance() {
+        let tolerance = 1e-3;
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let dirs = directions(4000);
+        let all = shapes();
+        let lattice: Vec<Vector> = (0..7 * 7 * 7)
+            .map(|i| {
+                let f = |k: usize| f64::from(u32::try_from(k % 7).unwrap_or(0)) / 6.0;
+                Vector::new(f(i), f(i / 7), f(i / 49))
+            })
+            .collect();
+        for (ia, a) in all.iter().enumerate() {
+            for (ib, b) in all.iter().enumerate() {
+                let (mut skipped, mut deeper) = (0, 0);
+                for _ in 0..1500 {
+                    let mut unit = || rng.random_range(-1.0..1.0);
+                    let pose =
+                        |t: Vector, r: Vector| Pose::from_parts(t, Rot3::from_scaled_axis(r));
+                    let pose_a = pose(
+                        Vector::new(unit(), unit(), unit()) * 0.01,
+                        Vector::new(unit(), unit(), unit()) * 3.0,
+                    );
+                    let pose_b = pose(
+                        Vector::new(unit(), unit(), unit()) * 0.02,
+                        Vector::new(unit(), unit(), unit()) * 3.0,
+                    );
+                    let epa = match contact(&pose_a, &**a, &pose_b, &**b, 0.0) {
+                        Ok(Some(hit)) => -hit.dist,
+                        _ => 0.0,
+                    };
+                    let box_b = b.compute_local_aabb();
+                    let mut inside: f64 = 0.0;
+                    for f in &lattice {
+                        let p_b = box_b.mins + (box_b.maxs - box_b.mins) * *f;
+                        let in_b = b.project_local_point(p_b, false);
+                        if !in_b.is_inside {
+                            continue;
+                        }
+                        let p_a = pose_a.inverse_transform_point(pose_b.transform_point(p_b));
+                        let in_a = a.project_local_point(p_a, false);
+                        if in_a.is_inside {
+                            let depth =
+                                (in_a.point - p_a).length().min((in_b.point - p_b).length());
+                            inside = inside.max(depth);
+                        }
+                    }
+                    let lower = epa.max(inside);
+                    let skip = pair_overlap_at_most(&pose_a, &**a, &pose_b, &**b, tolerance);
+                    assert!(
+                        !skip || lower <= tolerance + 1e-9,
+                        "shapes {ia} {ib}: skipped a pair {:.3} mm deep",
+                        lower * 1e3
+                    );
+                    if ia == 0 && ib == 0 && !skip {
+                        let ab = pose_a.inv_mul(&pose_b);
+                        let (sa, sb) = (
+                            a.as_support_map().expect("a support map"),
+                            b.as_support_map().expect("a support map"),
+                        );
+                        let upper = dirs
+                            .iter()
+                            .map(|&d| {
+                                let d_b = ab.inverse_transform_vector(d);
+                                let offset = d.dot(ab.translation);
+                                let a_max = d.dot(sa.local_support_point(d));
+                                let a_min = d.dot(sa.local_support_point(-d));
+                                let b_max = offset + d_b.dot(sb.local_support_point(d_b));
+                                let b_min = offset + d_b.dot(sb.local_support_point(-d_b));
+                                (a_max - b_min).min(b_max - a_min)
+                            })
+                            .fold(f64::INFINITY, f64::min);
+                        assert!(
+                            upper > tolerance - 1e-9,
+                            "boxes: kept a pair at most {:.3} mm deep",
+                            upper * 1e3
+                        );
+                    }
+                    skipped += usize::from(skip);
+                    deeper += usize::from(lower > tolerance);
+                }
+                assert!(
+                    skipped > 100 && deeper > 100,
+                    "shapes {ia} {ib}: {skipped} skipped, {deeper} deeper"
+                );
+            }
+        }
     }
 
     /// Unit directions spread over the sphere (a Fibonacci lattice).
