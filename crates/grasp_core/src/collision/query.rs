@@ -277,12 +277,13 @@ pub(crate) fn penetration_witnesses(
 /// Decided in steps, cheapest first, by the distance grid: the bounding
 /// sphere (clear: no penetration); the sample spheres the grid proves deeper
 /// (`ρ − sd` above `tolerance`: the depth reported is the grid's lower bound
-/// of it); the [`near_surface_box`] (empty: no penetration). Then exactly:
-/// the samples the grid left open, by parry's signed distance; and when no
-/// sample is deeper than the tolerance, contact queries on the triangles in
-/// the near box that a separating-direction bound leaves open
-/// ([`exact_depth_beyond`]), which also find object vertices inside the
-/// shape.
+/// of it). Then exactly: the samples the grid left open, by parry's signed
+/// distance. When no sample is deeper than the tolerance, only triangles can
+/// be: none when the BVH has no triangle box meeting the shape's box, none
+/// outside the [`near_surface_box`] (empty: no penetration), and of those in
+/// it, contact queries on the triangles that a separating-direction bound
+/// leaves open ([`exact_depth_beyond`]), which also find object vertices
+/// inside the shape.
 pub(crate) fn penetration_beyond(
     shape: &LinkShape,
     x_wl: &[Isometry3<f64>],
@@ -338,6 +339,12 @@ pub(crate) fn penetration_beyond(
     if deepest.is_some() {
         return deepest;
     }
+    // No triangle in the shape's box (the shape is in a hole of the object's
+    // box, or in the object without crossing its surface, which the samples
+    // decide): no triangle is penetrated, without the cell search.
+    if mesh_box_is_empty(object, &shape.shape.compute_aabb(&to_pose(&x_os))) {
+        return None;
+    }
     let search = near_surface_box(
         &shape.shape.compute_local_aabb(),
         &x_os,
@@ -355,6 +362,11 @@ pub(crate) fn penetration_beyond(
         &search,
     )
     .map(|d| (d, (x_ws * Point3::origin()).coords))
+}
+
+/// True when no triangle's box of `object` meets the object-frame box `aabb`.
+fn mesh_box_is_empty(object: &ObjectMesh, aabb: &Aabb) -> bool {
+    object.trimesh().bvh().intersect_aabb(aabb).next().is_none()
 }
 
 /// The first triangle (outside `exclude`) in the object-frame box `search`
