@@ -282,28 +282,39 @@ impl DistanceGrid {
     pub(crate) fn bounds(&self, p_o: &Vector3<f64>) -> (f64, f64) {
         let h = self.spacing;
         let rel = (p_o - self.origin) / h;
-        let mut cell = [0usize; 3];
-        for a in 0..3 {
-            let top = (self.dims[a] - 1) as f64;
-            if !(rel[a] >= 0.0 && rel[a] <= top) {
-                // Off the lattice: outside the object's box, at least this far.
-                let below = (self.box_min - p_o).sup(&Vector3::zeros());
-                let above = (p_o - self.box_max).sup(&Vector3::zeros());
-                return ((below + above).norm() - ROUNDING, f64::INFINITY);
-            }
-            cell[a] = (rel[a].floor() as usize).min(self.dims[a] - 2);
+        let [nx, ny, nz] = self.dims;
+        let inside = |r: f64, n: usize| r >= 0.0 && r <= (n - 1) as f64;
+        if !(inside(rel.x, nx) && inside(rel.y, ny) && inside(rel.z, nz)) {
+            // Off the lattice: outside the object's box, at least this far.
+            let below = (self.box_min - p_o).sup(&Vector3::zeros());
+            let above = (p_o - self.box_max).sup(&Vector3::zeros());
+            return ((below + above).norm() - ROUNDING, f64::INFINITY);
         }
+        // `rel ≥ 0`: truncation is the floor (without a libm call).
+        let cell = [
+            (rel.x as usize).min(nx - 2),
+            (rel.y as usize).min(ny - 2),
+            (rel.z as usize).min(nz - 2),
+        ];
+        // Squared offsets (lattice units) from the cell's low and high corner
+        // along each axis: `δ = h |rel − node|`.
+        let squares = [0, 1, 2].map(|a| {
+            let f = rel[a] - cell[a] as f64;
+            [f * f, (1.0 - f) * (1.0 - f)]
+        });
+        let base = self.index(cell[0], cell[1], cell[2]);
+        let (sy, sz) = (nx, nx * ny);
         let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
         for corner in 0..8 {
-            let (i, j, k) = (
-                cell[0] + (corner & 1),
-                cell[1] + ((corner >> 1) & 1),
-                cell[2] + ((corner >> 2) & 1),
-            );
-            let idx = self.index(i, j, k);
+            let (bx, by, bz) = (corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+            let idx = base + bx + by * sy + bz * sz;
             let (u, side) = (self.dist[idx], self.side[idx]);
-            let delta = (p_o - self.node(i, j, k)).norm();
             let exact = u < h;
+            if !exact && side == UNKNOWN {
+                // Neither an upper bound nor a side: nothing to add.
+                continue;
+            }
+            let delta = h * (squares[0][bx] + squares[1][by] + squares[2][bz]).sqrt();
             if exact {
                 lower = lower.max(-(u + delta));
                 upper = upper.min(u + delta);
@@ -333,7 +344,8 @@ impl DistanceGrid {
             if !(rel[a] >= 0.0 && rel[a] <= top) {
                 return self.bounds(p_o).0 > threshold;
             }
-            cell[a] = (rel[a].floor() as usize).min(self.dims[a] - 2);
+            // `rel[a] ≥ 0`: truncation is the floor (without a libm call).
+            cell[a] = (rel[a] as usize).min(self.dims[a] - 2);
         }
         let need = threshold + ROUNDING;
         for corner in 0..8 {
