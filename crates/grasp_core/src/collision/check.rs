@@ -92,7 +92,16 @@ pub fn check_collisions(
         .iter()
         .map(|o| o.mesh.trimesh().aabb(&to_pose(&o.pose)))
         .collect();
-    let frames = settings.self_collision.then(|| shape_frames(model, &x_wl));
+    // World poses and boxes of every shape, for the obstacles and the links.
+    let frames = shape_frames(model, &x_wl);
+    let (_, shape_boxes) = &frames;
+    let no_pairs = &[][..];
+    let link_pairs = if settings.self_collision {
+        &scene.link_pairs[..]
+    } else {
+        no_pairs
+    };
+    let mut pairs = link_pairs.iter().peekable();
     for link in 0..hand.links().len() {
         let shapes = model.link_shapes(link);
         if shapes.is_empty() {
@@ -102,17 +111,11 @@ pub fn check_collisions(
         for (oi, (obstacle, object_box)) in scene.obstacles.iter().zip(&object_boxes).enumerate() {
             let mut deepest: Option<(f64, Vector3<f64>)> = None;
             for &s in shapes {
-                let shape = &model.shapes()[s];
-                let x_ws = shape.world_pose(&x_wl);
-                if !shape
-                    .shape
-                    .compute_aabb(&to_pose(&x_ws))
-                    .intersects(object_box)
-                {
+                if !shape_boxes[s].intersects(object_box) {
                     continue;
                 }
                 let found = penetration_beyond(
-                    shape,
+                    &model.shapes()[s],
                     &x_wl,
                     &obstacle.mesh,
                     &obstacle.pose,
@@ -134,23 +137,95 @@ pub fn check_collisions(
                 });
             }
         }
-        if let Some(frames) = &frames {
-            for other in link + 1..hand.links().len() {
-                if model.is_disabled(link, other) || model.link_shapes(other).is_empty() {
-                    continue;
-                }
-                if let Some((depth, point)) =
-                    link_pair_depth(model, link, other, frames, settings.tolerance)
-                {
-                    hits.push(CollisionHit {
-                        link,
-                        other: CollisionOther::Link(other),
-                        depth,
-                        point,
-                    });
-                }
+        // The pairs are sorted: those of `link` come next.
+        while let Some(&(_, other)) = pairs.next_if(|&&(a, _)| a == link) {
+            if let Some((depth, point)) =
+                link_pair_depth(model, link, other, &frames, settings.tolerance)
+            {
+                hits.push(CollisionHit {
+                    link,
+                    other: CollisionOther::Link(other),
+                    depth,
+                    point,
+                });
             }
         }
     }
     Ok(CollisionReport { hits })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use parry3d_f64::query::contact;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::collision::{CollisionSettings, HandCollision};
+
+    /// The self-collision hits of the check are those of parry's contact
+    /// query on every shape pair of every pair of links the model does not
+    /// disable (no boxes, no overlap bounds), with the same depths.
+    #[test]
+    fn self_collisions_are_those_of_every_pair_by_parry() {
+        let hand = Hand::dlr_hand2();
+        let model = Arc::new(HandCollision::new(&hand).expect("a model"));
+        let settings = CollisionSettings::default();
+        let scene =
+            CollisionScene::new(&hand, Arc::clone(&model), Vec::new(), settings).expect("a scene");
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let n = hand.links().len();
+        let mut colliding = 0;
+        for _ in 0..300 {
+            let q: Vec<f64> = hand
+                .dofs()
+                .iter()
+                .map(|d| rng.random_range(d.lower..=d.upper))
+                .collect();
+            let report =
+                check_collisions(&hand, &scene, &Isometry3::identity(), &q, &[]).expect("a check");
+            let x_wl = hand.link_poses(&q).expect("poses");
+            let mut expected = Vec::new();
+            for a in 0..n {
+                for b in a + 1..n {
+                    if model.is_disabled(a, b) {
+                        continue;
+                    }
+                    let mut deepest: Option<f64> = None;
+                    for &sa in model.link_shapes(a) {
+                        for &sb in model.link_shapes(b) {
+                            let (shape_a, shape_b) = (&model.shapes()[sa], &model.shapes()[sb]);
+                            let found = contact(
+                                &to_pose(&shape_a.world_pose(&x_wl)),
+                                &*shape_a.shape,
+                                &to_pose(&shape_b.world_pose(&x_wl)),
+                                &*shape_b.shape,
+                                0.0,
+                            );
+                            if let Ok(Some(c)) = found {
+                                let depth = -c.dist;
+                                if depth > settings.tolerance && deepest.is_none_or(|d| depth > d) {
+                                    deepest = Some(depth);
+                                }
+                            }
+                        }
+                    }
+                    expected.extend(deepest.map(|d| (a, b, d)));
+                }
+            }
+            let found: Vec<_> = report
+                .hits
+                .iter()
+                .filter_map(|h| match h.other {
+                    CollisionOther::Link(b) => Some((h.link, b, h.depth)),
+                    CollisionOther::Object(_) => None,
+                })
+                .collect();
+            assert_eq!(found, expected, "q = {q:?}");
+            colliding += usize::from(!expected.is_empty());
+        }
+        assert!(colliding > 20, "{colliding} configurations collide");
+    }
 }

@@ -77,6 +77,9 @@ pub struct CollisionScene {
     pub(crate) model: Arc<HandCollision>,
     pub(crate) obstacles: Vec<Obstacle>,
     pub(crate) settings: CollisionSettings,
+    /// The link pairs `(a, b)`, `a < b`, tested against each other: both
+    /// have shapes and the model does not disable them; sorted.
+    pub(crate) link_pairs: Vec<(usize, usize)>,
 }
 
 impl CollisionScene {
@@ -106,10 +109,20 @@ impl CollisionScene {
                 });
             }
         }
+        let n = hand.links().len();
+        let link_pairs = (0..n)
+            .flat_map(|a| (a + 1..n).map(move |b| (a, b)))
+            .filter(|&(a, b)| {
+                !model.is_disabled(a, b)
+                    && !model.link_shapes(a).is_empty()
+                    && !model.link_shapes(b).is_empty()
+            })
+            .collect();
         Ok(Self {
             model,
             obstacles,
             settings,
+            link_pairs,
         })
     }
 
