@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{contact, PointQuery};
-use parry3d_f64::shape::{Shape, SupportMap};
+use parry3d_f64::shape::{Cylinder, Shape, SupportMap};
 
 use super::convert::{from_vector, to_pose, to_vector};
 use super::hand_shapes::{HandCollision, LinkShape};
@@ -342,7 +342,7 @@ pub(crate) fn penetration_beyond(
     // No triangle in the shape's box (the shape is in a hole of the object's
     // box, or in the object without crossing its surface, which the samples
     // decide): no triangle is penetrated, without the cell search.
-    if mesh_box_is_empty(object, &shape.shape.compute_aabb(&to_pose(&x_os))) {
+    if mesh_box_is_empty(object, &shape_aabb(&*shape.shape, &to_pose(&x_os))) {
         return None;
     }
     let search = near_surface_box(
@@ -510,6 +510,23 @@ fn pair_overlap_at_most(
             .any(|e| axes_b.iter().any(|f| within(e.cross(*f))))
 }
 
+/// The box of `shape` at `pose`: parry's, but for a cylinder (axis `a`, unit,
+/// half height `l`, radius `r`) in closed form, `l |a_i| + r √(1 − a_i²)`
+/// about its centre along each world axis `i` (parry takes six support
+/// points).
+pub(crate) fn shape_aabb(shape: &dyn Shape, pose: &Pose) -> Aabb {
+    match shape.as_shape::<Cylinder>() {
+        Some(cylinder) => {
+            let axis = pose.rotation * Vector::Y;
+            let radial = (Vector::ONE - axis * axis).max(Vector::ZERO);
+            let half = axis.abs() * cylinder.half_height
+                + Vector::new(radial.x.sqrt(), radial.y.sqrt(), radial.z.sqrt()) * cylinder.radius;
+            Aabb::new(pose.translation - half, pose.translation + half)
+        }
+        None => shape.compute_aabb(pose),
+    }
+}
+
 /// World poses and boxes of every shape of `model` at link poses `X_WL`.
 pub(crate) fn shape_frames(
     model: &HandCollision,
@@ -520,7 +537,7 @@ pub(crate) fn shape_frames(
         .iter()
         .map(|s| {
             let pose = to_pose(&s.world_pose(x_wl));
-            let aabb = s.shape.compute_aabb(&pose);
+            let aabb = shape_aabb(&*s.shape, &pose);
             (pose, aabb)
         })
         .unzip()
@@ -684,6 +701,24 @@ mod tests {
                     "shapes {ia} {ib}: {skipped} skipped, {deeper} deeper"
                 );
             }
+        }
+    }
+
+    /// The closed-form box of a cylinder is parry's (up to rounding).
+    #[test]
+    fn cylinder_box_is_parrys() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let cylinder = Cylinder::new(0.015, 0.007);
+        for _ in 0..200 {
+            let mut unit = || rng.random_range(-1.0..1.0);
+            let pose = Pose::from_parts(
+                Vector::new(unit(), unit(), unit()) * 0.1,
+                Rot3::from_scaled_axis(Vector::new(unit(), unit(), unit()) * 3.0),
+            );
+            let ours = shape_aabb(&cylinder, &pose);
+            let parrys = cylinder.compute_aabb(&pose);
+            assert!((ours.mins - parrys.mins).abs().max_element() < 1e-12);
+            assert!((ours.maxs - parrys.maxs).abs().max_element() < 1e-12);
         }
     }
 
