@@ -300,39 +300,51 @@ pub(crate) fn penetration_beyond(
     if bounding_sphere_clear(shape, &x_os, object, 0.0) {
         return None;
     }
-    // Samples the grid alone proves deeper than the tolerance: decided.
+    // Sample centres straight from the link frame to the object frame, the
+    // exclusion ball in the object frame (distances are the same).
+    let x_ol = x_ow * x_link;
+    let (r_ol, t_ol) = (x_ol.rotation.to_rotation_matrix(), x_ol.translation.vector);
+    let exclude_o = exclusion_in(&x_ow, exclude);
+    let excluded = |local: &Vector3<f64>| exclude_o.is_some_and(|(c, r)| (local - c).norm() < r);
+    // Samples the grid alone proves deeper than the tolerance: decided. The
+    // first 64 samples the grid leaves open are marked for the exact step.
     let mut deepest: Option<(f64, Vector3<f64>)> = None;
     let mut undecided = false;
-    for &(c_l, rho) in &shape.samples {
-        let c_w = (x_link * Point3::from(c_l)).coords;
-        if exclude.is_some_and(|(c, r)| (c_w - c).norm() < r) {
+    let mut open: u64 = 0;
+    for (i, &(c_l, rho)) in shape.samples.iter().enumerate() {
+        let local = r_ol * c_l + t_ol;
+        if excluded(&local) {
             continue;
         }
-        let (lower, upper) = grid.bounds(&(x_ow * Point3::from(c_w)).coords);
+        let (lower, upper) = grid.bounds(&local);
         let depth = rho - upper;
         if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
-            deepest = Some((depth, c_w));
+            deepest = Some((depth, (x_link * Point3::from(c_l)).coords));
         }
-        undecided |= rho - lower > tolerance;
+        if rho - lower > tolerance {
+            undecided = true;
+            if i < 64 {
+                open |= 1 << i;
+            }
+        }
     }
     if deepest.is_some() {
         return deepest;
     }
     // Samples the grid leaves open: exact signed distances (before the cell
     // search, which a penetrating sample makes unnecessary).
-    for &(c_l, rho) in shape.samples.iter().filter(|_| undecided) {
-        let c_w = (x_link * Point3::from(c_l)).coords;
-        if exclude.is_some_and(|(c, r)| (c_w - c).norm() < r) {
+    for (i, &(c_l, rho)) in shape.samples.iter().enumerate().filter(|_| undecided) {
+        if i < 64 && open & (1 << i) == 0 {
             continue;
         }
-        let local = (x_ow * Point3::from(c_w)).coords;
-        if rho - grid.bounds(&local).0 <= tolerance {
+        let local = r_ol * c_l + t_ol;
+        if i >= 64 && (excluded(&local) || rho - grid.bounds(&local).0 <= tolerance) {
             continue;
         }
         if let Some((sd, _)) = exact_sample(object, to_vector(&local), rho) {
             let depth = rho - sd;
             if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
-                deepest = Some((depth, c_w));
+                deepest = Some((depth, (x_link * Point3::from(c_l)).coords));
             }
         }
     }
@@ -350,7 +362,7 @@ pub(crate) fn penetration_beyond(
         &x_os,
         object,
         0.0,
-        exclusion_in(&x_ow, exclude),
+        exclude_o,
     )?;
     exact_depth_beyond(
         &*shape.shape,
