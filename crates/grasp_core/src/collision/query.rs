@@ -4,7 +4,7 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
-use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::math::{Matrix, Pose, Vector};
 use parry3d_f64::query::{contact, PointQuery};
 use parry3d_f64::shape::{Cylinder, Shape, SupportMap};
 
@@ -94,7 +94,7 @@ pub(crate) fn near_surface_box(
         depth -= 1;
         let (c_s, half) = stack[depth];
         tested += 1;
-        let c_o = (x_os * Point3::from(c_s)).coords;
+        let c_o = rotation * c_s + x_os.translation.vector;
         let r = half.norm();
         if exclude_o.is_some_and(|(e, er)| (c_o - e).norm() + r < er) {
             continue;
@@ -406,9 +406,12 @@ pub(crate) fn exact_depth_beyond(
     });
     let identity = Pose::identity();
     let support = shape.as_support_map();
+    // Object to shape frame: `R_OSᵀ (p − t_OS)`, by a matrix.
+    let r_so = Matrix::from_quat(pose_os.rotation).transpose();
+    let t_os = pose_os.translation;
     for tri_id in mesh.bvh().intersect_aabb(search) {
         let tri = mesh.triangle(tri_id);
-        let corners = [tri.a, tri.b, tri.c].map(|p| pose_os.inverse_transform_point(p));
+        let corners = [tri.a, tri.b, tri.c].map(|p| r_so * (p - t_os));
         if overlap_at_most(&local_box, support, &corners, tolerance) {
             continue;
         }
