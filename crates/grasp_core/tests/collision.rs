@@ -397,7 +397,7 @@ fn volume_points(kind: &ShapeKind) -> Vec<Vector3<f64>> {
 }
 
 /// An independent re-check of the fast check on the YCB scans: hands placed at
-/// random across each object; wherever a point of a link's volume is deeper
+/// random across each object (itself placed off the world origin); wherever a point of a link's volume is deeper
 /// in the object than the tolerance (by parry's exact signed distance), the
 /// check must report that link; and a configuration it calls collision-free
 /// has no such point.
@@ -417,7 +417,11 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let (mut colliding, mut free) = (0, 0);
     for mesh in meshes {
-        let x_wo = Isometry3::identity();
+        // A placed object, so that a frame mix-up in the check shows.
+        let x_wo = Isometry3::from_parts(
+            Translation3::new(0.3, -0.2, 0.1),
+            UnitQuaternion::from_scaled_axis(Vector3::new(0.4, -1.1, 0.7)),
+        );
         let scene = CollisionScene::new(
             &hand,
             Arc::clone(&model),
@@ -429,7 +433,7 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
         )
         .unwrap();
         let bb = mesh.trimesh().local_aabb();
-        let centre = Vector3::new(bb.center().x, bb.center().y, bb.center().z);
+        let centre = (x_wo * Point3::new(bb.center().x, bb.center().y, bb.center().z)).coords;
         for _ in 0..60 {
             let q: Vec<f64> = hand
                 .dofs()
