@@ -2,7 +2,12 @@
 //! fast collision detection"): every hand shape against every obstacle (the
 //! distance grid first, the mesh's BVH and exact contact queries for the parts
 //! near the surface; see `query::penetration_beyond`), and non-adjacent links
-//! against each other.
+//! against each other (the scene's list of link pairs; per shape pair, boxes,
+//! then an overlap bound, then parry's contact query: `query::link_pair_depth`).
+//!
+//! Shape poses and boxes are computed once per check. The shortcuts only skip
+//! exact queries on pairs they prove no deeper than the tolerance, which could
+//! not be reported: the hits and their depths are those of the exact queries.
 
 use nalgebra::{Isometry3, Vector3};
 

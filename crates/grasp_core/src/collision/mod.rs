@@ -11,7 +11,10 @@
 //!   any touch of a finger's distal link near its intended contact, is
 //!   contact, not collision. The grid decides the shapes clearly apart from
 //!   (or clearly deep in) the object; parry's exact queries (BVH, contact
-//!   queries on triangles) run only on the parts of shapes near the surface.
+//!   queries on triangles) run only on the parts of shapes near the surface,
+//!   and contact queries (on triangles and between links) only where an
+//!   overlap bound along separating directions leaves a penetration deeper
+//!   than the tolerance possible (`query.rs`).
 //! * Avoidance (`avoid`): the signed distance below a clearance margin becomes a
 //!   penalty residual in the same Levenberg-Marquardt problem (see the module
 //!   docs of `avoid.rs` for its Jacobian); solutions that verify but still

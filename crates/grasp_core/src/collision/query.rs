@@ -1,6 +1,16 @@
 //! Contact queries on parry shapes: a hand shape against an object mesh
 //! (triangle by triangle inside the shape's box, so that triangles near an
 //! intended contact can be left out), and two links against each other.
+//!
+//! Exact contact queries (parry's GJK/EPA) are skipped where an *overlap
+//! bound* proves the penetration depth at most the tolerance `τ`: for convex
+//! `A`, `B` and any unit direction `d`, translating `A` by `−w d`, with
+//! `w = max_{a∈A} d·a − min_{b∈B} d·b`, separates them, so the depth is at
+//! most `max(w, 0)`; a direction with `w ≤ τ` (or the same for `−d`) decides.
+//! Support points (or a box holding the shape, which only raises `w`) give
+//! `max d·a`. The directions tried are the separating axes of two boxes (and
+//! of a box and a triangle), for which the smallest `w` is the depth: for
+//! boxes the bound skips exactly the pairs no deeper than `τ`.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
