@@ -1,12 +1,22 @@
 //! Contact queries on parry shapes: a hand shape against an object mesh
 //! (triangle by triangle inside the shape's box, so that triangles near an
 //! intended contact can be left out), and two links against each other.
+//!
+//! Exact contact queries (parry's GJK/EPA) are skipped where an *overlap
+//! bound* proves the penetration depth at most the tolerance `τ`: for convex
+//! `A`, `B` and any unit direction `d`, translating `A` by `−w d`, with
+//! `w = max_{a∈A} d·a − min_{b∈B} d·b`, separates them, so the depth is at
+//! most `max(w, 0)`; a direction with `w ≤ τ` (or the same for `−d`) decides.
+//! Support points (or a box holding the shape, which only raises `w`) give
+//! `max d·a`. The directions tried are the separating axes of two boxes (and
+//! of a box and a triangle), for which the smallest `w` is the depth: for
+//! boxes the bound skips exactly the pairs no deeper than `τ`.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
-use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::math::{Matrix, Pose, Vector};
 use parry3d_f64::query::{contact, PointQuery};
-use parry3d_f64::shape::Shape;
+use parry3d_f64::shape::{Cylinder, Shape, SupportMap};
 
 use super::convert::{from_vector, to_pose, to_vector};
 use super::hand_shapes::{HandCollision, LinkShape};
@@ -83,7 +93,7 @@ pub(crate) fn near_surface_box(
         depth -= 1;
         let (c_s, half) = stack[depth];
         tested += 1;
-        let c_o = (x_os * Point3::from(c_s)).coords;
+        let c_o = rotation * c_s + x_os.translation.vector;
         let r = half.norm();
         if exclude_o.is_some_and(|(e, er)| (c_o - e).norm() + r < er) {
             continue;
@@ -150,10 +160,12 @@ fn exact_sample(object: &ObjectMesh, local: Vector, reach: f64) -> Option<(f64, 
 /// Decided in steps, cheapest first, by the distance grid: the bounding
 /// sphere (clear: no penetration); the sample spheres the grid proves deeper
 /// (`ρ − sd` above `tolerance`: the depth reported is the grid's lower bound
-/// of it); the [`near_surface_box`] (empty: no penetration). Then exactly:
-/// the samples the grid left open, by parry's signed distance; and when no
-/// sample is deeper than the tolerance, contact queries on the triangles in
-/// the near box ([`exact_depth_beyond`]), which also find object vertices
+/// of it). Then exactly: the samples the grid left open, by parry's signed
+/// distance. When no sample is deeper than the tolerance, only triangles can
+/// be: none when the BVH has no triangle box meeting the shape's box, none
+/// outside the [`near_surface_box`] (empty: no penetration), and of those in
+/// it, contact queries on the triangles that a separating-direction bound
+/// leaves open ([`exact_depth_beyond`]), which also find object vertices
 /// inside the shape.
 pub(crate) fn penetration_beyond(
     shape: &LinkShape,
@@ -171,51 +183,69 @@ pub(crate) fn penetration_beyond(
     if bounding_sphere_clear(shape, &x_os, object, 0.0) {
         return None;
     }
-    // Samples the grid alone proves deeper than the tolerance: decided.
+    // Sample centres straight from the link frame to the object frame, the
+    // exclusion ball in the object frame (distances are the same).
+    let x_ol = x_ow * x_link;
+    let (r_ol, t_ol) = (x_ol.rotation.to_rotation_matrix(), x_ol.translation.vector);
+    let exclude_o = exclusion_in(&x_ow, exclude);
+    let excluded = |local: &Vector3<f64>| exclude_o.is_some_and(|(c, r)| (local - c).norm() < r);
+    // Samples the grid alone proves deeper than the tolerance: decided. The
+    // first 64 samples the grid leaves open are marked for the exact step.
     let mut deepest: Option<(f64, Vector3<f64>)> = None;
     let mut undecided = false;
-    for &(c_l, rho) in &shape.samples {
-        let c_w = (x_link * Point3::from(c_l)).coords;
-        if exclude.is_some_and(|(c, r)| (c_w - c).norm() < r) {
+    let mut open: u64 = 0;
+    for (i, &(c_l, rho)) in shape.samples.iter().enumerate() {
+        let local = r_ol * c_l + t_ol;
+        if excluded(&local) {
             continue;
         }
-        let (lower, upper) = grid.bounds(&(x_ow * Point3::from(c_w)).coords);
+        let (lower, upper) = grid.bounds(&local);
         let depth = rho - upper;
         if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
-            deepest = Some((depth, c_w));
+            deepest = Some((depth, (x_link * Point3::from(c_l)).coords));
         }
-        undecided |= rho - lower > tolerance;
-    }
-    if deepest.is_some() {
-        return deepest;
-    }
-    // Samples the grid leaves open: exact signed distances (before the cell
-    // search, which a penetrating sample makes unnecessary).
-    for &(c_l, rho) in shape.samples.iter().filter(|_| undecided) {
-        let c_w = (x_link * Point3::from(c_l)).coords;
-        if exclude.is_some_and(|(c, r)| (c_w - c).norm() < r) {
-            continue;
-        }
-        let local = (x_ow * Point3::from(c_w)).coords;
-        if rho - grid.bounds(&local).0 <= tolerance {
-            continue;
-        }
-        if let Some((sd, _)) = exact_sample(object, to_vector(&local), rho) {
-            let depth = rho - sd;
-            if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
-                deepest = Some((depth, c_w));
+        if rho - lower > tolerance {
+            undecided = true;
+            if i < 64 {
+                open |= 1 << i;
             }
         }
     }
     if deepest.is_some() {
         return deepest;
     }
+    // Samples the grid leaves open: exact signed distances (before the cell
+    // search, which a penetrating sample makes unnecessary).
+    for (i, &(c_l, rho)) in shape.samples.iter().enumerate().filter(|_| undecided) {
+        if i < 64 && open & (1 << i) == 0 {
+            continue;
+        }
+        let local = r_ol * c_l + t_ol;
+        if i >= 64 && (excluded(&local) || rho - grid.bounds(&local).0 <= tolerance) {
+            continue;
+        }
+        if let Some((sd, _)) = exact_sample(object, to_vector(&local), rho) {
+            let depth = rho - sd;
+            if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
+                deepest = Some((depth, (x_link * Point3::from(c_l)).coords));
+            }
+        }
+    }
+    if deepest.is_some() {
+        return deepest;
+    }
+    // No triangle in the shape's box (the shape is in a hole of the object's
+    // box, or in the object without crossing its surface, which the samples
+    // decide): no triangle is penetrated, without the cell search.
+    if mesh_box_is_empty(object, &shape_aabb(&*shape.shape, &to_pose(&x_os))) {
+        return None;
+    }
     let search = near_surface_box(
         &shape.shape.compute_local_aabb(),
         &x_os,
         object,
         0.0,
-        exclusion_in(&x_ow, exclude),
+        exclude_o,
     )?;
     exact_depth_beyond(
         &*shape.shape,
@@ -229,10 +259,17 @@ pub(crate) fn penetration_beyond(
     .map(|d| (d, (x_ws * Point3::origin()).coords))
 }
 
+/// True when no triangle's box of `object` meets the object-frame box `aabb`.
+fn mesh_box_is_empty(object: &ObjectMesh, aabb: &Aabb) -> bool {
+    object.trimesh().bvh().intersect_aabb(aabb).next().is_none()
+}
+
 /// The first triangle (outside `exclude`) in the object-frame box `search`
 /// that `shape` at `X_WS` penetrates deeper than `tolerance` (m), by exact
-/// contact queries on the triangles whose box in the shape frame meets the
-/// shape's; its depth.
+/// contact queries on the triangles that the overlap bound
+/// ([`overlap_at_most`]: the shape's box shrunk by the tolerance, the
+/// triangle's normal and the cross products of its edges with the shape's
+/// axes) does not prove at most `tolerance` deep; its depth.
 pub(crate) fn exact_depth_beyond(
     shape: &dyn Shape,
     x_ws: &Isometry3<f64>,
@@ -251,11 +288,14 @@ pub(crate) fn exact_depth_beyond(
         (to_vector(&local), r)
     });
     let identity = Pose::identity();
+    let support = shape.as_support_map();
+    // Object to shape frame: `R_OSᵀ (p − t_OS)`, by a matrix.
+    let r_so = Matrix::from_quat(pose_os.rotation).transpose();
+    let t_os = pose_os.translation;
     for tri_id in mesh.bvh().intersect_aabb(search) {
         let tri = mesh.triangle(tri_id);
-        let corners = [tri.a, tri.b, tri.c].map(|p| pose_os.inverse_transform_point(p));
-        let tri_box = Aabb::from_points(corners);
-        if !tri_box.intersects(&local_box) {
+        let corners = [tri.a, tri.b, tri.c].map(|p| r_so * (p - t_os));
+        if overlap_at_most(&local_box, support, &corners, tolerance) {
             continue;
         }
         if let Some((c, r)) = excluded_centre {
@@ -272,6 +312,119 @@ pub(crate) fn exact_depth_beyond(
     None
 }
 
+/// True when the triangle `corners` (shape frame) provably overlaps the convex
+/// shape with local box `local_box` (and support map `support`, when it has
+/// one) by at most `tolerance` (m), so that their penetration depth is at
+/// most `tolerance`.
+///
+/// For any unit direction `d`, translating the shape by `−w(d) d`, with the
+/// overlap `w(d) = max_{s∈S} d·s − min_{t∈T} d·t`, leaves shape and triangle
+/// on either side of a plane (and likewise for `−d`): the penetration depth
+/// (the shortest separating translation) is at most `max(min(w(d), w(−d)), 0)`.
+/// The directions tried are the shape frame's axes (`max d·s` bounded by the
+/// local box, so `w` only grows), then with the support map the triangle's
+/// normal and the cross products of its edges with the axes. For a box these
+/// are all the separating axes of box and triangle, whose smallest overlap is
+/// the penetration depth: the test is then exact.
+fn overlap_at_most(
+    local_box: &Aabb,
+    support: Option<&dyn SupportMap>,
+    corners: &[Vector; 3],
+    tolerance: f64,
+) -> bool {
+    let [a, b, c] = *corners;
+    let lo = a.min(b).min(c);
+    let hi = a.max(b).max(c);
+    if (lo - local_box.maxs).max_element() >= -tolerance
+        || (local_box.mins - hi).max_element() >= -tolerance
+    {
+        return true;
+    }
+    let Some(support) = support else {
+        return false;
+    };
+    let within = |d: Vector| {
+        let length = d.length();
+        if length.is_nan() || length <= 0.0 {
+            return false;
+        }
+        let along = [d.dot(a), d.dot(b), d.dot(c)];
+        let (low, high) = (
+            along[0].min(along[1]).min(along[2]),
+            along[0].max(along[1]).max(along[2]),
+        );
+        let allowed = tolerance * length;
+        d.dot(support.local_support_point(d)) - low <= allowed
+            || high - d.dot(support.local_support_point(-d)) <= allowed
+    };
+    let edges = [b - a, c - b, a - c];
+    within(edges[0].cross(edges[1]))
+        || edges.iter().any(|e| {
+            within(Vector::new(0.0, e.z, -e.y))
+                || within(Vector::new(-e.z, 0.0, e.x))
+                || within(Vector::new(e.y, -e.x, 0.0))
+        })
+}
+
+/// True when the convex shapes `a` at `pose_a` and `b` at `pose_b` (world)
+/// provably penetrate each other by at most `tolerance` (m), by the overlap
+/// bound of [`overlap_at_most`] along the line between their origins, the
+/// axes of either and the cross products of an axis of each (all the
+/// separating axes of two boxes: exact for them). `false` for a shape without
+/// a support map.
+fn pair_overlap_at_most(
+    pose_a: &Pose,
+    a: &dyn Shape,
+    pose_b: &Pose,
+    b: &dyn Shape,
+    tolerance: f64,
+) -> bool {
+    let (Some(support_a), Some(support_b)) = (a.as_support_map(), b.as_support_map()) else {
+        return false;
+    };
+    // In the frame of `a`.
+    let ab = pose_a.inv_mul(pose_b);
+    let within = |d: Vector| {
+        let length = d.length();
+        if length.is_nan() || length <= 0.0 {
+            return false;
+        }
+        let d_b = ab.inverse_transform_vector(d);
+        let offset = d.dot(ab.translation);
+        let a_max = d.dot(support_a.local_support_point(d));
+        let a_min = d.dot(support_a.local_support_point(-d));
+        let b_max = offset + d_b.dot(support_b.local_support_point(d_b));
+        let b_min = offset + d_b.dot(support_b.local_support_point(-d_b));
+        let allowed = tolerance * length;
+        a_max - b_min <= allowed || b_max - a_min <= allowed
+    };
+    let axes = [Vector::X, Vector::Y, Vector::Z];
+    let axes_b = axes.map(|e| ab.transform_vector(e));
+    within(ab.translation)
+        || axes.into_iter().any(within)
+        || axes_b.into_iter().any(within)
+        || axes
+            .iter()
+            .any(|e| axes_b.iter().any(|f| within(e.cross(*f))))
+}
+
+/// The box of `shape` at `pose`: parry's, but for a cylinder (axis `a`, unit,
+/// half height `l`, radius `r`) in closed form, `l |a_i| + r √(1 − a_i²)`
+/// about its centre along each world axis `i` (parry takes six support
+/// points).
+pub(crate) fn shape_aabb(shape: &dyn Shape, pose: &Pose) -> Aabb {
+    match shape.as_shape::<Cylinder>() {
+        Some(cylinder) => {
+            let axis = pose.rotation * Vector::Y;
+            let radial = (Vector::ONE - axis * axis).max(Vector::ZERO);
+            let half = axis.abs() * cylinder.half_height
+                + Vector::new(radial.x.sqrt(), radial.y.sqrt(), radial.z.sqrt()) * cylinder.radius;
+            Aabb::new(pose.translation - half, pose.translation + half)
+        }
+        None => shape.compute_aabb(pose),
+    }
+}
+
 /// World poses and boxes of every shape of `model` at link poses `X_WL`.
 pub(crate) fn shape_frames(
     model: &HandCollision,
@@ -282,7 +435,7 @@ pub(crate) fn shape_frames(
         .iter()
         .map(|s| {
             let pose = to_pose(&s.world_pose(x_wl));
-            let aabb = s.shape.compute_aabb(&pose);
+            let aabb = shape_aabb(&*s.shape, &pose);
             (pose, aabb)
         })
         .unzip()
@@ -290,7 +443,8 @@ pub(crate) fn shape_frames(
 
 /// The penetration depth (m) and a world witness point between links `a` and
 /// `b`, when deeper than `tolerance`, with shape poses and boxes from
-/// [`shape_frames`].
+/// [`shape_frames`]: parry's contact query on the pairs of shapes whose boxes
+/// meet and that [`pair_overlap_at_most`] leaves open.
 pub(crate) fn link_pair_depth(
     model: &HandCollision,
     a: usize,
@@ -306,6 +460,9 @@ pub(crate) fn link_pair_depth(
                 continue;
             }
             let (shape_a, shape_b) = (&model.shapes()[sa].shape, &model.shapes()[sb].shape);
+            if pair_overlap_at_most(&poses[sa], &**shape_a, &poses[sb], &**shape_b, tolerance) {
+                continue;
+            }
             if let Ok(Some(c)) = contact(&poses[sa], &**shape_a, &poses[sb], &**shape_b, 0.0) {
                 let depth = -c.dist;
                 if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
@@ -315,4 +472,246 @@ pub(crate) fn link_pair_depth(
         }
     }
     deepest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parry3d_f64::math::Rot3;
+    use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, Triangle};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The shapes of the hand's collision models, a few centimetres across.
+    fn shapes() -> Vec<Box<dyn Shape>> {
+        let hull: Vec<Vector> = [
+            (0.0, 0.0, 0.0),
+            (0.02, 0.0, 0.001),
+            (0.0, 0.015, 0.0),
+            (0.003, 0.002, 0.012),
+            (0.018, 0.014, 0.009),
+            (0.01, -0.004, 0.006),
+        ]
+        .iter()
+        .map(|&(x, y, z)| Vector::new(x, y, z))
+        .collect();
+        vec![
+            Box::new(Cuboid::new(Vector::new(0.012, 0.004, 0.008))),
+            Box::new(Cylinder::new(0.015, 0.007)),
+            Box::new(Ball::new(0.009)),
+            Box::new(Capsule::new(
+                Vector::new(-0.01, 0.0, 0.002),
+                Vector::new(0.012, 0.003, 0.0),
+                0.006,
+            )),
+            Box::new(ConvexPolyhedron::from_convex_hull(&hull).expect("a hull")),
+        ]
+    }
+
+    /// Wherever the pair bound skips two shapes, they penetrate no deeper
+    /// than the tolerance by two lower bounds: parry's contact query (EPA) and
+    /// the deepest point in both (the smaller of its depths in either). For
+    /// two boxes, a pair kept has overlaps above the tolerance along many
+    /// directions: the bound is exact.
+    #[test]
+    fn pair_bound_skips_no_pair_deeper_than_the_tolerance() {
+        let tolerance = 1e-3;
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let dirs = directions(4000);
+        let all = shapes();
+        let lattice: Vec<Vector> = (0..7 * 7 * 7)
+            .map(|i| {
+                let f = |k: usize| f64::from(u32::try_from(k % 7).unwrap_or(0)) / 6.0;
+                Vector::new(f(i), f(i / 7), f(i / 49))
+            })
+            .collect();
+        for (ia, a) in all.iter().enumerate() {
+            for (ib, b) in all.iter().enumerate() {
+                let (mut skipped, mut deeper) = (0, 0);
+                for _ in 0..1500 {
+                    let mut unit = || rng.random_range(-1.0..1.0);
+                    let pose =
+                        |t: Vector, r: Vector| Pose::from_parts(t, Rot3::from_scaled_axis(r));
+                    let pose_a = pose(
+                        Vector::new(unit(), unit(), unit()) * 0.01,
+                        Vector::new(unit(), unit(), unit()) * 3.0,
+                    );
+                    let pose_b = pose(
+                        Vector::new(unit(), unit(), unit()) * 0.02,
+                        Vector::new(unit(), unit(), unit()) * 3.0,
+                    );
+                    let epa = match contact(&pose_a, &**a, &pose_b, &**b, 0.0) {
+                        Ok(Some(hit)) => -hit.dist,
+                        _ => 0.0,
+                    };
+                    let box_b = b.compute_local_aabb();
+                    let mut inside: f64 = 0.0;
+                    for f in &lattice {
+                        let p_b = box_b.mins + (box_b.maxs - box_b.mins) * *f;
+                        let in_b = b.project_local_point(p_b, false);
+                        if !in_b.is_inside {
+                            continue;
+                        }
+                        let p_a = pose_a.inverse_transform_point(pose_b.transform_point(p_b));
+                        let in_a = a.project_local_point(p_a, false);
+                        if in_a.is_inside {
+                            let depth =
+                                (in_a.point - p_a).length().min((in_b.point - p_b).length());
+                            inside = inside.max(depth);
+                        }
+                    }
+                    let lower = epa.max(inside);
+                    let skip = pair_overlap_at_most(&pose_a, &**a, &pose_b, &**b, tolerance);
+                    assert!(
+                        !skip || lower <= tolerance + 1e-9,
+                        "shapes {ia} {ib}: skipped a pair {:.3} mm deep",
+                        lower * 1e3
+                    );
+                    if ia == 0 && ib == 0 && !skip {
+                        let ab = pose_a.inv_mul(&pose_b);
+                        let (sa, sb) = (
+                            a.as_support_map().expect("a support map"),
+                            b.as_support_map().expect("a support map"),
+                        );
+                        let upper = dirs
+                            .iter()
+                            .map(|&d| {
+                                let d_b = ab.inverse_transform_vector(d);
+                                let offset = d.dot(ab.translation);
+                                let a_max = d.dot(sa.local_support_point(d));
+                                let a_min = d.dot(sa.local_support_point(-d));
+                                let b_max = offset + d_b.dot(sb.local_support_point(d_b));
+                                let b_min = offset + d_b.dot(sb.local_support_point(-d_b));
+                                (a_max - b_min).min(b_max - a_min)
+                            })
+                            .fold(f64::INFINITY, f64::min);
+                        assert!(
+                            upper > tolerance - 1e-9,
+                            "boxes: kept a pair at most {:.3} mm deep",
+                            upper * 1e3
+                        );
+                    }
+                    skipped += usize::from(skip);
+                    deeper += usize::from(lower > tolerance);
+                }
+                assert!(
+                    skipped > 100 && deeper > 100,
+                    "shapes {ia} {ib}: {skipped} skipped, {deeper} deeper"
+                );
+            }
+        }
+    }
+
+    /// The closed-form box of a cylinder is parry's (up to rounding).
+    #[test]
+    fn cylinder_box_is_parrys() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let cylinder = Cylinder::new(0.015, 0.007);
+        for _ in 0..200 {
+            let mut unit = || rng.random_range(-1.0..1.0);
+            let pose = Pose::from_parts(
+                Vector::new(unit(), unit(), unit()) * 0.1,
+                Rot3::from_scaled_axis(Vector::new(unit(), unit(), unit()) * 3.0),
+            );
+            let ours = shape_aabb(&cylinder, &pose);
+            let parrys = cylinder.compute_aabb(&pose);
+            assert!((ours.mins - parrys.mins).abs().max_element() < 1e-12);
+            assert!((ours.maxs - parrys.maxs).abs().max_element() < 1e-12);
+        }
+    }
+
+    /// Unit directions spread over the sphere (a Fibonacci lattice).
+    fn directions(n: usize) -> Vec<Vector> {
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let r = (1.0 - z * z).sqrt();
+                let phi = golden * i as f64;
+                Vector::new(r * phi.cos(), r * phi.sin(), z)
+            })
+            .collect()
+    }
+
+    /// Wherever the overlap bound skips a triangle, the penetration depth is
+    /// no deeper than the tolerance by two lower bounds of it: parry's contact
+    /// query (EPA, which stays inside the Minkowski difference) and the
+    /// deepest point of the triangle in the shape. For a box, a triangle kept
+    /// has overlaps above the tolerance along many directions (the smallest
+    /// is an upper bound of the depth): the bound is exact.
+    #[test]
+    fn overlap_bound_skips_no_triangle_deeper_than_the_tolerance() {
+        let tolerance = 1e-3;
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let identity = Pose::identity();
+        let dirs = directions(4000);
+        for (si, shape) in shapes().iter().enumerate() {
+            let support = shape.as_support_map().expect("a support map");
+            let local_box = shape.compute_local_aabb().loosened(0.004);
+            let (mut skipped, mut deeper) = (0, 0);
+            for _ in 0..4000 {
+                let mut point = |lo: Vector, hi: Vector| {
+                    Vector::new(
+                        rng.random_range(lo.x..hi.x),
+                        rng.random_range(lo.y..hi.y),
+                        rng.random_range(lo.z..hi.z),
+                    )
+                };
+                let centre = point(local_box.mins, local_box.maxs);
+                let spread = Vector::splat(0.003);
+                let corners = [0; 3].map(|_| centre + point(-spread, spread));
+                let tri = Triangle::new(corners[0], corners[1], corners[2]);
+                let epa = match contact(&identity, &**shape, &identity, &tri, 0.0) {
+                    Ok(Some(hit)) => -hit.dist,
+                    _ => 0.0,
+                };
+                let mut inside: f64 = 0.0;
+                for i in 0..=8 {
+                    for j in 0..=8 - i {
+                        let (u, v) = (f64::from(i) / 8.0, f64::from(j) / 8.0);
+                        let p = corners[0] * (1.0 - u - v) + corners[1] * u + corners[2] * v;
+                        let proj = shape.project_local_point(p, false);
+                        if proj.is_inside {
+                            inside = inside.max((proj.point - p).length());
+                        }
+                    }
+                }
+                let lower = epa.max(inside);
+                let skip = overlap_at_most(
+                    &shape.compute_local_aabb(),
+                    Some(support),
+                    &corners,
+                    tolerance,
+                );
+                assert!(
+                    !skip || lower <= tolerance + 1e-9,
+                    "shape {si}: skipped a triangle {:.3} mm deep: {corners:?}",
+                    lower * 1e3
+                );
+                if si == 0 && !skip {
+                    let upper = dirs
+                        .iter()
+                        .map(|&d| {
+                            let along = corners.map(|p| d.dot(p));
+                            let low = along[0].min(along[1]).min(along[2]);
+                            let high = along[0].max(along[1]).max(along[2]);
+                            (d.dot(support.local_support_point(d)) - low)
+                                .min(high - d.dot(support.local_support_point(-d)))
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(
+                        upper > tolerance - 1e-9,
+                        "box: kept a triangle at most {:.3} mm deep: {corners:?}",
+                        upper * 1e3
+                    );
+                }
+                skipped += usize::from(skip);
+                deeper += usize::from(lower > tolerance);
+            }
+            assert!(
+                skipped > 500 && deeper > 500,
+                "shape {si}: {skipped} skipped, {deeper} deeper"
+            );
+        }
+    }
 }
