@@ -16,7 +16,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Matrix, Pose, Vector};
 use parry3d_f64::query::{contact, PointQuery};
-use parry3d_f64::shape::{Cylinder, Shape, SupportMap};
+use parry3d_f64::shape::{Cuboid, Cylinder, Shape, SupportMap};
 
 use super::convert::{from_vector, to_pose, to_vector};
 use super::hand_shapes::{HandCollision, LinkShape};
@@ -303,6 +303,14 @@ pub(crate) fn exact_depth_beyond(
                 continue;
             }
         }
+        if let Some(cuboid) = shape.as_shape::<Cuboid>() {
+            // Exact for a box (parry's EPA can fall short of the depth).
+            let depth = box_triangle_depth(cuboid.half_extents, &corners);
+            if depth > tolerance {
+                return Some(depth);
+            }
+            continue;
+        }
         if let Ok(Some(hit)) = contact(&pose_os, shape, &identity, &tri, 0.0) {
             if -hit.dist > tolerance {
                 return Some(-hit.dist);
@@ -310,6 +318,39 @@ pub(crate) fn exact_depth_beyond(
         }
     }
     None
+}
+
+/// The penetration depth (m) of the triangle `corners` and the box of half
+/// sizes `half` centred at the origin (both in the box's frame), 0 when they
+/// are apart: the smallest overlap over the separating axes of box and
+/// triangle (the box's axes, the triangle's normal, and the cross products of
+/// its edges with the box's axes), which for two convex polytopes is the
+/// shortest translation that separates them.
+pub(crate) fn box_triangle_depth(half: Vector, corners: &[Vector; 3]) -> f64 {
+    let [a, b, c] = *corners;
+    let mut depth = f64::INFINITY;
+    let mut along = |d: Vector| {
+        let length = d.length();
+        if length.is_nan() || length <= 1e-12 {
+            return;
+        }
+        let d = d / length;
+        let reach = d.abs().dot(half);
+        let p = [d.dot(a), d.dot(b), d.dot(c)];
+        let (low, high) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
+        depth = depth.min((reach - low).min(high + reach));
+    };
+    for axis in [Vector::X, Vector::Y, Vector::Z] {
+        along(axis);
+    }
+    let edges = [b - a, c - b, a - c];
+    along(edges[0].cross(edges[1]));
+    for e in edges {
+        for axis in [Vector::X, Vector::Y, Vector::Z] {
+            along(e.cross(axis));
+        }
+    }
+    depth.max(0.0)
 }
 
 /// True when the triangle `corners` (shape frame) provably overlaps the convex
@@ -713,5 +754,72 @@ mod tests {
                 "shape {si}: {skipped} skipped, {deeper} deeper"
             );
         }
+    }
+
+    /// The box–triangle depth lies between two lower bounds (parry's EPA and
+    /// the deepest sampled triangle point inside the box) and the smallest
+    /// overlap over 4000 directions (an upper bound), and is 0 for triangles
+    /// apart from the box.
+    #[test]
+    fn box_triangle_depth_is_the_penetration_depth() {
+        let half = Vector::new(0.012, 0.004, 0.008);
+        let cuboid = Cuboid::new(half);
+        let identity = Pose::identity();
+        let dirs = directions(4000);
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (mut apart, mut deep, mut above_epa) = (0, 0, 0);
+        for _ in 0..3000 {
+            let mut point = |r: f64| {
+                Vector::new(
+                    rng.random_range(-r..r),
+                    rng.random_range(-r..r),
+                    rng.random_range(-r..r),
+                )
+            };
+            let centre = point(0.016);
+            let corners = [0; 3].map(|_| centre + point(0.006));
+            let depth = box_triangle_depth(half, &corners);
+            let tri = Triangle::new(corners[0], corners[1], corners[2]);
+            let epa = match contact(&identity, &cuboid, &identity, &tri, 0.0) {
+                Ok(Some(hit)) => (-hit.dist).max(0.0),
+                _ => 0.0,
+            };
+            let mut inside: f64 = 0.0;
+            for i in 0..=8 {
+                for j in 0..=8 - i {
+                    let (u, v) = (f64::from(i) / 8.0, f64::from(j) / 8.0);
+                    let p = corners[0] * (1.0 - u - v) + corners[1] * u + corners[2] * v;
+                    let proj = cuboid.project_local_point(p, false);
+                    if proj.is_inside {
+                        inside = inside.max((proj.point - p).length());
+                    }
+                }
+            }
+            let upper = dirs
+                .iter()
+                .map(|&d| {
+                    let along = corners.map(|p| d.dot(p));
+                    let low = along[0].min(along[1]).min(along[2]);
+                    let high = along[0].max(along[1]).max(along[2]);
+                    let reach = d.abs().dot(half);
+                    (reach - low).min(high + reach)
+                })
+                .fold(f64::INFINITY, f64::min)
+                .max(0.0);
+            assert!(
+                depth >= epa - 1e-9,
+                "{depth} below EPA's {epa}: {corners:?}"
+            );
+            assert!(
+                depth >= inside - 1e-9,
+                "{depth} below {inside}: {corners:?}"
+            );
+            assert!(depth <= upper + 1e-9, "{depth} above {upper}: {corners:?}");
+            apart += usize::from(depth == 0.0);
+            deep += usize::from(depth > 1e-3);
+            above_epa += usize::from(depth > epa + 1e-6);
+        }
+        assert!(apart > 300 && deep > 300, "{apart} apart, {deep} deep");
+        eprintln!("deeper than EPA by more than 1 µm: {above_epa} of 3000");
     }
 }
