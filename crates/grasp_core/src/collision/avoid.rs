@@ -413,3 +413,215 @@ fn flush_cluster(buffers: &mut AvoidanceBuffers, out: &mut NormalEquations) -> f
     buffers.sum_r2 = 0.0;
     cost
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::collision::{CollisionSettings, HandCollision, ObjectMesh, Obstacle};
+    use crate::residuals::{Layout, State};
+    use crate::GraspType;
+
+    /// A closed box of half sizes `half` centred at the origin, outward winding.
+    fn box_mesh(half: Vector3<f64>) -> ObjectMesh {
+        let v: Vec<Vector3<f64>> = (0..8)
+            .map(|i| {
+                let s = |b: usize| if i & b == 0 { -1.0 } else { 1.0 };
+                Vector3::new(s(1) * half.x, s(2) * half.y, s(4) * half.z)
+            })
+            .collect();
+        let quads = [
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+        ];
+        let tris: Vec<[u32; 3]> = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        ObjectMesh::new("box", &v, &tris).expect("box mesh")
+    }
+
+    /// `Σ r²` of the object rows and its gradient `2 Jᵀr` match central
+    /// differences along every unknown, at generated thumb-index pinches with
+    /// a box through the hand (self-collision rows off: they leave out cross
+    /// terms by design).
+    #[test]
+    fn object_rows_gradient_matches_finite_differences() {
+        let hand = Hand::dlr_hand2();
+        let model = Arc::new(HandCollision::new(&hand).expect("collision model"));
+        let fingers = [
+            hand.finger_index("thumb").expect("thumb"),
+            hand.finger_index("index").expect("index"),
+        ];
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let mut checked = 0;
+        for _ in 0..6 {
+            let g = crate::generate::reachable(
+                &hand,
+                &fingers,
+                &[GraspType::Pinch, GraspType::Pinch],
+                &mut rng,
+            )
+            .expect("a pinch");
+            let (a, b) = (Vector3::from(g.points[0]), Vector3::from(g.points[1]));
+            // A box between the contacts, reaching past them: the fingers' links cross it.
+            let mesh = Arc::new(box_mesh(Vector3::repeat(0.6 * (a - b).norm().max(0.02))));
+            let pose =
+                Isometry3::translation(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), 0.5 * (a.z + b.z));
+            let settings = CollisionSettings {
+                avoid: true,
+                self_collision: false,
+                ..CollisionSettings::default()
+            };
+            let scene = Arc::new(
+                CollisionScene::new(
+                    &hand,
+                    Arc::clone(&model),
+                    vec![Obstacle { mesh, pose }],
+                    settings,
+                )
+                .expect("scene"),
+            );
+            let problem = GraspProblem::new(
+                &hand,
+                &g.points,
+                &g.normals,
+                &["thumb", "index"],
+                &[GraspType::Pinch, GraspType::Pinch],
+            )
+            .expect("problem")
+            .with_collision_scene(Arc::clone(&scene));
+            let layout = Layout::new(&hand, &problem);
+            let avoidance = layout.avoidance.as_ref().expect("avoidance layout");
+            let n = layout.n_vars;
+            let mut buffers = AvoidanceBuffers::default();
+            let mut cost = |x: &State, out: &mut NormalEquations| {
+                add_avoidance_rows(
+                    &hand,
+                    &problem,
+                    &scene,
+                    avoidance,
+                    &x.wrist,
+                    &x.q,
+                    1.0,
+                    &mut buffers,
+                    out,
+                )
+            };
+            let x = State {
+                wrist: g.wrist,
+                q: g.dofs.clone(),
+                slides: vec![0.0; 2],
+            };
+            let mut eq = NormalEquations::new(n);
+            let c0 = cost(&x, &mut eq);
+            if c0 <= 0.0 {
+                continue;
+            }
+            checked += 1;
+            let eps = 1e-7;
+            let (mut plus, mut minus) = (x.clone(), x.clone());
+            for var in 0..n {
+                let mut delta = vec![0.0; n];
+                delta[var] = eps;
+                x.retract(&delta, &layout, &mut plus);
+                delta[var] = -eps;
+                x.retract(&delta, &layout, &mut minus);
+                let mut scratch = NormalEquations::new(n);
+                let fd = (cost(&plus, &mut scratch) - cost(&minus, &mut scratch)) / (2.0 * eps);
+                let analytic = 2.0 * eq.jtr[var];
+                assert!(
+                    (fd - analytic).abs() <= 1e-4 * analytic.abs().max(fd.abs()).max(1.0),
+                    "unknown {var}: finite difference {fd}, rows {analytic} (cost {c0})"
+                );
+            }
+        }
+        assert!(checked >= 3, "only {checked} pinches had the box in reach");
+    }
+
+    /// At random self-colliding configurations of a four-finger problem (no
+    /// obstacle), a short step against the rows' gradient `Jᵀr` lowers their
+    /// cost: the rows push the links apart although each leaves out the other
+    /// link's motion.
+    #[test]
+    fn self_rows_push_colliding_links_apart() {
+        use rand::RngExt;
+        let hand = Hand::dlr_hand2();
+        let model = Arc::new(HandCollision::new(&hand).expect("collision model"));
+        let names = ["thumb", "index", "middle", "ring"];
+        let fingers: Vec<usize> = names
+            .iter()
+            .map(|f| hand.finger_index(f).expect("finger"))
+            .collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let g = crate::generate::reachable(&hand, &fingers, &[GraspType::Pinch; 4], &mut rng)
+            .expect("a pinch");
+        let settings = CollisionSettings {
+            avoid: true,
+            ..CollisionSettings::default()
+        };
+        let scene =
+            Arc::new(CollisionScene::new(&hand, model, Vec::new(), settings).expect("scene"));
+        let problem =
+            GraspProblem::new(&hand, &g.points, &g.normals, &names, &[GraspType::Pinch; 4])
+                .expect("problem")
+                .with_collision_scene(Arc::clone(&scene));
+        let layout = Layout::new(&hand, &problem);
+        let avoidance = layout.avoidance.as_ref().expect("avoidance layout");
+        let n = layout.n_vars;
+        let mut buffers = AvoidanceBuffers::default();
+        let mut cost = |x: &State, out: &mut NormalEquations| {
+            add_avoidance_rows(
+                &hand,
+                &problem,
+                &scene,
+                avoidance,
+                &x.wrist,
+                &x.q,
+                1.0,
+                &mut buffers,
+                out,
+            )
+        };
+        let (mut colliding, mut lowered) = (0, 0);
+        for _ in 0..200 {
+            let q: Vec<f64> = hand
+                .dofs()
+                .iter()
+                .map(|d| rng.random_range(d.lower..=d.upper))
+                .collect();
+            let x = State {
+                wrist: g.wrist,
+                q,
+                slides: vec![0.0; 4],
+            };
+            let mut eq = NormalEquations::new(n);
+            let c0 = cost(&x, &mut eq);
+            if c0 <= 0.0 {
+                continue;
+            }
+            colliding += 1;
+            let norm = eq.jtr.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let step: Vec<f64> = eq.jtr.iter().map(|v| -1e-4 * v / norm).collect();
+            let mut next = x.clone();
+            x.retract(&step, &layout, &mut next);
+            lowered += usize::from(cost(&next, &mut NormalEquations::new(n)) < c0);
+        }
+        assert!(
+            colliding >= 20,
+            "only {colliding} of 200 configurations collide"
+        );
+        assert!(
+            lowered * 10 >= colliding * 9,
+            "a step against the gradient lowered the cost at {lowered} of {colliding}"
+        );
+    }
+}
