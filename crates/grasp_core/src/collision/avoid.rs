@@ -222,13 +222,17 @@ pub(crate) fn add_avoidance_rows(
                     if grid.lower_exceeds(&centre_o, radius + margin) {
                         continue;
                     }
-                    if grid.bounds(&centre_o).1 + radius < margin
+                    let deep = field
+                        .sample(&centre_o)
+                        .filter(|&(f, _)| f + radius < margin);
+                    if deep.is_some()
                         && exclude_o
                             .is_none_or(|(c, r2)| (centre_o - c).norm() > r2.sqrt() + radius)
                     {
                         // Every probe is within the margin (the cluster is deep
-                        // in the object): its centre stands for them all.
-                        if let Some((f, grad_o)) = field.sample(&centre_o) {
+                        // in the object, by the field, which changes by about
+                        // the distance at most): its centre stands for them all.
+                        if let Some((f, grad_o)) = deep {
                             let weight = sw * PROBE_WEIGHT * (range.len() as f64).sqrt();
                             let row = Row {
                                 p: (obstacle.pose * Point3::from(centre_o)).coords,
@@ -300,6 +304,15 @@ pub(crate) fn add_avoidance_rows(
                 for (centre, radius, range) in &shape_a.probes.clusters {
                     let c_w = (xa * Point3::from(*centre)).coords;
                     if (c_w - centre_b).norm() > radius + reach {
+                        continue;
+                    }
+                    // No probe of a cluster further than its radius beyond the
+                    // margin from b can be within it.
+                    let c_b = x_wsb.inverse_transform_point(&Point3::from(c_w)).coords;
+                    let at_centre = shape_b.shape.project_local_point(to_vector(&c_b), false);
+                    if !at_centre.is_inside
+                        && (c_b - from_vector(at_centre.point)).norm() > radius + margin
+                    {
                         continue;
                     }
                     for probe in &shape_a.probes.points[range.clone()] {
