@@ -5,7 +5,8 @@ For the YCB marker, mug and sponge (16 384 triangles each) and the DLR Hand II,
 by Ferrari-Canny quality); each set is solved once with the object as obstacle
 (the check after the solve) and once with ``avoid_collisions=True``. Reported per
 object: verified answers, the share of them that is collision-free, and the time
-per problem on one thread (median and mean), with the ratio avoid / plain.
+per problem on one thread (median and mean), with the ratio of the medians avoid /
+check only.
 
 Run: ``python benchmarks/collisions.py [--sets 32]``; writes
 ``benchmarks/out/collisions.md``. Needs the shared assets (``PINCHGRASP_SHARED``
@@ -61,6 +62,8 @@ def run(sets_per_object: int, seed: int) -> list[dict[str, float | str]]:
                     "free": free,
                     "median_ms": 1e3 * statistics.median(times[avoid]),
                     "mean_ms": 1e3 * statistics.fmean(times[avoid]),
+                    # Median time against the check-only solve's (1 for that one).
+                    "ratio": statistics.median(times[avoid]) / statistics.median(times[False]),
                 }
             )
             print(rows[-1], flush=True)
@@ -70,14 +73,15 @@ def run(sets_per_object: int, seed: int) -> list[dict[str, float | str]]:
 def table(rows: list[dict[str, float | str]]) -> str:
     """Markdown table of :func:`run`'s rows."""
     lines = [
-        "| object | mode | sets | verified | collision-free of verified | median ms | mean ms |",
-        "|---|---|---|---|---|---|---|",
+        "| object | mode | sets | verified | collision-free of verified | median ms | mean ms "
+        "| median / check only |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         share = f"{r['free']} ({100.0 * float(r['free']) / max(float(r['verified']), 1.0):.0f} %)"
         lines.append(
             f"| {r['object']} | {r['mode']} | {r['sets']} | {r['verified']} | {share} | "
-            f"{float(r['median_ms']):.2f} | {float(r['mean_ms']):.2f} |"
+            f"{float(r['median_ms']):.2f} | {float(r['mean_ms']):.2f} | {float(r['ratio']):.1f}x |"
         )
     return "\n".join(lines)
 

@@ -604,10 +604,14 @@ def solve(
         is given). The answer is checked against them and, with
         ``self_collision``, against itself: see ``Solution.collisions``.
     avoid_collisions : bool
-        Push the hand out of the obstacles during the solve (a penalty on the
-        penetration in the same Levenberg-Marquardt problem); verified answers
-        that still collide send the solve on to further restarts, and a
-        colliding answer is returned only when no collision-free one is found.
+        Push the hand out of the obstacles (and, with ``self_collision``, its
+        links apart) during the solve: penalty rows on surface points of the
+        links closer than 1 mm to another link, or than 1 mm plus the mesh's
+        distance-grid spacing (0.5 mm and up, about 1.7 mm for a 12 cm mug) to
+        an obstacle, in the same Levenberg-Marquardt problem. A verified answer
+        that still collides is repaired with them (the shallowest collisions
+        first, at most 10 repairs); the least colliding answer is returned only
+        when no collision-free one is found.
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float
@@ -765,10 +769,11 @@ def solve_batch(
         is given). The answer is checked against them and, with
         ``self_collision``, against itself: see ``Solution.collisions``.
     avoid_collisions : bool
-        Push the hand (in every problem) out of the obstacles during the solve (a penalty on the
-        penetration in the same Levenberg-Marquardt problem); verified answers
-        that still collide send the solve on to further restarts, and a
-        colliding answer is returned only when no collision-free one is found.
+        As in ``solve``, in every problem: push the hand out of the obstacles
+        (and, with ``self_collision``, its links apart) during the solve, repair
+        verified answers that still collide (shallowest first, at most 10
+        repairs), and return the least colliding answer only when no
+        collision-free one is found.
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float

@@ -1,26 +1,41 @@
-//! Collision avoidance inside the solve: a penalty residual per surface probe
-//! of a hand shape (`probes.rs`) closer than the clearance margin `m` to an
-//! obstacle, on the object's signed distance field `f` (`field.rs`, trilinear
-//! on the distance grid's lattice, object frame):
+//! Collision avoidance inside the solve: penalty residuals on the surface
+//! probes of the hand's shapes (`probes.rs`) that come closer than the
+//! clearance margin `m` to an obstacle or to a non-adjacent link.
+//!
+//! Against an obstacle, each probe `p` reads the object's signed distance
+//! field `f` (`field.rs`: trilinear on the distance grid's lattice, object
+//! frame; the margin is grown by one grid spacing, the field's accuracy):
 //!
 //! ```text
-//! r = √w (m − f(p)) / tol_pos      when f(p) < m
-//! ∂r/∂x = −√w ∇f(p)ᵀ ∂p/∂x / tol_pos
+//! rᵢ = s (m − f(pᵢ))      when f(pᵢ) < m,   s = κ √w / tol_pos
+//! ∂rᵢ/∂x = −s ∇f(pᵢ)ᵀ ∂pᵢ/∂x
 //! ```
 //!
-//! with `p` the probe in the world and `∇f` turned into the world. `∂p/∂x` is
-//! the point Jacobian of the link carrying the shape: the wrist (`∂p/∂δt = I`,
+//! with `p` and `∇f` in the world, and `κ` [`PROBE_WEIGHT`]. `∂p/∂x` is the
+//! point Jacobian of the link carrying the shape: the wrist (`∂p/∂δt = I`,
 //! `∂p/∂δω = −[p − t]×`) and the joints between the root and the link
 //! (`a × (p − o)` per revolute, `a` per prismatic joint, times the mimic
-//! multiplier). A shape whose bounding sphere the distance grid proves more
-//! than `m` outside the object adds nothing; probes on a distal link within the
-//! contact region of its intended contact are left out. Each row costs eight
-//! loads of the field instead of a BVH query, so an evaluation with avoidance
-//! costs a few microseconds more than one without; the field is an estimate
-//! (within about a grid spacing of the true distance), and the check after the
-//! solve decides. Rows stay inside the normal matrix's envelope: a link moved
-//! by DOF of two contacts' fingers at once (which no hand here has) is left out
-//! of the avoidance and only checked.
+//! multiplier). A cluster of probes enters as one row `r = √Σ rᵢ²`,
+//! `J = Σ rᵢ Jᵢ / r`: the same cost and gradient `Jᵀr`, with a rank-one
+//! `JᵀJ` instead of one per probe. A cluster the field puts deeper than its
+//! radius inside is one row at its centre, weighted by the square root of its
+//! probe count. Shapes and clusters the distance grid proves clear of the
+//! object add nothing, and probes on a distal link within the contact region
+//! of its intended contact are left out.
+//!
+//! Against another link `b`, each probe of link `a` gets the signed distance
+//! to `b`'s shape by parry's point projection (primitives: boxes, cylinders,
+//! spheres, capsules, hulls), with `b`'s outward normal as `∇f`. The row moves
+//! `a` only, through the joints on `a`'s path that are not on `b`'s (the wrist
+//! and shared joints move both alike); `b`'s probes against `a` give the rows
+//! that move `b`. Each row leaves out the other link's motion, an
+//! approximation that still points the pair apart.
+//!
+//! The field is an estimate (within about a grid spacing of the true
+//! distance) and the self rows approximate: the check after the solve decides.
+//! Rows stay inside the normal matrix's envelope: a link moved by DOF of two
+//! contacts' fingers at once (which no hand here has) is left out of the
+//! avoidance and only checked.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 

@@ -15,11 +15,14 @@
 //!   and contact queries (on triangles and between links) only where an
 //!   overlap bound along separating directions leaves a penetration deeper
 //!   than the tolerance possible (`query.rs`).
-//! * Avoidance (`avoid`): the signed distance below a clearance margin becomes a
-//!   penalty residual in the same Levenberg-Marquardt problem (see the module
-//!   docs of `avoid.rs` for its Jacobian); solutions that verify but still
-//!   collide send the solve on to further restarts, which prefer collision-free
-//!   answers.
+//! * Avoidance (`avoid`): probes on the hand's shapes closer than a
+//!   clearance margin to an obstacle (by a signed field on the grid's
+//!   lattice, `field.rs`) or to a non-adjacent link (by parry's point
+//!   projections) become penalty residuals in the same Levenberg-Marquardt
+//!   problem (`avoid.rs` states the rows and their Jacobian). A start whose
+//!   verified answer collides is repaired with them, shallowest collision
+//!   first; the answer is returned once it verifies and the check finds it
+//!   collision-free.
 //!
 //! Frames: world `W`, hand root `H` (`X_WH` is the wrist pose), link `L`,
 //! shape `S`, object `O`. Lengths in metres.

@@ -22,8 +22,10 @@ pub struct Obstacle {
 /// How collisions are judged and avoided (metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CollisionSettings {
-    /// Push the hand out of the obstacles during the solve (a penalty on the
-    /// penetration, with restarts preferring collision-free answers).
+    /// Push the hand out of the obstacles (and, with `self_collision`, its
+    /// links apart) during the solve: penalty rows on probes of the links
+    /// (`collision::avoid`), repairs of colliding answers shallowest first,
+    /// and a colliding answer only when no collision-free one is found.
     pub avoid: bool,
     /// Test the hand's links against each other (non-adjacent pairs).
     pub self_collision: bool,
