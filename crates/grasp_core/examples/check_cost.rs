@@ -31,7 +31,13 @@ fn mesh(name: &str) -> ObjectMesh {
         .join("assets/objects/ycb")
         .join(name)
         .join("textured.obj");
-    let (v, t) = read_mesh_file(&path, &Vector3::new(1.0, 1.0, 1.0)).expect("the mesh reads");
+    let (v, t) = read_mesh_file(&path, &Vector3::new(1.0, 1.0, 1.0)).unwrap_or_else(|e| {
+        eprintln!(
+            "check_cost needs the shared assets (PINCHGRASP_SHARED): {}: {e}",
+            path.display()
+        );
+        std::process::exit(2)
+    });
     ObjectMesh::new(name, &v, &t).expect("the mesh loads")
 }
 
