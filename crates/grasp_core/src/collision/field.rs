@@ -33,7 +33,6 @@ use std::collections::VecDeque;
 use nalgebra::Vector3;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::TriMesh;
-use rayon::prelude::*;
 
 use super::convert::to_vector;
 use super::grid::DistanceGrid;
@@ -61,7 +60,7 @@ impl SignedField {
         };
         let band: Vec<usize> = (0..dist.len()).filter(|&at| dist[at] < h).collect();
         let band_sides: Vec<i8> = band
-            .par_iter()
+            .iter()
             .map(|&at| {
                 let inside = oriented
                     && mesh

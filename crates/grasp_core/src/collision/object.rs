@@ -134,7 +134,9 @@ impl ObjectMesh {
     }
 
     /// The signed field of the avoidance rows (object frame), built on the
-    /// first call (about as long as the grid on two cores).
+    /// first call: 20-40 ms for a 16k-triangle YCB scan, on the calling
+    /// thread (no rayon inside the lazy initialisation: a worker that stole
+    /// work while initialising could re-enter it from another solve of a batch).
     pub(crate) fn field(&self) -> &SignedField {
         self.field
             .get_or_init(|| SignedField::build(&self.grid, &self.mesh, self.oriented))
