@@ -227,7 +227,23 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
     free = lambda r: sum(1 for s in r if s is not None and s.feasible and s.collision_free)  # noqa: E731
     verified = lambda r: sum(1 for s in r if s is not None and s.feasible)  # noqa: E731
     assert verified(avoid) >= verified(plain) - 2
-    assert free(avoid) >= free(plain)
+    # Collision-free answers of these 8 sets, measured: plain 0 (mug, marker)
+    # and 1 (sponge); with avoidance 3, 8 and 7.
+    assert free(avoid) >= free(plain) + 2, (obj, free(plain), free(avoid))
+    # The same answers, bit for bit, on one thread.
+    one = pg.solve_batch(
+        dlr,
+        sets.points,
+        sets.normals,
+        obstacles=[mesh],
+        avoid_collisions=True,
+        **{**kwargs, "threads": 1},
+    )
+    for a, b in zip(avoid, one, strict=True):
+        assert (a is None) == (b is None)
+        if a is not None and b is not None:
+            assert np.array_equal(a.wrist, b.wrist) and np.array_equal(a.dofs, b.dofs)
+            assert a.collision_free == b.collision_free
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     for i, s in enumerate(avoid):
         if s is None or not s.collision_free:
