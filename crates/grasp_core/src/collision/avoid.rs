@@ -454,27 +454,47 @@ mod tests {
     use crate::residuals::{Layout, State};
     use crate::GraspType;
 
-    /// A closed box of half sizes `half` centred at the origin, outward winding.
+    /// A closed box mesh of half sizes `half` centred at the origin.
     fn box_mesh(half: Vector3<f64>) -> ObjectMesh {
-        let v: Vec<Vector3<f64>> = (0..8)
-            .map(|i| {
-                let s = |b: usize| if i & b == 0 { -1.0 } else { 1.0 };
-                Vector3::new(s(1) * half.x, s(2) * half.y, s(4) * half.z)
-            })
-            .collect();
-        let quads = [
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-        ];
-        let tris: Vec<[u32; 3]> = quads
-            .iter()
-            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-            .collect();
-        ObjectMesh::new("box", &v, &tris).expect("box mesh")
+        let (v, t) = crate::collision::test_shapes::closed_box(half);
+        ObjectMesh::new("box", &v, &t).expect("box mesh")
+    }
+
+    /// The avoidance rows of a problem with an avoiding scene.
+    struct Rows<'a> {
+        hand: &'a Hand,
+        problem: GraspProblem,
+        layout: Layout,
+        buffers: AvoidanceBuffers,
+    }
+
+    impl<'a> Rows<'a> {
+        fn new(hand: &'a Hand, problem: GraspProblem) -> Self {
+            let layout = Layout::new(hand, &problem);
+            Self {
+                hand,
+                problem,
+                layout,
+                buffers: AvoidanceBuffers::default(),
+            }
+        }
+
+        /// `Σ r²` at `x`, with `JᵀJ` and `Jᵀr` added into `out`.
+        fn cost(&mut self, x: &State, out: &mut NormalEquations) -> f64 {
+            let scene = self.problem.collision.as_deref().expect("a scene");
+            let avoidance = self.layout.avoidance.as_ref().expect("avoidance layout");
+            add_avoidance_rows(
+                self.hand,
+                &self.problem,
+                scene,
+                avoidance,
+                &x.wrist,
+                &x.q,
+                1.0,
+                &mut self.buffers,
+                out,
+            )
+        }
     }
 
     /// `Σ r²` of the object rows and its gradient `2 Jᵀr` match central
@@ -527,30 +547,15 @@ mod tests {
             )
             .expect("problem")
             .with_collision_scene(Arc::clone(&scene));
-            let layout = Layout::new(&hand, &problem);
-            let avoidance = layout.avoidance.as_ref().expect("avoidance layout");
-            let n = layout.n_vars;
-            let mut buffers = AvoidanceBuffers::default();
-            let mut cost = |x: &State, out: &mut NormalEquations| {
-                add_avoidance_rows(
-                    &hand,
-                    &problem,
-                    &scene,
-                    avoidance,
-                    &x.wrist,
-                    &x.q,
-                    1.0,
-                    &mut buffers,
-                    out,
-                )
-            };
+            let mut rows = Rows::new(&hand, problem);
+            let n = rows.layout.n_vars;
             let x = State {
                 wrist: g.wrist,
                 q: g.dofs.clone(),
                 slides: vec![0.0; 2],
             };
             let mut eq = NormalEquations::new(n);
-            let c0 = cost(&x, &mut eq);
+            let c0 = rows.cost(&x, &mut eq);
             if c0 <= 0.0 {
                 continue;
             }
@@ -560,11 +565,12 @@ mod tests {
             for var in 0..n {
                 let mut delta = vec![0.0; n];
                 delta[var] = eps;
-                x.retract(&delta, &layout, &mut plus);
+                x.retract(&delta, &rows.layout, &mut plus);
                 delta[var] = -eps;
-                x.retract(&delta, &layout, &mut minus);
+                x.retract(&delta, &rows.layout, &mut minus);
                 let mut scratch = NormalEquations::new(n);
-                let fd = (cost(&plus, &mut scratch) - cost(&minus, &mut scratch)) / (2.0 * eps);
+                let fd = (rows.cost(&plus, &mut scratch) - rows.cost(&minus, &mut scratch))
+                    / (2.0 * eps);
                 let analytic = 2.0 * eq.jtr[var];
                 assert!(
                     (fd - analytic).abs() <= 1e-4 * analytic.abs().max(fd.abs()).max(1.0),
@@ -602,23 +608,8 @@ mod tests {
             GraspProblem::new(&hand, &g.points, &g.normals, &names, &[GraspType::Pinch; 4])
                 .expect("problem")
                 .with_collision_scene(Arc::clone(&scene));
-        let layout = Layout::new(&hand, &problem);
-        let avoidance = layout.avoidance.as_ref().expect("avoidance layout");
-        let n = layout.n_vars;
-        let mut buffers = AvoidanceBuffers::default();
-        let mut cost = |x: &State, out: &mut NormalEquations| {
-            add_avoidance_rows(
-                &hand,
-                &problem,
-                &scene,
-                avoidance,
-                &x.wrist,
-                &x.q,
-                1.0,
-                &mut buffers,
-                out,
-            )
-        };
+        let mut rows = Rows::new(&hand, problem);
+        let n = rows.layout.n_vars;
         let (mut colliding, mut lowered) = (0, 0);
         for _ in 0..200 {
             let q: Vec<f64> = hand
@@ -632,7 +623,7 @@ mod tests {
                 slides: vec![0.0; 4],
             };
             let mut eq = NormalEquations::new(n);
-            let c0 = cost(&x, &mut eq);
+            let c0 = rows.cost(&x, &mut eq);
             if c0 <= 0.0 {
                 continue;
             }
@@ -640,8 +631,8 @@ mod tests {
             let norm = eq.jtr.iter().map(|v| v * v).sum::<f64>().sqrt();
             let step: Vec<f64> = eq.jtr.iter().map(|v| -1e-4 * v / norm).collect();
             let mut next = x.clone();
-            x.retract(&step, &layout, &mut next);
-            lowered += usize::from(cost(&next, &mut NormalEquations::new(n)) < c0);
+            x.retract(&step, &rows.layout, &mut next);
+            lowered += usize::from(rows.cost(&next, &mut NormalEquations::new(n)) < c0);
         }
         assert!(
             colliding >= 20,

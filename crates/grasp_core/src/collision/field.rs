@@ -164,27 +164,11 @@ mod tests {
     use super::*;
     use crate::collision::convert::from_vector;
 
-    /// A closed box of half sizes `half`, outward winding.
+    /// A closed box of half sizes `half`, outward winding, as a parry mesh.
     fn box_mesh(half: Vector3<f64>) -> TriMesh {
-        let v: Vec<_> = (0..8)
-            .map(|i| {
-                let s = |b: usize| if i & b == 0 { -1.0 } else { 1.0 };
-                to_vector(&Vector3::new(s(1) * half.x, s(2) * half.y, s(4) * half.z))
-            })
-            .collect();
-        let quads = [
-            [0, 2, 6, 4],
-            [1, 5, 7, 3],
-            [0, 4, 5, 1],
-            [2, 3, 7, 6],
-            [0, 1, 3, 2],
-            [4, 6, 7, 5],
-        ];
-        let tris: Vec<[u32; 3]> = quads
-            .iter()
-            .flat_map(|q| [[q[0], q[2], q[1]], [q[0], q[3], q[2]]])
-            .collect();
-        TriMesh::with_flags(v, tris, parry3d_f64::shape::TriMeshFlags::ORIENTED).expect("box mesh")
+        let (v, t) = crate::collision::test_shapes::closed_box(half);
+        let v = v.iter().map(to_vector).collect();
+        TriMesh::with_flags(v, t, parry3d_f64::shape::TriMeshFlags::ORIENTED).expect("box mesh")
     }
 
     #[test]

@@ -39,6 +39,37 @@ mod probes;
 mod query;
 mod scene;
 
+#[cfg(test)]
+pub(crate) mod test_shapes {
+    //! Shapes for the collision module's tests.
+
+    use nalgebra::Vector3;
+
+    /// A closed box of half sizes `half` (m) centred at the origin: its corners
+    /// and 12 triangles wound counter-clockwise seen from outside.
+    pub(crate) fn closed_box(half: Vector3<f64>) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
+        let corners = (0..8)
+            .map(|i| {
+                let s = |b: usize| if i & b == 0 { -1.0 } else { 1.0 };
+                Vector3::new(s(1) * half.x, s(2) * half.y, s(4) * half.z)
+            })
+            .collect();
+        let quads = [
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        (corners, triangles)
+    }
+}
+
 pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
 pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
 pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
