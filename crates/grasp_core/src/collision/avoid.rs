@@ -105,23 +105,12 @@ impl AvoidanceLayout {
                 }
                 at = hand.joints()[j].parent_link;
             }
-            let mut vars: Vec<(usize, usize)> = joints
-                .iter()
-                .filter_map(|&j| hand.joints()[j].coupling.map(|c| c.dof))
-                .filter(|&d| !frozen[d])
-                .map(|d| (d, dof_var[d]))
-                .collect();
-            vars.sort_unstable_by_key(|&(_, v)| v);
-            vars.dedup();
+            let vars = free_vars(hand, &joints, dof_var, frozen);
             let mut cols: Vec<usize> = vars.iter().map(|&(_, v)| v).collect();
             if let Some(w) = wrist_var {
                 cols.extend(w..w + WRIST_VARS);
             }
-            let inside = cols
-                .iter()
-                .enumerate()
-                .all(|(i, &b)| cols[..i].iter().all(|&a| first[b] <= a));
-            if inside && !scene.model.link_shapes(link).is_empty() {
+            if in_envelope(&cols, first) && !scene.model.link_shapes(link).is_empty() {
                 link_vars[link] = Some(vars);
             }
             link_joints[link] = joints;
@@ -142,19 +131,9 @@ impl AvoidanceLayout {
                     .copied()
                     .filter(|j| !link_joints[b].contains(j))
                     .collect();
-                let mut vars: Vec<(usize, usize)> = joints
-                    .iter()
-                    .filter_map(|&j| hand.joints()[j].coupling.map(|c| c.dof))
-                    .filter(|&d| !frozen[d])
-                    .map(|d| (d, dof_var[d]))
-                    .collect();
-                vars.sort_unstable_by_key(|&(_, v)| v);
-                vars.dedup();
-                let inside = vars
-                    .iter()
-                    .enumerate()
-                    .all(|(i, &(_, b))| vars[..i].iter().all(|&(_, a)| first[b] <= a));
-                if inside && !vars.is_empty() {
+                let vars = free_vars(hand, &joints, dof_var, frozen);
+                let cols: Vec<usize> = vars.iter().map(|&(_, v)| v).collect();
+                if in_envelope(&cols, first) && !vars.is_empty() {
                     self_pairs.push(SelfPair { a, b, joints, vars });
                 }
             }
@@ -166,6 +145,32 @@ impl AvoidanceLayout {
             self_pairs,
         }
     }
+}
+
+/// The free DOF that `joints` move, with their variables, by variable.
+fn free_vars(
+    hand: &Hand,
+    joints: &[usize],
+    dof_var: &[usize],
+    frozen: &[bool],
+) -> Vec<(usize, usize)> {
+    let mut vars: Vec<(usize, usize)> = joints
+        .iter()
+        .filter_map(|&j| hand.joints()[j].coupling.map(|c| c.dof))
+        .filter(|&d| !frozen[d])
+        .map(|d| (d, dof_var[d]))
+        .collect();
+    vars.sort_unstable_by_key(|&(_, v)| v);
+    vars.dedup();
+    vars
+}
+
+/// True when a row over the ascending columns `cols` stays inside the normal
+/// matrix's envelope (`first[b] ≤ a` for every pair of its columns `a < b`).
+fn in_envelope(cols: &[usize], first: &[usize]) -> bool {
+    cols.iter()
+        .enumerate()
+        .all(|(i, &b)| cols[..i].iter().all(|&a| first[b] <= a))
 }
 
 /// Reusable buffers of the avoidance rows.

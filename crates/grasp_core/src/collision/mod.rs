@@ -39,6 +39,13 @@ mod probes;
 mod query;
 mod scene;
 
+pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
+pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
+pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
+pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
+pub use object::{ObjectMesh, MAX_TRIANGLES};
+pub use scene::{CollisionScene, CollisionSettings, Obstacle};
+
 #[cfg(test)]
 pub(crate) mod test_shapes {
     //! Shapes for the collision module's tests.
@@ -69,10 +76,3 @@ pub(crate) mod test_shapes {
         (corners, triangles)
     }
 }
-
-pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
-pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
-pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
-pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
-pub use object::{ObjectMesh, MAX_TRIANGLES};
-pub use scene::{CollisionScene, CollisionSettings, Obstacle};
