@@ -3,7 +3,11 @@
 //! starts: the caller's (or the mid-range hand rigidly fitted to the
 //! contacts), then an open hand fitted the same way, then seeded random ones.
 //! With a secondary objective each verified start is refined
-//! ([`crate::refine`]) and `objective_starts` of them are compared.
+//! ([`crate::refine`]) and `objective_starts` of them are compared. With
+//! collision avoidance a verified start that collides is repaired with the
+//! avoidance rows on (`collision::avoid`), shallowest collision first: at once
+//! when it is within [`SHALLOW_DEPTH`], else once [`DEFERRED_REPAIRS`] deeper
+//! ones wait; after [`MAX_REPAIRS`] the least colliding answer is returned.
 
 use std::time::Instant;
 
