@@ -10,8 +10,10 @@
 //!
 //! Boxes get a lattice on each face; cylinders rings along the side and on
 //! both caps; spheres and a capsule's ends Fibonacci lattices; convex hulls a
-//! barycentric lattice on each face. Every shape has at most [`MAX_PROBES`]
-//! (the spacing grows for very large shapes).
+//! barycentric lattice on each face, thinned to one probe per cell of a
+//! quarter spacing (hulls of link meshes have thousands of faces smaller than
+//! the spacing). Every shape has at most [`MAX_PROBES`]: the spacing grows for
+//! very large shapes, so that no part of a surface is left without probes.
 
 use std::f64::consts::{PI, TAU};
 
@@ -71,7 +73,28 @@ impl Probes {
 /// clustered.
 pub(crate) fn shape_probes(kind: &ShapeKind, origin: &Isometry3<f64>) -> Probes {
     let area = surface_area(kind);
-    let spacing = PROBE_SPACING.max((area / MAX_PROBES as f64).sqrt());
+    let mut spacing = PROBE_SPACING.max((area / MAX_PROBES as f64).sqrt());
+    // A wider spacing until the probes fit (never a cut: that would leave a
+    // part of the surface without any).
+    let out = loop {
+        let out = probes_at(kind, spacing);
+        if out.len() <= MAX_PROBES {
+            break out;
+        }
+        spacing *= SPACING_GROWTH;
+    };
+    Probes::new(
+        out.iter()
+            .map(|p| (origin * Point3::from(*p)).coords)
+            .collect(),
+    )
+}
+
+/// Growth of the spacing while a shape's probes exceed [`MAX_PROBES`].
+const SPACING_GROWTH: f64 = 1.25;
+
+/// The probes of `kind` at `spacing` (m), shape frame.
+fn probes_at(kind: &ShapeKind, spacing: f64) -> Vec<Vector3<f64>> {
     let mut out = Vec::new();
     match kind {
         ShapeKind::Box { size } => box_probes(&(size * 0.5), spacing, &mut out),
@@ -87,14 +110,27 @@ pub(crate) fn shape_probes(kind: &ShapeKind, origin: &Isometry3<f64>) -> Probes 
                 let [p, q, r] = f.map(|i| vertices[i as usize]);
                 triangle_probes(&p, &q, &r, spacing, &mut out);
             }
+            // Hulls of link meshes have thousands of faces far smaller than
+            // the spacing, each giving its corners: one probe per cell of a
+            // quarter spacing (the first, in face order) keeps every dropped
+            // point within 0.44 spacings of a kept one.
+            out = thinned(&out, 0.25 * spacing);
         }
     }
-    out.truncate(MAX_PROBES);
-    Probes::new(
-        out.iter()
-            .map(|p| (origin * Point3::from(*p)).coords)
-            .collect(),
-    )
+    out
+}
+
+/// The first of `points` in each cube of side `cell` (m) of a lattice.
+fn thinned(points: &[Vector3<f64>], cell: f64) -> Vec<Vector3<f64>> {
+    let mut seen = std::collections::HashSet::new();
+    points
+        .iter()
+        .filter(|p| {
+            let key = [p.x, p.y, p.z].map(|c| (c / cell).floor() as i64);
+            seen.insert(key)
+        })
+        .copied()
+        .collect()
 }
 
 /// Surface area of a shape (m²).
@@ -312,5 +348,52 @@ mod tests {
             ),
             &Isometry3::identity(),
         );
+    }
+
+    /// A hull with thousands of small faces (a dense point cloud on an
+    /// ellipsoid) gets probes on its surface that cover it, within the budget.
+    #[test]
+    fn probes_cover_a_hull_of_many_small_faces() {
+        use parry3d_f64::query::PointQuery;
+        use parry3d_f64::shape::ConvexPolyhedron;
+        let n = 3000;
+        let golden = PI * (3.0 - 5f64.sqrt());
+        let cloud: Vec<parry3d_f64::math::Vector> = (0..n)
+            .map(|k| {
+                let z = 1.0 - 2.0 * (f64::from(k) + 0.5) / f64::from(n);
+                let r = (1.0 - z * z).sqrt();
+                let a = golden * f64::from(k);
+                parry3d_f64::math::Vector::new(0.03 * r * a.cos(), 0.012 * r * a.sin(), 0.01 * z)
+            })
+            .collect();
+        let hull = ConvexPolyhedron::from_convex_hull(&cloud).expect("a hull");
+        let (points, faces) = hull.to_trimesh();
+        let vertices: Vec<Vector3<f64>> =
+            points.iter().map(|p| Vector3::new(p.x, p.y, p.z)).collect();
+        assert!(faces.len() > 2000, "{} faces", faces.len());
+        let kind = ShapeKind::Convex { vertices, faces };
+        let probes = shape_probes(&kind, &Isometry3::identity()).points;
+        assert!(probes.len() <= MAX_PROBES);
+        let to_parry = |p: &Vector3<f64>| parry3d_f64::math::Vector::new(p.x, p.y, p.z);
+        for p in &probes {
+            let proj = hull.project_local_point(to_parry(p), false);
+            assert!((proj.point - to_parry(p)).length() < 1e-9);
+        }
+        for k in 0..400 {
+            let z = 1.0 - 2.0 * (f64::from(k) + 0.5) / 400.0;
+            let r = (1.0 - z * z).sqrt();
+            let a = 2.4 * f64::from(k);
+            let far = Vector3::new(r * a.cos(), r * a.sin(), z);
+            let s = hull.project_local_point(to_parry(&far), false).point;
+            let s = Vector3::new(s.x, s.y, s.z);
+            let nearest = probes
+                .iter()
+                .map(|p| (p - s).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest <= 1.5 * PROBE_SPACING,
+                "surface point {s:?} is {nearest} m from every probe"
+            );
+        }
     }
 }
