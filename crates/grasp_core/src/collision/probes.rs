@@ -1,6 +1,8 @@
 //! Surface probes of the hand's collision shapes: points spread over each
-//! shape's surface (link frame, m) at most [`PROBE_SPACING`] apart, where the
-//! avoidance rows read the object's signed distance field.
+//! shape's surface (link frame, m), every surface point within about
+//! [`PROBE_SPACING`] of one (1.5 spacings on a thinned hull), where the
+//! avoidance rows read the object's signed distance field and the other
+//! links' distances.
 //!
 //! An object feature thicker than the spacing that enters a shape crosses its
 //! surface over a patch at least that wide, so some probe lies inside it; a
