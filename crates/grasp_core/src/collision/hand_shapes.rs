@@ -21,9 +21,12 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
-use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape};
+use parry3d_f64::shape::{
+    Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape, SupportMap,
+};
 
 use super::convert::{from_vector, to_vector};
+use super::hull_support::HullSupport;
 use super::mesh_file::read_mesh_file;
 use super::probes::{shape_probes, Probes};
 use crate::error::Result;
@@ -95,9 +98,28 @@ pub struct LinkShape {
     pub(crate) probes: Probes,
     /// A ball holding the shape, link frame: centre (m) and radius (m).
     pub(crate) ball: (Vector3<f64>, f64),
+    /// A large hull's support map by hill climbing (see `hull_support.rs`).
+    pub(crate) hull_support: Option<HullSupport>,
 }
 
 impl LinkShape {
+    /// The support map of the parry shape (shape frame), the fast one for a
+    /// large hull; `None` for a shape without one.
+    pub(crate) fn support_map(&self) -> Option<&dyn SupportMap> {
+        match &self.hull_support {
+            Some(h) => Some(h),
+            None => self.shape.as_support_map(),
+        }
+    }
+
+    /// The hill-climbing support map of a large hull.
+    fn hull_support_of(kind: &ShapeKind) -> Option<HullSupport> {
+        match kind {
+            ShapeKind::Convex { vertices, faces } => HullSupport::new(vertices, faces),
+            _ => None,
+        }
+    }
+
     /// The ball holding `shape` at `X_LS = parry_origin`, link frame.
     fn ball_of(shape: &SharedShape, parry_origin: &Isometry3<f64>) -> (Vector3<f64>, f64) {
         let sphere = shape.compute_local_bounding_sphere();
@@ -166,6 +188,7 @@ impl HandCollision {
                         samples: shape_samples(&kind, &c.origin),
                         probes: shape_probes(&kind, &c.origin),
                         ball: LinkShape::ball_of(&shape, &(c.origin * turn)),
+                        hull_support: LinkShape::hull_support_of(&kind),
                         kind,
                         fallback: false,
                         shape,
@@ -413,6 +436,7 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
             samples: shape_samples(&kind, &Isometry3::identity()),
             probes: shape_probes(&kind, &Isometry3::identity()),
             ball: LinkShape::ball_of(&shape, &Isometry3::identity()),
+            hull_support: None,
             kind,
             fallback: true,
             shape,
@@ -441,6 +465,7 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
             samples: vec![(Vector3::zeros(), radius)],
             probes: shape_probes(&ShapeKind::Sphere { radius }, &Isometry3::identity()),
             ball: (Vector3::zeros(), radius),
+            hull_support: None,
             kind: ShapeKind::Sphere { radius },
             fallback: true,
             shape: SharedShape::new(Ball::new(radius)),

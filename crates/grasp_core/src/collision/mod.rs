@@ -33,6 +33,7 @@ mod convert;
 mod field;
 mod grid;
 mod hand_shapes;
+mod hull_support;
 mod mesh_file;
 mod object;
 mod probes;

@@ -247,16 +247,8 @@ pub(crate) fn penetration_beyond(
         0.0,
         exclude_o,
     )?;
-    exact_depth_beyond(
-        &*shape.shape,
-        &x_ws,
-        object,
-        x_wo,
-        tolerance,
-        exclude,
-        &search,
-    )
-    .map(|d| (d, (x_ws * Point3::origin()).coords))
+    exact_depth_beyond(shape, &x_ws, object, x_wo, tolerance, exclude, &search)
+        .map(|d| (d, (x_ws * Point3::origin()).coords))
 }
 
 /// True when no triangle's box of `object` meets the object-frame box `aabb`.
@@ -265,13 +257,13 @@ fn mesh_box_is_empty(object: &ObjectMesh, aabb: &Aabb) -> bool {
 }
 
 /// The first triangle (outside `exclude`) in the object-frame box `search`
-/// that `shape` at `X_WS` penetrates deeper than `tolerance` (m), by exact
+/// that the link shape at `X_WS` penetrates deeper than `tolerance` (m), by exact
 /// contact queries on the triangles that the overlap bound
 /// ([`overlap_at_most`]: the shape's box shrunk by the tolerance, the
 /// triangle's normal and the cross products of its edges with the shape's
 /// axes) does not prove at most `tolerance` deep; its depth.
 pub(crate) fn exact_depth_beyond(
-    shape: &dyn Shape,
+    link_shape: &LinkShape,
     x_ws: &Isometry3<f64>,
     object: &ObjectMesh,
     x_wo: &Isometry3<f64>,
@@ -279,6 +271,8 @@ pub(crate) fn exact_depth_beyond(
     exclude: Exclusion,
     search: &Aabb,
 ) -> Option<f64> {
+    let shape = &*link_shape.shape;
+    let support = link_shape.support_map();
     let x_os = x_wo.inverse() * x_ws;
     let pose_os = to_pose(&x_os);
     let mesh = object.trimesh();
@@ -288,7 +282,6 @@ pub(crate) fn exact_depth_beyond(
         (to_vector(&local), r)
     });
     let identity = Pose::identity();
-    let support = shape.as_support_map();
     // Object to shape frame: `R_OSᵀ (p − t_OS)`, by a matrix.
     let r_so = Matrix::from_quat(pose_os.rotation).transpose();
     let t_os = pose_os.translation;
@@ -415,12 +408,12 @@ fn overlap_at_most(
 /// a support map.
 fn pair_overlap_at_most(
     pose_a: &Pose,
-    a: &dyn Shape,
+    a: Option<&dyn SupportMap>,
     pose_b: &Pose,
-    b: &dyn Shape,
+    b: Option<&dyn SupportMap>,
     tolerance: f64,
 ) -> bool {
-    let (Some(support_a), Some(support_b)) = (a.as_support_map(), b.as_support_map()) else {
+    let (Some(support_a), Some(support_b)) = (a, b) else {
         return false;
     };
     // In the frame of `a`.
@@ -500,8 +493,15 @@ pub(crate) fn link_pair_depth(
             if !boxes[sa].intersects(&boxes[sb]) {
                 continue;
             }
-            let (shape_a, shape_b) = (&model.shapes()[sa].shape, &model.shapes()[sb].shape);
-            if pair_overlap_at_most(&poses[sa], &**shape_a, &poses[sb], &**shape_b, tolerance) {
+            let (link_a, link_b) = (&model.shapes()[sa], &model.shapes()[sb]);
+            let (shape_a, shape_b) = (&link_a.shape, &link_b.shape);
+            if pair_overlap_at_most(
+                &poses[sa],
+                link_a.support_map(),
+                &poses[sb],
+                link_b.support_map(),
+                tolerance,
+            ) {
                 continue;
             }
             if let Ok(Some(c)) = contact(&poses[sa], &**shape_a, &poses[sb], &**shape_b, 0.0) {
@@ -602,7 +602,13 @@ mod tests {
                         }
                     }
                     let lower = epa.max(inside);
-                    let skip = pair_overlap_at_most(&pose_a, &**a, &pose_b, &**b, tolerance);
+                    let skip = pair_overlap_at_most(
+                        &pose_a,
+                        a.as_support_map(),
+                        &pose_b,
+                        b.as_support_map(),
+                        tolerance,
+                    );
                     assert!(
                         !skip || lower <= tolerance + 1e-9,
                         "shapes {ia} {ib}: skipped a pair {:.3} mm deep",
