@@ -53,18 +53,17 @@ impl SignedField {
     pub(crate) fn build(grid: &DistanceGrid, mesh: &TriMesh, oriented: bool) -> Self {
         let (origin, h, dims) = grid.lattice();
         let dist = grid.node_distances();
-        let [nx, ny, nz] = dims;
-        let node = |at: usize| {
-            let (i, j, k) = (at % nx, (at / nx) % ny, at / (nx * ny));
-            origin + h * Vector3::new(i as f64, j as f64, k as f64)
-        };
         let band: Vec<usize> = (0..dist.len()).filter(|&at| dist[at] < h).collect();
         let band_sides: Vec<i8> = band
             .iter()
             .map(|&at| {
                 let inside = oriented
                     && mesh
-                        .project_local_point_with_max_dist(to_vector(&node(at)), false, 2.0 * h)
+                        .project_local_point_with_max_dist(
+                            to_vector(&grid.node_at(at)),
+                            false,
+                            2.0 * h,
+                        )
                         .is_some_and(|p| p.is_inside);
                 if inside {
                     -1
@@ -86,16 +85,7 @@ impl SignedField {
         }
         while let Some(at) = queue.pop_front() {
             let s = side[at];
-            let (i, j, k) = (at % nx, (at / nx) % ny, at / (nx * ny));
-            let neighbours = [
-                (i > 0).then(|| at - 1),
-                (i + 1 < nx).then_some(at + 1),
-                (j > 0).then(|| at - nx),
-                (j + 1 < ny).then_some(at + nx),
-                (k > 0).then(|| at - nx * ny),
-                (k + 1 < nz).then_some(at + nx * ny),
-            ];
-            for next in neighbours.into_iter().flatten() {
+            for next in grid.neighbours(at) {
                 if side[next] == 0 {
                     side[next] = s;
                     queue.push_back(next);

@@ -136,6 +136,29 @@ impl DistanceGrid {
         self.origin + self.spacing * Vector3::new(i as f64, j as f64, k as f64)
     }
 
+    /// Position (object frame, m) of the node with index `at`.
+    pub(crate) fn node_at(&self, at: usize) -> Vector3<f64> {
+        let [nx, ny, _] = self.dims;
+        self.node(at % nx, (at / nx) % ny, at / (nx * ny))
+    }
+
+    /// The lattice neighbours of the node with index `at`, along −x, +x, −y,
+    /// +y, −z, +z (those on the lattice), in that order.
+    pub(crate) fn neighbours(&self, at: usize) -> impl Iterator<Item = usize> {
+        let [nx, ny, nz] = self.dims;
+        let (i, j, k) = (at % nx, (at / nx) % ny, at / (nx * ny));
+        [
+            (i > 0).then(|| at - 1),
+            (i + 1 < nx).then_some(at + 1),
+            (j > 0).then(|| at - nx),
+            (j + 1 < ny).then_some(at + nx),
+            (k > 0).then(|| at - nx * ny),
+            (k + 1 < nz).then_some(at + nx * ny),
+        ]
+        .into_iter()
+        .flatten()
+    }
+
     /// Squared exact distances of the nodes within one spacing of a triangle
     /// (infinite elsewhere).
     fn rasterise(&self, mesh: &TriMesh) -> Vec<f64> {
@@ -211,16 +234,13 @@ impl DistanceGrid {
         let mut queue: Vec<usize> = Vec::new();
         let mut members: Vec<usize> = Vec::new();
         let mut queries = 0;
-        let [nx, ny, nz] = self.dims;
         for start in 0..n {
             if seen[start] || self.dist[start] <= half {
                 continue;
             }
             let value = if queries < MAX_SIDE_QUERIES {
                 queries += 1;
-                let (i, j, k) = (start % nx, (start / nx) % ny, start / (nx * ny));
-                let p = to_vector(&self.node(i, j, k));
-                if mesh.contains_local_point(p) {
+                if mesh.contains_local_point(to_vector(&self.node_at(start))) {
                     INSIDE
                 } else {
                     OUTSIDE
@@ -235,30 +255,11 @@ impl DistanceGrid {
             while let Some(at) = queue.pop() {
                 side[at] = value;
                 members.push(at);
-                let (i, j, k) = (at % nx, (at / nx) % ny, at / (nx * ny));
-                let mut visit = |next: usize| {
+                for next in self.neighbours(at) {
                     if !seen[next] && self.dist[next] > half {
                         seen[next] = true;
                         queue.push(next);
                     }
-                };
-                if i > 0 {
-                    visit(at - 1);
-                }
-                if i + 1 < nx {
-                    visit(at + 1);
-                }
-                if j > 0 {
-                    visit(at - nx);
-                }
-                if j + 1 < ny {
-                    visit(at + nx);
-                }
-                if k > 0 {
-                    visit(at - nx * ny);
-                }
-                if k + 1 < nz {
-                    visit(at + nx * ny);
                 }
             }
             // A mesh with a hole wider than the spacing joins its inside to its
@@ -276,8 +277,7 @@ impl DistanceGrid {
                 let spread = (1..SIDE_CHECKS).map(|m| members[m * last / (SIDE_CHECKS - 1)]);
                 let disagree = std::iter::once(deepest).chain(spread).any(|at| {
                     queries += 1;
-                    let (i, j, k) = (at % nx, (at / nx) % ny, at / (nx * ny));
-                    let inside = mesh.contains_local_point(to_vector(&self.node(i, j, k)));
+                    let inside = mesh.contains_local_point(to_vector(&self.node_at(at)));
                     inside != (value == INSIDE)
                 });
                 if disagree {
