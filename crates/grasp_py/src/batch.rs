@@ -65,18 +65,23 @@ pub(crate) struct PyBatchResult {
 }
 
 impl PyBatchResult {
+    /// The Python `Solution` of the core answer `s`.
+    fn make(&self, py: Python<'_>, s: &grasp_core::Solution) -> PyResult<Py<PySolution>> {
+        Py::new(
+            py,
+            PySolution::new(
+                &self.hand,
+                &self.joint_names,
+                &self.options,
+                s.clone(),
+                &self.obstacle_names,
+            ),
+        )
+    }
+
     fn solution(&self, py: Python<'_>, i: usize) -> PyResult<Option<Py<PySolution>>> {
         match &self.results[i] {
-            Ok(s) => Ok(Some(Py::new(
-                py,
-                PySolution::new(
-                    &self.hand,
-                    &self.joint_names,
-                    &self.options,
-                    s.clone(),
-                    &self.obstacle_names,
-                ),
-            )?)),
+            Ok(s) => self.make(py, s).map(Some),
             Err(_) => Ok(None),
         }
     }
@@ -109,16 +114,7 @@ impl PyBatchResult {
             )));
         };
         match &self.results[i] {
-            Ok(s) => Py::new(
-                py,
-                PySolution::new(
-                    &self.hand,
-                    &self.joint_names,
-                    &self.options,
-                    s.clone(),
-                    &self.obstacle_names,
-                ),
-            ),
+            Ok(s) => self.make(py, s),
             Err(e) => Err(PyGraspError(e.clone()).into()),
         }
     }
