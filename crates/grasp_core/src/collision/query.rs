@@ -668,6 +668,39 @@ mod tests {
     }
 
     /// Unit directions spread over the sphere (a Fibonacci lattice).
+    /// The deepest of 45 points spread over the triangle `corners` inside
+    /// `shape` (its distance to the surface; 0 when none is inside): a lower
+    /// bound of their penetration depth.
+    fn deepest_inside(shape: &dyn Shape, corners: &[Vector; 3]) -> f64 {
+        let mut inside: f64 = 0.0;
+        for i in 0..=8 {
+            for j in 0..=8 - i {
+                let (u, v) = (f64::from(i) / 8.0, f64::from(j) / 8.0);
+                let p = corners[0] * (1.0 - u - v) + corners[1] * u + corners[2] * v;
+                let proj = shape.project_local_point(p, false);
+                if proj.is_inside {
+                    inside = inside.max((proj.point - p).length());
+                }
+            }
+        }
+        inside
+    }
+
+    /// The smallest overlap of the shape with support map `support` and the
+    /// triangle `corners` along the unit directions `dirs`: an upper bound of
+    /// their penetration depth (negative when one direction separates them).
+    fn smallest_overlap(dirs: &[Vector], support: &dyn SupportMap, corners: &[Vector; 3]) -> f64 {
+        dirs.iter()
+            .map(|&d| {
+                let along = corners.map(|p| d.dot(p));
+                let low = along[0].min(along[1]).min(along[2]);
+                let high = along[0].max(along[1]).max(along[2]);
+                (d.dot(support.local_support_point(d)) - low)
+                    .min(high - d.dot(support.local_support_point(-d)))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     fn directions(n: usize) -> Vec<Vector> {
         let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
         (0..n)
@@ -712,17 +745,7 @@ mod tests {
                     Ok(Some(hit)) => -hit.dist,
                     _ => 0.0,
                 };
-                let mut inside: f64 = 0.0;
-                for i in 0..=8 {
-                    for j in 0..=8 - i {
-                        let (u, v) = (f64::from(i) / 8.0, f64::from(j) / 8.0);
-                        let p = corners[0] * (1.0 - u - v) + corners[1] * u + corners[2] * v;
-                        let proj = shape.project_local_point(p, false);
-                        if proj.is_inside {
-                            inside = inside.max((proj.point - p).length());
-                        }
-                    }
-                }
+                let inside = deepest_inside(&**shape, &corners);
                 let lower = epa.max(inside);
                 let skip = overlap_at_most(
                     &shape.compute_local_aabb(),
@@ -736,16 +759,7 @@ mod tests {
                     lower * 1e3
                 );
                 if si == 0 && !skip {
-                    let upper = dirs
-                        .iter()
-                        .map(|&d| {
-                            let along = corners.map(|p| d.dot(p));
-                            let low = along[0].min(along[1]).min(along[2]);
-                            let high = along[0].max(along[1]).max(along[2]);
-                            (d.dot(support.local_support_point(d)) - low)
-                                .min(high - d.dot(support.local_support_point(-d)))
-                        })
-                        .fold(f64::INFINITY, f64::min);
+                    let upper = smallest_overlap(&dirs, support, &corners);
                     assert!(
                         upper > tolerance - 1e-9,
                         "box: kept a triangle at most {:.3} mm deep: {corners:?}",
@@ -790,28 +804,8 @@ mod tests {
                 Ok(Some(hit)) => (-hit.dist).max(0.0),
                 _ => 0.0,
             };
-            let mut inside: f64 = 0.0;
-            for i in 0..=8 {
-                for j in 0..=8 - i {
-                    let (u, v) = (f64::from(i) / 8.0, f64::from(j) / 8.0);
-                    let p = corners[0] * (1.0 - u - v) + corners[1] * u + corners[2] * v;
-                    let proj = cuboid.project_local_point(p, false);
-                    if proj.is_inside {
-                        inside = inside.max((proj.point - p).length());
-                    }
-                }
-            }
-            let upper = dirs
-                .iter()
-                .map(|&d| {
-                    let along = corners.map(|p| d.dot(p));
-                    let low = along[0].min(along[1]).min(along[2]);
-                    let high = along[0].max(along[1]).max(along[2]);
-                    let reach = d.abs().dot(half);
-                    (reach - low).min(high + reach)
-                })
-                .fold(f64::INFINITY, f64::min)
-                .max(0.0);
+            let inside = deepest_inside(&cuboid, &corners);
+            let upper = smallest_overlap(&dirs, &cuboid, &corners).max(0.0);
             assert!(
                 depth >= epa - 1e-9,
                 "{depth} below EPA's {epa}: {corners:?}"
