@@ -17,7 +17,19 @@
 //! (`a × (p − o)` per revolute, `a` per prismatic joint, times the mimic
 //! multiplier). A cluster of probes enters as one row `r = √Σ rᵢ²`,
 //! `J = Σ rᵢ Jᵢ / r`: the same cost and gradient `Jᵀr`, with a rank-one
-//! `JᵀJ` instead of one per probe. A cluster the field puts deeper than its
+//! `JᵀJ` instead of one per probe. Every probe of a cluster is on one link, so
+//! with `nᵢ = −∇f(pᵢ)` the sum needs only the cluster's force and moment about
+//! a point `c` (world),
+//!
+//! ```text
+//! F = Σ rᵢ nᵢ,   M = Σ rᵢ (pᵢ − c) × nᵢ
+//! Σ rᵢ ∂rᵢ/∂q_j = s a · (M + (c − o) × F)     revolute joint (axis a through o)
+//!                 s a · F                     prismatic joint
+//! Σ rᵢ ∂rᵢ/∂δt  = s F,   Σ rᵢ ∂rᵢ/∂δω = s (M + (c − t) × F)
+//! ```
+//!
+//! (`n · (a × v) = a · (v × n)`): a probe costs a few products, and the
+//! joints are visited once per cluster. A cluster the field puts deeper than its
 //! radius inside is one row at its centre, weighted by the square root of its
 //! probe count. Shapes and clusters the distance grid proves clear of the
 //! object add nothing, and probes on a distal link within the contact region
@@ -182,9 +194,47 @@ pub(crate) struct AvoidanceBuffers {
     grad: Vec<f64>,
     cols: Vec<usize>,
     vals: Vec<f64>,
-    /// The current cluster's row: `Σ rᵢ Jᵢ` over its probes, and `Σ rᵢ²`.
-    sum_rj: Vec<f64>,
-    sum_r2: f64,
+}
+
+/// The sums over one cluster's probe rows that its row is made of (module
+/// docs): force `F = Σ rᵢ nᵢ` and moment `M = Σ rᵢ (pᵢ − c) × nᵢ` about the
+/// cluster's centre `c` (world, m), and `Σ rᵢ²`.
+#[derive(Debug, Clone, Copy)]
+struct ClusterSums {
+    centre: Vector3<f64>,
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+    r2: f64,
+}
+
+impl ClusterSums {
+    /// Empty sums about `centre` (world, m).
+    fn about(centre: Vector3<f64>) -> Self {
+        Self {
+            centre,
+            force: Vector3::zeros(),
+            moment: Vector3::zeros(),
+            r2: 0.0,
+        }
+    }
+
+    /// Adds one probe's row.
+    fn add(&mut self, row: &Row) {
+        let f = row.r * row.nrm;
+        self.force += f;
+        self.moment += (row.p - self.centre).cross(&f);
+        self.r2 += row.r * row.r;
+    }
+}
+
+/// What moves the probes of the current link or pair: `joints` from the
+/// root, their free DOF `vars` (DOF, variable), and the wrist `(var, t)`
+/// with its position `t` (world, m) when the wrist is free and moves them
+/// relative to the obstacle.
+struct Motion<'a> {
+    joints: &'a [usize],
+    vars: &'a [(usize, usize)],
+    wrist: Option<(usize, Vector3<f64>)>,
 }
 
 /// Adds the avoidance rows at wrist `X_WH` and DOF `q` into `out`, with
@@ -221,6 +271,11 @@ pub(crate) fn add_avoidance_rows(
     let mut cost = 0.0;
     for (link, vars) in layout.link_vars.iter().enumerate() {
         let Some(vars) = vars else { continue };
+        let motion = Motion {
+            joints: &layout.link_joints[link],
+            vars,
+            wrist: layout.wrist_var.map(|w| (w, t_w)),
+        };
         let exclude = contact_exclusion(hand, &problem.contacts, link, settings.contact_region);
         let x_wlink = buffers.x_wl[link];
         for obstacle in &scene.obstacles {
@@ -242,6 +297,7 @@ pub(crate) fn add_avoidance_rows(
                     if grid.lower_exceeds(&centre_o, radius + margin) {
                         continue;
                     }
+                    let mut sums = ClusterSums::about((x_wlink * Point3::from(*centre)).coords);
                     let deep = field
                         .sample(&centre_o)
                         .filter(|&(f, _)| f + radius < margin);
@@ -254,21 +310,12 @@ pub(crate) fn add_avoidance_rows(
                         // the distance at most): its centre stands for them all.
                         if let Some((f, grad_o)) = deep {
                             let weight = sw * PROBE_WEIGHT * (range.len() as f64).sqrt();
-                            let row = Row {
-                                p: (obstacle.pose * Point3::from(centre_o)).coords,
+                            sums.add(&Row {
+                                p: sums.centre,
                                 nrm: -(obstacle.pose.rotation * grad_o),
                                 r: weight * (margin - f),
-                            };
-                            accumulate_probe(
-                                hand,
-                                &layout.link_joints[link],
-                                vars,
-                                layout.wrist_var.map(|w| (w, t_w)),
-                                &row,
-                                weight,
-                                buffers,
-                            );
-                            cost += flush_cluster(buffers, out);
+                            });
+                            cost += flush_cluster(hand, &motion, &sums, weight, buffers, out);
                             continue;
                         }
                     }
@@ -286,22 +333,13 @@ pub(crate) fn add_avoidance_rows(
                         // Moving p along nrm = −∇f lowers f: r grows by sw·nrm·dp.
                         let nrm = -(obstacle.pose.rotation * grad_o);
                         let p = (obstacle.pose * Point3::from(p_o)).coords;
-                        let row = Row {
+                        sums.add(&Row {
                             p,
                             nrm,
                             r: sw * PROBE_WEIGHT * (margin - f),
-                        };
-                        accumulate_probe(
-                            hand,
-                            &layout.link_joints[link],
-                            vars,
-                            layout.wrist_var.map(|w| (w, t_w)),
-                            &row,
-                            sw * PROBE_WEIGHT,
-                            buffers,
-                        );
+                        });
                     }
-                    cost += flush_cluster(buffers, out);
+                    cost += flush_cluster(hand, &motion, &sums, sw * PROBE_WEIGHT, buffers, out);
                 }
             }
         }
@@ -309,6 +347,11 @@ pub(crate) fn add_avoidance_rows(
     let margin = settings.margin;
     for pair in &layout.self_pairs {
         let (xa, xb) = (buffers.x_wl[pair.a], buffers.x_wl[pair.b]);
+        let motion = Motion {
+            joints: &pair.joints,
+            vars: &pair.vars,
+            wrist: None,
+        };
         for &sb in model.link_shapes(pair.b) {
             let shape_b = &model.shapes()[sb];
             let x_wsb = xb * shape_b.parry_origin;
@@ -327,15 +370,25 @@ pub(crate) fn add_avoidance_rows(
                         continue;
                     }
                     // No probe of a cluster further than its radius beyond the
-                    // margin from b can be within it.
+                    // margin from b can be within it; nor, inside the cluster,
+                    // a probe nearer its centre than the centre's distance
+                    // beyond the margin (`clear`, from the distance's
+                    // 1-Lipschitz bound).
                     let c_b = x_wsb.inverse_transform_point(&Point3::from(c_w)).coords;
                     let at_centre = shape_b.shape.project_local_point(to_vector(&c_b), false);
-                    if !at_centre.is_inside
-                        && (c_b - from_vector(at_centre.point)).norm() > radius + margin
-                    {
+                    let clear = if at_centre.is_inside {
+                        0.0
+                    } else {
+                        (c_b - from_vector(at_centre.point)).norm() - margin
+                    };
+                    if clear > *radius {
                         continue;
                     }
+                    let mut sums = ClusterSums::about(c_w);
                     for probe in &shape_a.probes.points[range.clone()] {
+                        if clear > 0.0 && (probe - centre).norm_squared() < clear * clear {
+                            continue;
+                        }
                         let p = (xa * Point3::from(*probe)).coords;
                         let local = x_wsb.inverse_transform_point(&Point3::from(p)).coords;
                         let proj = shape_b.shape.project_local_point(to_vector(&local), false);
@@ -351,14 +404,13 @@ pub(crate) fn add_avoidance_rows(
                             offset / d
                         };
                         let f = if proj.is_inside { -d } else { d };
-                        let row = Row {
+                        sums.add(&Row {
                             p,
                             nrm: -(x_wsb.rotation * outward),
                             r: sw * (margin - f),
-                        };
-                        accumulate_probe(hand, &pair.joints, &pair.vars, None, &row, sw, buffers);
+                        });
                     }
-                    cost += flush_cluster(buffers, out);
+                    cost += flush_cluster(hand, &motion, &sums, sw, buffers, out);
                 }
             }
         }
@@ -374,77 +426,57 @@ struct Row {
     r: f64,
 }
 
-/// Adds `row`'s residual and Jacobian (through `joints`, their free DOF
-/// `vars`, and with `wrist = (var, t)` the wrist at `t`, world, m) to the
-/// current cluster's sums. Every probe of a cluster has the same columns.
-#[allow(clippy::too_many_arguments)]
-fn accumulate_probe(
+/// Adds the cluster of `sums` as one row, `r = √Σ rᵢ²` with
+/// `J = Σ rᵢ Jᵢ / r` (its cost and gradient `Jᵀr` are the probes' own; its
+/// `JᵀJ` is their rank-one summary), where the probe rows `Jᵢ` are `s` times
+/// `nᵢ · ∂pᵢ/∂x` through `motion` (module docs); returns `r²`.
+fn flush_cluster(
     hand: &Hand,
-    joints: &[usize],
-    vars: &[(usize, usize)],
-    wrist: Option<(usize, Vector3<f64>)>,
-    row: &Row,
-    sw: f64,
+    motion: &Motion<'_>,
+    sums: &ClusterSums,
+    s: f64,
     buffers: &mut AvoidanceBuffers,
-) {
-    let (p, nrm) = (row.p, row.nrm);
-    for &(d, _) in vars {
+    out: &mut NormalEquations,
+) -> f64 {
+    if sums.r2 <= 0.0 {
+        return 0.0;
+    }
+    let r = sums.r2.sqrt();
+    let (force, moment, centre) = (sums.force, sums.moment, sums.centre);
+    for &(d, _) in motion.vars {
         buffers.grad[d] = 0.0;
     }
-    for &j in joints {
+    for &j in motion.joints {
         let joint = &hand.joints()[j];
         let Some(c) = joint.coupling else { continue };
         let (axis, at) = buffers.axis_w[j];
-        let dp: Vector3<f64> = if joint.is_rotational() {
-            axis.cross(&(p - at))
+        let along = if joint.is_rotational() {
+            axis.dot(&(moment + (centre - at).cross(&force)))
         } else {
-            axis
+            axis.dot(&force)
         };
-        buffers.grad[c.dof] += c.multiplier * nrm.dot(&dp);
+        buffers.grad[c.dof] += c.multiplier * along;
     }
+    let scale = s / r;
     buffers.cols.clear();
     buffers.vals.clear();
-    for &(d, v) in vars {
+    for &(d, v) in motion.vars {
         buffers.cols.push(v);
-        buffers.vals.push(sw * buffers.grad[d]);
+        buffers.vals.push(scale * buffers.grad[d]);
     }
-    if let Some((w, t_w)) = wrist {
-        let rot = (p - t_w).cross(&nrm);
+    if let Some((w, t_w)) = motion.wrist {
+        let rot = moment + (centre - t_w).cross(&force);
         for k in 0..3 {
             buffers.cols.push(w + k);
-            buffers.vals.push(sw * nrm[k]);
+            buffers.vals.push(scale * force[k]);
         }
         for k in 0..3 {
             buffers.cols.push(w + 3 + k);
-            buffers.vals.push(sw * rot[k]);
+            buffers.vals.push(scale * rot[k]);
         }
     }
-    if buffers.sum_r2 == 0.0 {
-        buffers.sum_rj.clear();
-        buffers.sum_rj.resize(buffers.vals.len(), 0.0);
-    }
-    for (acc, v) in buffers.sum_rj.iter_mut().zip(&buffers.vals) {
-        *acc += row.r * v;
-    }
-    buffers.sum_r2 += row.r * row.r;
-}
-
-/// Adds the current cluster as one row, `r = √Σ rᵢ²` with `J = Σ rᵢ Jᵢ / r`
-/// (its cost and gradient `Jᵀr` are the probes' own; its `JᵀJ` is their
-/// rank-one summary), and starts the next; returns `r²`.
-fn flush_cluster(buffers: &mut AvoidanceBuffers, out: &mut NormalEquations) -> f64 {
-    let r2 = buffers.sum_r2;
-    if r2 <= 0.0 {
-        return 0.0;
-    }
-    let r = r2.sqrt();
-    for v in &mut buffers.sum_rj {
-        *v /= r;
-    }
     let n = out.jtr.len();
-    let cost = add_row(out, n, &buffers.cols, &buffers.sum_rj, r);
-    buffers.sum_r2 = 0.0;
-    cost
+    add_row(out, n, &buffers.cols, &buffers.vals, r)
 }
 
 #[cfg(test)]
