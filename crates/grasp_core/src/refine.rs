@@ -238,6 +238,7 @@ pub(crate) fn refine(
                     penalty: QP_PENALTY,
                     sharpness: base.sharpness,
                     violation,
+                    collisions: None,
                 });
                 lambda = (lambda / 3.0).max(LAMBDA_FLOOR);
                 if decrease <= CONVERGED * merit.abs() {

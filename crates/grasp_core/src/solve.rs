@@ -15,7 +15,7 @@ use nalgebra::Isometry3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::collision::{check_collisions, CollisionScene};
+use crate::collision::{check_collisions, CollisionReport, CollisionScene};
 use crate::error::{Error, Result};
 use crate::hand::Hand;
 use crate::initial::{lerp, random_configuration, rigid_fit, unit};
@@ -93,6 +93,9 @@ pub(crate) struct Candidate {
     /// `pᵇ` of the stage that produced it.
     pub(crate) sharpness: f64,
     pub(crate) violation: f64,
+    /// The collision check of this configuration, when one was made (the
+    /// answer's report then needs no second check).
+    pub(crate) collisions: Option<CollisionReport>,
 }
 
 /// Finds a wrist pose and joint values realising `problem`, or the best
@@ -186,6 +189,7 @@ pub fn solve(
             penalty: 0.0,
             sharpness: 0.0,
             violation,
+            collisions: None,
         };
         let mut sol = finish(hand, problem, start, Termination::Unreachable, 0, 0);
         sol.unreachable = Some(certificate);
@@ -270,7 +274,7 @@ pub fn solve(
             }
             None
         } else if let Some(scene) = avoid {
-            let depth = collision_depth(hand, problem, scene, &found);
+            let depth = collision_depth(hand, problem, scene, &mut found);
             if depth <= 0.0 {
                 Some(found)
             } else {
@@ -407,16 +411,19 @@ fn finish(
         .movable_joints()
         .map(|j| hand.joint_value(j, &c.verification.dofs))
         .collect();
-    let collisions = problem.collision.as_deref().and_then(|scene| {
-        check_collisions(
-            hand,
-            scene,
-            &c.wrist,
-            &c.verification.dofs,
-            &problem.contacts,
-        )
-        .ok()
-    });
+    let collisions = match c.collisions {
+        Some(report) => Some(report),
+        None => problem.collision.as_deref().and_then(|scene| {
+            check_collisions(
+                hand,
+                scene,
+                &c.wrist,
+                &c.verification.dofs,
+                &problem.contacts,
+            )
+            .ok()
+        }),
+    };
     Solution {
         feasible,
         // The termination follows the answer returned, never the other way round.
@@ -441,21 +448,26 @@ fn finish(
     }
 }
 
-/// The deepest collision (m) of a candidate, 0 when collision-free.
+/// The deepest collision (m) of a candidate, 0 when collision-free; the
+/// candidate keeps the report.
 fn collision_depth(
     hand: &Hand,
     problem: &GraspProblem,
     scene: &CollisionScene,
-    c: &Candidate,
+    c: &mut Candidate,
 ) -> f64 {
-    check_collisions(
+    let report = check_collisions(
         hand,
         scene,
         &c.wrist,
         &c.verification.dofs,
         &problem.contacts,
-    )
-    .map_or(f64::INFINITY, |r| r.max_depth())
+    );
+    let depth = report
+        .as_ref()
+        .map_or(f64::INFINITY, CollisionReport::max_depth);
+    c.collisions = report.ok();
+    depth
 }
 
 /// Stages with the avoidance rows on, from a verified but colliding `x`, with
@@ -478,18 +490,21 @@ fn repair(
     };
     let mut lambda = options.lambda_initial;
     let mut used = 0;
-    let mut accepted: Option<(Verification, Isometry3<f64>)> = None;
+    let mut accepted: Option<(Verification, Isometry3<f64>, CollisionReport)> = None;
     for _ in 0..REPAIR_STAGES {
         ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
         let mut check = |s: &State| {
             let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
-            let ok = v.feasible()
-                && check_collisions(ctx.hand, scene, &s.wrist, &v.dofs, &ctx.problem.contacts)
-                    .is_ok_and(|r| r.collision_free());
-            if ok {
-                accepted = Some((v, s.wrist));
+            if !v.feasible() {
+                return false;
             }
-            ok
+            match check_collisions(ctx.hand, scene, &s.wrist, &v.dofs, &ctx.problem.contacts) {
+                Ok(report) if report.collision_free() => {
+                    accepted = Some((v, s.wrist, report));
+                    true
+                }
+                _ => false,
+            }
         };
         let (end, iters) = run_stage(
             ctx,
@@ -507,7 +522,7 @@ fn repair(
         weights.collision *= REPAIR_GROWTH;
         lambda = lambda.max(options.lambda_initial);
     }
-    let candidate = accepted.map(|(verification, wrist)| {
+    let candidate = accepted.map(|(verification, wrist, report)| {
         let violation = verification.violation(options);
         Candidate {
             verification,
@@ -515,6 +530,7 @@ fn repair(
             penalty: weights.equality,
             sharpness: weights.sharpness,
             violation,
+            collisions: Some(report),
         }
     });
     (candidate, used)
@@ -666,6 +682,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
             penalty: weights.equality,
             sharpness: weights.sharpness,
             violation,
+            collisions: None,
         },
         used,
     )

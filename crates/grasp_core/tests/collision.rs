@@ -222,6 +222,17 @@ fn plate_rates(avoid: bool, count: u64) -> (usize, usize) {
             seed,
         )
         .unwrap();
+        // The answer's report is that of a fresh check of the answer (the
+        // solve hands on the report of a check it made while searching).
+        let fresh = check_collisions(
+            &hand,
+            problem.collision_scene().unwrap(),
+            &sol.wrist,
+            &sol.dofs,
+            problem.contacts(),
+        )
+        .unwrap();
+        assert_eq!(sol.collisions.as_ref(), Some(&fresh), "seed {seed}");
         if sol.feasible {
             verified += 1;
             if sol.collisions.as_ref().unwrap().collision_free() {
