@@ -4,8 +4,9 @@
 use std::sync::{Arc, OnceLock};
 
 use nalgebra::{Isometry3, Vector3};
+use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+use parry3d_f64::shape::{TriMesh, TriMeshFlags, Triangle};
 
 use super::convert::{from_vector, to_vector};
 use super::field::SignedField;
@@ -14,7 +15,8 @@ use crate::error::{Error, Result};
 
 /// Largest accepted number of triangles. Building parry's mesh with its BVH
 /// and pseudo-normals takes about 500 bytes per triangle (measured: 10 million
-/// triangles, 4.7 GB and 49 s), so the limit bounds one mesh near 10 GB.
+/// triangles, 4.7 GB and 49 s; the triangle balls add 32 bytes), so the limit
+/// bounds one mesh near 10 GB.
 pub const MAX_TRIANGLES: usize = 20_000_000;
 
 /// A triangle mesh of an object, in its own frame `O` (metres).
@@ -31,6 +33,9 @@ pub struct ObjectMesh {
     oriented: bool,
     /// Bounds on the signed distance anywhere, for the fast decisions.
     grid: Arc<DistanceGrid>,
+    /// Per triangle (parry's order): a ball holding it, centre (object frame,
+    /// m) and radius (m), for rejecting triangles without reading them.
+    balls: Arc<Vec<(Vector, f64)>>,
     /// The signed field of the avoidance rows, built on first use (shared by
     /// clones).
     field: Arc<OnceLock<SignedField>>,
@@ -95,11 +100,13 @@ impl ObjectMesh {
                 ),
             };
         let grid = Arc::new(DistanceGrid::build(&mesh, oriented));
+        let balls = Arc::new(mesh.triangles().map(|t| triangle_ball(&t)).collect());
         Ok(Self {
             name: name.to_owned(),
             mesh,
             oriented,
             grid,
+            balls,
             field: Arc::new(OnceLock::new()),
         })
     }
@@ -131,6 +138,11 @@ impl ObjectMesh {
     /// The distance grid (object frame).
     pub(crate) fn grid(&self) -> &DistanceGrid {
         &self.grid
+    }
+
+    /// The ball holding triangle `id`: centre (object frame, m), radius (m).
+    pub(crate) fn triangle_ball(&self, id: u32) -> (Vector, f64) {
+        self.balls[id as usize]
     }
 
     /// The signed field of the avoidance rows (object frame), built on the
@@ -182,4 +194,14 @@ impl ObjectMesh {
             (d, world)
         }
     }
+}
+
+/// A ball holding triangle `t`: its centroid, and the distance to its furthest corner.
+fn triangle_ball(t: &Triangle) -> (Vector, f64) {
+    let c = (t.a + t.b + t.c) / 3.0;
+    let r = (t.a - c)
+        .length()
+        .max((t.b - c).length())
+        .max((t.c - c).length());
+    (c, r)
 }

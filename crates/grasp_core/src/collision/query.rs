@@ -285,7 +285,20 @@ pub(crate) fn exact_depth_beyond(
     // Object to shape frame: `R_OSᵀ (p − t_OS)`, by a matrix.
     let r_so = Matrix::from_quat(pose_os.rotation).transpose();
     let t_os = pose_os.translation;
+    let primitive = is_primitive(shape);
     for tri_id in mesh.bvh().intersect_aabb(search) {
+        // A triangle whose ball lies in the exclusion ball is left out, and
+        // one whose ball misses the shape cannot penetrate it.
+        let (centre_o, radius) = object.triangle_ball(tri_id);
+        if excluded_centre.is_some_and(|(c, r)| (centre_o - c).length() + radius < r) {
+            continue;
+        }
+        let centre = r_so * (centre_o - t_os);
+        if local_box.distance_to_local_point(centre, true) >= radius
+            || (primitive && shape.distance_to_local_point(centre, true) >= radius)
+        {
+            continue;
+        }
         let tri = mesh.triangle(tri_id);
         let corners = [tri.a, tri.b, tri.c].map(|p| r_so * (p - t_os));
         if overlap_at_most(&local_box, support, &corners, tolerance) {
@@ -311,6 +324,15 @@ pub(crate) fn exact_depth_beyond(
         }
     }
     None
+}
+
+/// True for the shapes whose distance to a point parry computes in closed
+/// form (balls, boxes, capsules, cylinders), not by an iterative search.
+fn is_primitive(shape: &dyn Shape) -> bool {
+    shape.as_ball().is_some()
+        || shape.as_cuboid().is_some()
+        || shape.as_capsule().is_some()
+        || shape.as_cylinder().is_some()
 }
 
 /// The penetration depth (m) of the triangle `corners` and the box of half
