@@ -1,7 +1,9 @@
 //! The solve: penalty continuation (`pᵉ, pᵇ → ∞`, paper section 3.3) around
 //! Levenberg-Marquardt, stopping as soon as a configuration verifies. The
 //! starts: the caller's (or the mid-range hand rigidly fitted to the
-//! contacts), then an open hand fitted the same way, then seeded random ones.
+//! contacts), then an open hand fitted the same way, then seeded random ones
+//! (with collision avoidance and no start from the caller, the open hand goes
+//! first: it collides less, see [`StartKind::of`]).
 //! With a secondary objective each verified start is refined
 //! ([`crate::refine`]) and `objective_starts` of them are compared. With
 //! collision avoidance a verified start that collides is repaired with the
@@ -245,7 +247,7 @@ pub fn solve(
                 hand,
                 problem,
                 initial,
-                StartKind::of(start),
+                StartKind::of(start, avoid.is_some() && !given),
                 &layout,
                 &mut rng,
             )
@@ -548,12 +550,19 @@ enum StartKind {
 }
 
 impl StartKind {
-    /// The kind of start number `start` of a solve: the caller's, then an
-    /// open hand, then random ones.
-    fn of(start: usize) -> Self {
-        match start {
-            0 => Self::Given,
-            1 => Self::OpenHand,
+    /// The kind of start number `start` of a solve: the caller's (or mid
+    /// range), then an open hand, then random ones; with `open_first` the
+    /// open hand and mid range swap. A curled mid-range hand often ends
+    /// deep in the object or in itself: with avoidance on, on 32 thumb-index
+    /// pinches per YCB object (`benchmarks/collisions.py`), the open hand
+    /// first kept the collision-free counts (marker 31, mug 20, sponge 27)
+    /// and cut the median time from 0.6 to 0.4 ms (marker) and from 1.6 to
+    /// 1.0 ms (sponge), mug 23 to 22 ms; on 64 other pinches per object the
+    /// counts were again equal and the medians within 4 %.
+    fn of(start: usize, open_first: bool) -> Self {
+        match (start, open_first) {
+            (0, false) | (1, true) => Self::Given,
+            (0, true) | (1, false) => Self::OpenHand,
             _ => Self::Random,
         }
     }

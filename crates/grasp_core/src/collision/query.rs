@@ -257,8 +257,10 @@ fn mesh_box_is_empty(object: &ObjectMesh, aabb: &Aabb) -> bool {
 }
 
 /// The first triangle (outside `exclude`) in the object-frame box `search`
-/// that the link shape at `X_WS` penetrates deeper than `tolerance` (m), by exact
-/// contact queries on the triangles that the overlap bound
+/// that the link shape at `X_WS` penetrates deeper than `tolerance` (m). A
+/// triangle whose bounding ball lies in the exclusion ball, or misses the
+/// shape's box or (for a primitive) the shape, is skipped before it is read;
+/// the others get exact contact queries when the overlap bound
 /// ([`overlap_at_most`]: the shape's box shrunk by the tolerance, the
 /// triangle's normal and the cross products of its edges with the shape's
 /// axes) does not prove at most `tolerance` deep; its depth.
