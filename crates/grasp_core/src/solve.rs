@@ -59,6 +59,14 @@ const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 /// growth of the collision weight between them.
 const REPAIR_STAGES: usize = 2;
 const REPAIR_GROWTH: f64 = 10.0;
+/// Iterations of a repair stage after the first (the first has
+/// `stage_iterations`): a later stage mostly fails, and a failing stage runs
+/// to its end. On 32 thumb-index pinches per YCB object
+/// (`benchmarks/collisions.py`), with 40, 10 and 5 here the collision-free
+/// counts on the marker, mug and sponge stayed 31, 20 and 27, and the mug's
+/// mean time went from 43 to 32 and 35 ms; on 64 other pinches per object, at
+/// 10 against 40: counts equal, mug median 61 to 49 ms.
+const LATER_REPAIR_STAGE_ITERATIONS: usize = 10;
 /// Repairs per solve; once spent, the solve returns the least colliding
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
 /// this bounds the cost of problems that have no collision-free answer).
@@ -493,7 +501,7 @@ fn repair(
     let mut lambda = options.lambda_initial;
     let mut used = 0;
     let mut accepted: Option<(Verification, Isometry3<f64>, CollisionReport)> = None;
-    for _ in 0..REPAIR_STAGES {
+    for stage in 0..REPAIR_STAGES {
         ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
         let mut check = |s: &State| {
             let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
@@ -514,7 +522,11 @@ fn repair(
             x,
             weights,
             &mut lambda,
-            options.stage_iterations,
+            if stage == 0 {
+                options.stage_iterations
+            } else {
+                options.stage_iterations.min(LATER_REPAIR_STAGE_ITERATIONS)
+            },
             &mut check,
         );
         used += iters;
