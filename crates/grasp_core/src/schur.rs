@@ -66,9 +66,14 @@ impl Arrowhead {
     }
 }
 
-/// Scratch values kept per block: `Y` (len × g), `y` (len), `L` (len × len).
-fn block_storage(len: usize) -> usize {
-    len * (MAX_GLOBAL + 1) + len * len
+/// Global parts up to this size (the six wrist unknowns alone) take the kernel
+/// sized exactly for them; larger ones are padded to [`MAX_GLOBAL`].
+const WRIST_GLOBAL: usize = 6;
+
+/// Scratch values kept per block for a global part padded to `G`: `Y`
+/// (len × G, row-major), `y` (len), `L` (len × len, row-major lower triangle).
+fn block_storage<const G: usize>(len: usize) -> usize {
+    len * (G + 1) + len * len
 }
 
 /// Size of the scratch buffer `ys` for `n` unknowns.
@@ -77,6 +82,8 @@ pub(crate) fn scratch_len(n: usize) -> usize {
 }
 
 /// Solves `(JᵀJ + λD) δ = −Jᵀr` as in `lm::damped_solve`; false when not positive definite.
+///
+/// `ys` has at least [`scratch_len`]`(n)` values; `step` has `n`.
 pub(crate) fn arrowhead_solve(
     eq: &NormalEquations,
     layout: &Arrowhead,
@@ -85,143 +92,228 @@ pub(crate) fn arrowhead_solve(
     ys: &mut [f64],
     step: &mut [f64],
 ) -> bool {
-    let n = layout.n;
-    let w = layout.global;
-    let g = n - w;
-    let damped = |i: usize| {
-        let d = eq.jtj[i * n + i];
-        d + lambda * d.max(floor)
+    let system = Damped {
+        eq,
+        n: layout.n,
+        lambda,
+        floor,
     };
-    // S (lower triangle) and its right-hand side in fixed arrays.
-    let mut s = [[0.0; MAX_GLOBAL]; MAX_GLOBAL];
-    let mut rhs = [0.0; MAX_GLOBAL];
-    for r in 0..g {
-        rhs[r] = -eq.jtr[w + r];
-        for c in 0..r {
-            s[r][c] = eq.jtj[(w + r) * n + w + c];
-        }
-        s[r][r] = damped(w + r);
+    if layout.n - layout.global <= WRIST_GLOBAL {
+        solve_padded::<WRIST_GLOBAL>(&system, layout, ys, step)
+    } else {
+        solve_padded::<MAX_GLOBAL>(&system, layout, ys, step)
     }
-    let mut l = [0.0; MAX_BLOCK * MAX_BLOCK];
-    let mut base = 0;
-    for &(start, len) in &layout.blocks {
-        // Cholesky of the block, L in `l` (row-major, lower).
-        for i in 0..len {
-            for j in 0..=i {
-                let mut v = if i == j {
-                    damped(start + i)
-                } else {
-                    eq.jtj[(start + i) * n + start + j]
-                };
-                for k in 0..j {
-                    v -= l[i * MAX_BLOCK + k] * l[j * MAX_BLOCK + k];
-                }
-                if i == j {
-                    if !(v > 0.0 && v.is_finite()) {
-                        return false;
-                    }
-                    l[i * MAX_BLOCK + i] = v.sqrt();
-                } else {
-                    l[i * MAX_BLOCK + j] = v / l[j * MAX_BLOCK + j];
-                }
-            }
+}
+
+/// The damped normal matrix `JᵀJ + λD` (lower triangle of `eq.jtj`, `n × n`
+/// row-major) and its right-hand side `−Jᵀr`.
+struct Damped<'a> {
+    eq: &'a NormalEquations,
+    n: usize,
+    lambda: f64,
+    floor: f64,
+}
+
+impl Damped<'_> {
+    /// Entry `(i, j)`, `j <= i`, of the damped matrix.
+    fn at(&self, i: usize, j: usize) -> f64 {
+        let a = self.eq.jtj[i * self.n + j];
+        if i == j {
+            a + self.lambda * a.max(self.floor)
+        } else {
+            a
         }
-        let (y_mat, rest) = ys[base..].split_at_mut(len * MAX_GLOBAL);
-        let (y_vec, tail) = rest.split_at_mut(len);
-        // Y = L⁻¹ Cᵀ with C[r][i] = jtj[(w + r), start + i]; y = L⁻¹ g. Row i of
-        // Y is the column of C minus multiples of the rows above it: contiguous
-        // axpys over the global unknowns.
+    }
+
+    /// Entry `i` of the right-hand side `−Jᵀr`.
+    fn rhs(&self, i: usize) -> f64 {
+        -self.eq.jtr[i]
+    }
+}
+
+/// One block's part of the elimination: its factor `L`, `Y = L⁻¹ Cᵀ` (rows of
+/// the global part padded to `G`) and `y = L⁻¹ g`; only the first `len` rows
+/// are used.
+struct BlockFactor<const G: usize> {
+    l: [[f64; MAX_BLOCK]; MAX_BLOCK],
+    y_mat: [[f64; G]; MAX_BLOCK],
+    y_vec: [f64; MAX_BLOCK],
+}
+
+/// The block elimination with the global part padded to `G >= g` unknowns.
+///
+/// The padding rows and columns of `S` are those of the identity and those of
+/// `C` and of the right-hand side zero, and they come after the real ones: the
+/// real entries see the same operations in the same order as without padding
+/// (the padded terms add exact zeros last), so the step is bit-identical to the
+/// unpadded elimination.
+fn solve_padded<const G: usize>(
+    system: &Damped<'_>,
+    layout: &Arrowhead,
+    ys: &mut [f64],
+    step: &mut [f64],
+) -> bool {
+    let (w, n) = (layout.global, layout.n);
+    let g = n - w;
+    // S (lower triangle) and its right-hand side.
+    let mut s = [[0.0; G]; G];
+    let mut rhs = [0.0; G];
+    for r in 0..g {
+        rhs[r] = system.rhs(w + r);
+        for c in 0..=r {
+            s[r][c] = system.at(w + r, w + c);
+        }
+    }
+    for r in g..G {
+        s[r][r] = 1.0;
+    }
+    let mut block = BlockFactor::<G> {
+        l: [[0.0; MAX_BLOCK]; MAX_BLOCK],
+        y_mat: [[0.0; G]; MAX_BLOCK],
+        y_vec: [0.0; MAX_BLOCK],
+    };
+    let mut rest = &mut ys[..];
+    for &(start, len) in &layout.blocks {
+        if !block.factor(system, start, len) {
+            return false;
+        }
+        block.eliminate(system, start, len, w, g);
+        block.update_schur(len, &mut s, &mut rhs);
+        let (kept, tail) = rest.split_at_mut(block_storage::<G>(len));
+        block.store(len, kept);
+        rest = tail;
+    }
+    let Some(dg) = solve_global(&mut s, &rhs) else {
+        return false;
+    };
+    step[w..n].copy_from_slice(&dg[..g]);
+    let mut kept = &ys[..];
+    for &(start, len) in &layout.blocks {
+        let (this, tail) = kept.split_at(block_storage::<G>(len));
+        back_substitute(this, &dg, &mut step[start..start + len]);
+        kept = tail;
+    }
+    step.iter().all(|v| v.is_finite())
+}
+
+impl<const G: usize> BlockFactor<G> {
+    /// Cholesky `A = L Lᵀ` of the block's damped diagonal block (rows
+    /// `start..start + len`); false when not positive definite.
+    fn factor(&mut self, system: &Damped<'_>, start: usize, len: usize) -> bool {
+        let l = &mut self.l;
         for i in 0..len {
-            let (above, from_i) = y_mat.split_at_mut(i * MAX_GLOBAL);
-            let row = &mut from_i[..g];
-            for (r, v) in row.iter_mut().enumerate() {
-                *v = eq.jtj[(w + r) * n + start + i];
+            for j in 0..i {
+                let v = dot_from(system.at(start + i, start + j), &l[i][..j], &l[j][..j]);
+                l[i][j] = v / l[j][j];
             }
-            let mut v = -eq.jtr[start + i];
+            let v = dot_from(system.at(start + i, start + i), &l[i][..i], &l[i][..i]);
+            if !(v > 0.0 && v.is_finite()) {
+                return false;
+            }
+            l[i][i] = v.sqrt();
+        }
+        true
+    }
+
+    /// `Y = L⁻¹ Cᵀ` with `C[r][i] = jtj[w + r, start + i]` (`g` real columns,
+    /// the padding zero) and `y = L⁻¹ g`. Row `i` of `Y` is the column of `C`
+    /// minus multiples of the rows above it: axpys over the global unknowns.
+    fn eliminate(&mut self, system: &Damped<'_>, start: usize, len: usize, w: usize, g: usize) {
+        for i in 0..len {
+            let mut row = [0.0; G];
+            for (r, v) in row[..g].iter_mut().enumerate() {
+                *v = system.at(w + r, start + i);
+            }
+            let mut v = system.rhs(start + i);
             for k in 0..i {
-                let lik = l[i * MAX_BLOCK + k];
-                for (a, &b) in row
-                    .iter_mut()
-                    .zip(&above[k * MAX_GLOBAL..k * MAX_GLOBAL + g])
-                {
+                let lik = self.l[i][k];
+                for (a, &b) in row.iter_mut().zip(&self.y_mat[k]) {
                     *a -= lik * b;
                 }
-                v -= lik * y_vec[k];
+                v -= lik * self.y_vec[k];
             }
-            let lii = l[i * MAX_BLOCK + i];
-            for a in row.iter_mut() {
+            let lii = self.l[i][i];
+            for a in &mut row {
                 *a /= lii;
             }
-            y_vec[i] = v / lii;
+            self.y_mat[i] = row;
+            self.y_vec[i] = v / lii;
         }
-        // S −= Yᵀ Y, rhs −= Yᵀ y: one rank-one update per row of Y.
-        for (i, &yi) in y_vec.iter().enumerate() {
-            let row = &y_mat[i * MAX_GLOBAL..i * MAX_GLOBAL + g];
-            for (r, &yr) in row.iter().enumerate() {
+    }
+
+    /// `S −= Yᵀ Y`, `rhs −= Yᵀ y`: one rank-one update per row of `Y`.
+    fn update_schur(&self, len: usize, s: &mut [[f64; G]; G], rhs: &mut [f64; G]) {
+        for (row, &yi) in self.y_mat[..len].iter().zip(&self.y_vec[..len]) {
+            for r in 0..G {
+                let yr = row[r];
                 rhs[r] -= yr * yi;
                 for (sc, &yc) in s[r][..=r].iter_mut().zip(row) {
                     *sc -= yr * yc;
                 }
             }
         }
-        // Keep L for the back substitution (lower triangle, row-major).
-        for i in 0..len {
-            tail[i * len..=i * len + i].copy_from_slice(&l[i * MAX_BLOCK..=i * MAX_BLOCK + i]);
-        }
-        base += block_storage(len);
     }
-    // S = M Mᵀ in place, then M z = rhs, Mᵀ δ_G = z.
-    for i in 0..g {
-        for j in 0..=i {
-            let mut v = s[i][j];
-            for k in 0..j {
-                v -= s[i][k] * s[j][k];
-            }
-            if i == j {
-                if !(v > 0.0 && v.is_finite()) {
-                    return false;
-                }
-                s[i][i] = v.sqrt();
-            } else {
-                s[i][j] = v / s[j][j];
-            }
+
+    /// Writes `Y`, `y` and `L` (see [`block_storage`]) into `out`.
+    fn store(&self, len: usize, out: &mut [f64]) {
+        let (y_mat, rest) = out.split_at_mut(len * G);
+        let (y_vec, lt) = rest.split_at_mut(len);
+        for (dst, src) in y_mat.chunks_exact_mut(G).zip(&self.y_mat[..len]) {
+            dst.copy_from_slice(src);
+        }
+        y_vec.copy_from_slice(&self.y_vec[..len]);
+        for (dst, src) in lt.chunks_exact_mut(len).zip(&self.l[..len]) {
+            dst.copy_from_slice(&src[..len]);
         }
     }
-    let mut dg = [0.0; MAX_GLOBAL];
-    for i in 0..g {
-        let mut v = rhs[i];
-        for k in 0..i {
-            v -= s[i][k] * dg[k];
+}
+
+/// `a − Σ_k x_k y_k`, subtracting in order of `k`.
+fn dot_from(a: f64, x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).fold(a, |v, (p, q)| v - p * q)
+}
+
+/// Solves `S δ_G = rhs` by `S = M Mᵀ` in place (lower triangle), then
+/// `M z = rhs`, `Mᵀ δ_G = z`; `None` when `S` is not positive definite.
+fn solve_global<const G: usize>(s: &mut [[f64; G]; G], rhs: &[f64; G]) -> Option<[f64; G]> {
+    for i in 0..G {
+        for j in 0..i {
+            let v = dot_from(s[i][j], &s[i][..j], &s[j][..j]);
+            s[i][j] = v / s[j][j];
         }
-        dg[i] = v / s[i][i];
+        let v = dot_from(s[i][i], &s[i][..i], &s[i][..i]);
+        if !(v > 0.0 && v.is_finite()) {
+            return None;
+        }
+        s[i][i] = v.sqrt();
     }
-    for i in (0..g).rev() {
+    let mut dg = [0.0; G];
+    for i in 0..G {
+        dg[i] = dot_from(rhs[i], &s[i][..i], &dg[..i]) / s[i][i];
+    }
+    for i in (0..G).rev() {
         let mut v = dg[i];
-        for k in (i + 1)..g {
+        for k in (i + 1)..G {
             v -= s[k][i] * dg[k];
         }
         dg[i] = v / s[i][i];
     }
-    step[w..n].copy_from_slice(&dg[..g]);
-    let mut base = 0;
-    for &(start, len) in &layout.blocks {
-        let y_mat = &ys[base..base + len * MAX_GLOBAL];
-        let y_vec = &ys[base + len * MAX_GLOBAL..base + len * (MAX_GLOBAL + 1)];
-        let lt = &ys[base + len * (MAX_GLOBAL + 1)..base + block_storage(len)];
-        // Lᵀ δ = y − Y δ_G, backwards.
-        for i in (0..len).rev() {
-            let mut v = y_vec[i];
-            for r in 0..g {
-                v -= y_mat[i * MAX_GLOBAL + r] * dg[r];
-            }
-            for k in (i + 1)..len {
-                v -= lt[k * len + i] * step[start + k];
-            }
-            step[start + i] = v / lt[i * len + i];
+    Some(dg)
+}
+
+/// `Lᵀ δ = y − Y δ_G`, backwards, for one block stored as by
+/// [`BlockFactor::store`]; `delta` is the block's part of the step.
+fn back_substitute<const G: usize>(kept: &[f64], dg: &[f64; G], delta: &mut [f64]) {
+    let len = delta.len();
+    let (y_mat, rest) = kept.split_at(len * G);
+    let (y_vec, lt) = rest.split_at(len);
+    for i in (0..len).rev() {
+        let mut v = dot_from(y_vec[i], &y_mat[i * G..(i + 1) * G], dg);
+        for k in (i + 1)..len {
+            v -= lt[k * len + i] * delta[k];
         }
-        base += block_storage(len);
+        delta[i] = v / lt[i * len + i];
     }
-    step.iter().all(|v| v.is_finite())
 }
 
 #[cfg(test)]
