@@ -21,9 +21,9 @@
 //! perturbed on the left, `X_WH ← (exp(δω) R, t + δt)`, so
 //! `∂p/∂δt = I`, `∂p/∂δω = −[p − t]×` and `∂d/∂δω = −[d]×`.
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
-use crate::hand::{Finger, Hand};
+use crate::hand::{Finger, Hand, Joint};
 
 /// One movable joint of a chain, in the world frame, for Jacobian columns.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,10 +70,22 @@ pub(crate) fn finger_state(
                 axis_w: pose.rotation * joint.axis.into_inner(),
                 origin_w: pose.translation.vector,
             });
-            pose *= joint.motion(c.multiplier * q[c.dof] + c.offset);
+            move_joint(&mut pose, joint, c.multiplier * q[c.dof] + c.offset);
         }
     }
     out.pose = pose * finger.tail;
+}
+
+/// `pose ← pose * M(value)`, the joint's motion (rad or m) applied in its own
+/// frame. A rotation moves no origin, so only the rotation is composed: the
+/// full product would add the zero translation rotated, which changes nothing
+/// but the sign of a translation component that is exactly −0.
+fn move_joint(pose: &mut Isometry3<f64>, joint: &Joint, value: f64) {
+    if joint.is_rotational() {
+        pose.rotation *= UnitQuaternion::from_axis_angle(&joint.axis, value);
+    } else {
+        *pose *= joint.motion(value);
+    }
 }
 
 impl FingerState {
