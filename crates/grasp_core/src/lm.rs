@@ -32,9 +32,12 @@ pub(crate) enum StageEnd {
 pub(crate) struct LmWorkspace {
     pub(crate) current: NormalEquations,
     pub(crate) candidate: NormalEquations,
+    /// The envelope Cholesky factor (`n × n`); empty when the layout is an
+    /// arrowhead (solved by `schur` instead).
     pub(crate) factor: Vec<f64>,
     pub(crate) step: Vec<f64>,
-    /// Scratch of the block elimination (`schur`).
+    /// Scratch of the block elimination (`schur`); empty when the layout is
+    /// not an arrowhead.
     pub(crate) ys: Vec<f64>,
     pub(crate) trial: State,
     pub(crate) evaluator: Evaluator,
@@ -43,12 +46,21 @@ pub(crate) struct LmWorkspace {
 impl LmWorkspace {
     pub(crate) fn new(hand: &Hand, layout: &Layout, state: &State) -> Self {
         let n = layout.n_vars;
+        let arrowhead = layout.blocks.is_some();
         Self {
             current: NormalEquations::new(n),
             candidate: NormalEquations::new(n),
-            factor: vec![0.0; n * n],
+            factor: if arrowhead {
+                Vec::new()
+            } else {
+                vec![0.0; n * n]
+            },
             step: vec![0.0; n],
-            ys: vec![0.0; crate::schur::scratch_len(n)],
+            ys: if arrowhead {
+                vec![0.0; crate::schur::scratch_len(n)]
+            } else {
+                Vec::new()
+            },
             trial: state.clone(),
             evaluator: Evaluator::new(hand),
         }
