@@ -324,12 +324,9 @@ pub(crate) fn add_avoidance_rows(
                         if exclude_o.is_some_and(|(c, r2)| (p_o - c).norm_squared() < r2) {
                             continue;
                         }
-                        let Some((f, grad_o)) = field.sample(&p_o) else {
+                        let Some((f, grad_o)) = field.sample_below(&p_o, margin) else {
                             continue;
                         };
-                        if f >= margin {
-                            continue;
-                        }
                         // Moving p along nrm = −∇f lowers f: r grows by sw·nrm·dp.
                         let nrm = -(obstacle.pose.rotation * grad_o);
                         let p = (obstacle.pose * Point3::from(p_o)).coords;

@@ -113,6 +113,16 @@ impl SignedField {
     /// and its gradient (object frame); `None` off the lattice (at least two
     /// spacings outside the object's box).
     pub(crate) fn sample(&self, p_o: &Vector3<f64>) -> Option<(f64, Vector3<f64>)> {
+        self.sample_below(p_o, f64::INFINITY)
+    }
+
+    /// [`Self::sample`] where the value is below `limit` (m), else `None`
+    /// (the gradient is then not computed).
+    pub(crate) fn sample_below(
+        &self,
+        p_o: &Vector3<f64>,
+        limit: f64,
+    ) -> Option<(f64, Vector3<f64>)> {
         let inv = 1.0 / self.spacing;
         let rel = (p_o - self.origin) * inv;
         let mut cell = [0usize; 3];
@@ -140,6 +150,9 @@ impl SignedField {
         let (c01, c11) = (lerp(c001, c101, x), lerp(c011, c111, x));
         let (c0, c1) = (lerp(c00, c10, y), lerp(c01, c11, y));
         let value = lerp(c0, c1, z);
+        if value >= limit || value.is_nan() {
+            return None;
+        }
         let dx0 = lerp(c100 - c000, c110 - c010, y);
         let dx1 = lerp(c101 - c001, c111 - c011, y);
         let gx = lerp(dx0, dx1, z);
