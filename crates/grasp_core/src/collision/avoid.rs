@@ -372,7 +372,7 @@ pub(crate) fn add_avoidance_rows(
                     // beyond the margin (`clear`, from the distance's
                     // 1-Lipschitz bound).
                     let c_b = x_wsb.inverse_transform_point(&Point3::from(c_w)).coords;
-                    let at_centre = shape_b.shape.project_local_point(to_vector(&c_b), false);
+                    let at_centre = shape_b.project_local_point(to_vector(&c_b), false);
                     let clear = if at_centre.is_inside {
                         0.0
                     } else {
@@ -388,7 +388,7 @@ pub(crate) fn add_avoidance_rows(
                         }
                         let p = (xa * Point3::from(*probe)).coords;
                         let local = x_wsb.inverse_transform_point(&Point3::from(p)).coords;
-                        let proj = shape_b.shape.project_local_point(to_vector(&local), false);
+                        let proj = shape_b.project_local_point(to_vector(&local), false);
                         let offset = local - from_vector(proj.point);
                         let d = offset.norm();
                         if d < 1e-12 || (!proj.is_inside && d >= margin) {

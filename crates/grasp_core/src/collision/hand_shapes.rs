@@ -21,6 +21,10 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use parry3d_f64::math::Vector;
+use parry3d_f64::query::gjk::VoronoiSimplex;
+use parry3d_f64::query::point::local_point_projection_on_support_map;
+use parry3d_f64::query::PointProjection;
 use parry3d_f64::shape::{
     Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape, SupportMap,
 };
@@ -109,6 +113,19 @@ impl LinkShape {
         match &self.hull_support {
             Some(h) => Some(h),
             None => self.shape.as_support_map(),
+        }
+    }
+
+    /// The projection of the point `p` (shape frame, m) on the shape's
+    /// boundary (`solid` false) or the shape: parry's own for primitives and
+    /// small hulls, GJK on the hill-climbing support map for a large hull
+    /// (parry's scans every vertex per support point).
+    pub(crate) fn project_local_point(&self, p: Vector, solid: bool) -> PointProjection {
+        match &self.hull_support {
+            Some(h) => {
+                local_point_projection_on_support_map(h, &mut VoronoiSimplex::new(), p, solid)
+            }
+            None => self.shape.project_local_point(p, solid),
         }
     }
 
