@@ -5,7 +5,9 @@
 //! vertex of largest `d · v`) in a few dozen steps on a hull of thousands of
 //! vertices, where parry scans them all. The link-mesh hulls of URDF hands have
 //! up to 6 000 vertices, and the check's overlap bounds ask for 26 support
-//! points per triangle.
+//! points per triangle. A climb starts at the support vertex, found once, of
+//! whichever of 26 fixed directions (the cube's faces, edges and corners) is
+//! nearest the asked one, so that it is a few steps long.
 
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::SupportMap;
@@ -22,8 +24,8 @@ const MIN_VERTICES: usize = 48;
 pub(crate) struct HullSupport {
     points: Vec<Vector>,
     neighbours: Vec<Vec<u32>>,
-    /// A vertex on a face, where every climb starts.
-    start: usize,
+    /// Fixed unit directions with their support vertices, where climbs start.
+    starts: Vec<(Vector, usize)>,
 }
 
 impl HullSupport {
@@ -65,17 +67,28 @@ impl HullSupport {
         if seen.iter().any(|s| !s) {
             return None;
         }
-        Some(Self {
+        let mut hull = Self {
             points: vertices.iter().map(to_vector).collect(),
             neighbours,
-            start,
-        })
+            starts: Vec::new(),
+        };
+        // The 26 directions (x, y, z) ∈ {−1, 0, 1}³ other than zero.
+        let directions = (0..27)
+            .map(|c| {
+                Vector::new(
+                    f64::from(c % 3) - 1.0,
+                    f64::from(c / 3 % 3) - 1.0,
+                    f64::from(c / 9) - 1.0,
+                )
+            })
+            .filter(|d| *d != Vector::ZERO)
+            .map(Vector::normalize);
+        hull.starts = directions.map(|d| (d, hull.climb(start, d))).collect();
+        Some(hull)
     }
-}
 
-impl SupportMap for HullSupport {
-    fn local_support_point(&self, dir: Vector) -> Vector {
-        let mut at = self.start;
+    /// The vertex where the climb along `dir` from vertex `at` ends.
+    fn climb(&self, mut at: usize, dir: Vector) -> usize {
         let mut best = dir.dot(self.points[at]);
         loop {
             let mut next = None;
@@ -88,9 +101,22 @@ impl SupportMap for HullSupport {
             }
             match next {
                 Some(v) => at = v,
-                None => return self.points[at],
+                None => return at,
             }
         }
+    }
+}
+
+impl SupportMap for HullSupport {
+    fn local_support_point(&self, dir: Vector) -> Vector {
+        let mut start = (f64::NEG_INFINITY, 0);
+        for &(d, v) in &self.starts {
+            let along = d.dot(dir);
+            if along > start.0 {
+                start = (along, v);
+            }
+        }
+        self.points[self.climb(start.1, dir)]
     }
 }
 
