@@ -15,11 +15,13 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Matrix, Pose, Vector};
-use parry3d_f64::query::{contact, PointQuery};
+use parry3d_f64::query::contact::contact_support_map_support_map;
+use parry3d_f64::query::{contact, Contact, PointQuery};
 use parry3d_f64::shape::{Cuboid, Cylinder, Shape, SupportMap};
 
 use super::convert::{from_vector, to_pose, to_vector};
 use super::hand_shapes::{HandCollision, LinkShape};
+use super::hull_support::HullSupport;
 use super::object::ObjectMesh;
 
 /// A ball of the world (centre in m, radius in m) whose triangles are left out.
@@ -319,13 +321,51 @@ pub(crate) fn exact_depth_beyond(
             }
             continue;
         }
-        if let Ok(Some(hit)) = contact(&pose_os, shape, &identity, &tri, 0.0) {
+        let hull = link_shape.hull_support.as_ref();
+        if let Some(hit) = shape_contact(&pose_os, shape, hull, &identity, &tri, None) {
             if -hit.dist > tolerance {
                 return Some(-hit.dist);
             }
         }
     }
     None
+}
+
+/// Parry's contact query (no prediction) of shape `a` at `pose_a` and `b` at
+/// `pose_b` (world; the contact too), where a large hull given its
+/// hill-climbing support map (`hull_a`, `hull_b`) has it in place of parry's
+/// vertex scan: GJK/EPA on the support maps, as parry does for such shapes.
+fn shape_contact(
+    pose_a: &Pose,
+    a: &dyn Shape,
+    hull_a: Option<&HullSupport>,
+    pose_b: &Pose,
+    b: &dyn Shape,
+    hull_b: Option<&HullSupport>,
+) -> Option<Contact> {
+    match (
+        hull_a.is_some() || hull_b.is_some(),
+        support_of(hull_a, a),
+        support_of(hull_b, b),
+    ) {
+        (true, Some(sa), Some(sb)) => {
+            let mut c = contact_support_map_support_map(&pose_a.inv_mul(pose_b), sa, sb, 0.0)?;
+            c.transform_by_mut(pose_a, pose_b);
+            Some(c)
+        }
+        _ => contact(pose_a, a, pose_b, b, 0.0).ok().flatten(),
+    }
+}
+
+/// The hill-climbing support map `hull` when given, else the shape's own.
+fn support_of<'a>(
+    hull: Option<&'a HullSupport>,
+    shape: &'a dyn Shape,
+) -> Option<&'a dyn SupportMap> {
+    match hull {
+        Some(h) => Some(h),
+        None => shape.as_support_map(),
+    }
 }
 
 /// True for the shapes whose distance to a point parry computes in closed
@@ -528,7 +568,14 @@ pub(crate) fn link_pair_depth(
             ) {
                 continue;
             }
-            if let Ok(Some(c)) = contact(&poses[sa], &**shape_a, &poses[sb], &**shape_b, 0.0) {
+            if let Some(c) = shape_contact(
+                &poses[sa],
+                &**shape_a,
+                link_a.hull_support.as_ref(),
+                &poses[sb],
+                &**shape_b,
+                link_b.hull_support.as_ref(),
+            ) {
                 let depth = -c.dist;
                 if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
                     deepest = Some((depth, from_vector(c.point1)));
@@ -571,6 +618,65 @@ mod tests {
             )),
             Box::new(ConvexPolyhedron::from_convex_hull(&hull).expect("a hull")),
         ]
+    }
+
+    /// With a large hull's hill-climbing support map, the contact query finds
+    /// parry's depths (its vertex scan) against boxes, cylinders, balls,
+    /// capsules, another hull and triangles, at random poses where they meet
+    /// (to 0.1 µm), and no contact where parry finds none.
+    #[test]
+    fn hull_contacts_by_climbing_match_parrys() {
+        let mut rng = ChaCha8Rng::seed_from_u64(29);
+        let cloud: Vec<Vector> = (0..600)
+            .map(|k| {
+                let a = f64::from(k) * 2.4;
+                let z = 1.0 - 2.0 * (f64::from(k) + 0.5) / 600.0;
+                let r = (1.0 - z * z).sqrt();
+                Vector::new(0.02 * r * a.cos(), 0.012 * r * a.sin(), 0.008 * z)
+            })
+            .collect();
+        let hull = ConvexPolyhedron::from_convex_hull(&cloud).expect("a hull");
+        let (points, faces) = hull.to_trimesh();
+        let vertices: Vec<Vector3<f64>> = points.iter().map(|p| from_vector(*p)).collect();
+        let climbing = HullSupport::new(&vertices, &faces).expect("a large hull");
+        let mut others = shapes();
+        others.push(Box::new(hull.clone()));
+        others.push(Box::new(Triangle::new(
+            Vector::new(-0.02, -0.01, 0.0),
+            Vector::new(0.02, -0.012, 0.001),
+            Vector::new(0.0, 0.02, -0.002),
+        )));
+        let mut unit = || rng.random_range(-1.0..1.0);
+        let mut met = 0;
+        for k in 0..3000 {
+            let other = &*others[k % others.len()];
+            let pose_b = Pose::from_parts(
+                Vector::new(unit(), unit(), unit()) * 0.025,
+                Rot3::from_scaled_axis(Vector::new(unit(), unit(), unit()) * 3.0),
+            );
+            let pose_a = Pose::from_parts(
+                Vector::new(unit(), unit(), unit()) * 0.01,
+                Rot3::from_scaled_axis(Vector::new(unit(), unit(), unit()) * 3.0),
+            );
+            let parrys = contact(&pose_a, &hull, &pose_b, other, 0.0).expect("supported");
+            let ours = shape_contact(&pose_a, &hull, Some(&climbing), &pose_b, other, None);
+            match (parrys, ours) {
+                (Some(p), Some(o)) => {
+                    // EPA stops within its own tolerance: ties between
+                    // support points it meets can move the depth by ~1e-9 m.
+                    assert!(
+                        (p.dist - o.dist).abs() < 1e-7,
+                        "{k}: {} vs {}",
+                        p.dist,
+                        o.dist
+                    );
+                    met += 1;
+                }
+                (None, None) => {}
+                (p, o) => panic!("{k}: parry {p:?}, climbing {o:?}"),
+            }
+        }
+        assert!(met > 1000, "only {met} pairs met");
     }
 
     /// Wherever the pair bound skips two shapes, they penetrate no deeper
