@@ -570,7 +570,8 @@ impl StartKind {
     /// first kept the collision-free counts (marker 31, mug 20, sponge 27)
     /// and cut the median time from 0.6 to 0.4 ms (marker) and from 1.6 to
     /// 1.0 ms (sponge), mug 23 to 22 ms; on 64 other pinches per object the
-    /// counts were again equal and the medians within 4 %.
+    /// counts were again equal, the medians 0.4 to 0.3 ms (marker), 1.1 ms
+    /// both (sponge) and 57 to 59 ms (mug).
     fn of(start: usize, open_first: bool) -> Self {
         match (start, open_first) {
             (0, false) | (1, true) => Self::Given,
