@@ -611,7 +611,8 @@ def solve(
         an obstacle, in the same Levenberg-Marquardt problem. A verified answer
         that still collides is repaired with them (the shallowest collisions
         first, at most 10 repairs); the least colliding answer is returned only
-        when no collision-free one is found.
+        when no collision-free one is found. Without ``initial``, the first
+        start is then an open hand (it collides less than the mid-range one).
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float
