@@ -315,7 +315,8 @@ class SolveOptions:
     exponent_cap : float
         Cap on a bound penalty's exponent.
     lambda_initial : float
-        Initial LM damping, relative to the diagonal.
+        Initial LM damping, relative to the diagonal (and its floor when a
+        penalty stage begins). Default 0.3.
     time_budget : float or None
         Wall-clock budget in seconds; None for none. A budget makes the result
         depend on machine speed.

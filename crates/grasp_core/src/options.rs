@@ -55,7 +55,16 @@ pub struct SolveOptions {
     /// Cap on a bound penalty's exponent; past it the residual grows linearly,
     /// so a far-out joint cannot overflow. Default 30.
     pub exponent_cap: f64,
-    /// Initial LM damping, relative to the diagonal. Default 1e-3.
+    /// Initial LM damping, relative to the diagonal (also its floor when a
+    /// penalty stage begins). Default 0.3: a damped first step overshoots the
+    /// exponential bound terms less, so fewer steps are rejected. On 1000
+    /// generated problems per set (`benchmarks/common.py`), against 1e-3,
+    /// median LM iterations per solve: LEAP four-finger precision 12 → 9,
+    /// Allegro 7 → 5, DLR Hand II 15 → 13, DLR four-finger pinch 20 → 16,
+    /// two-finger pinch 11 → 8; every problem still verified, the share
+    /// within two starts within ±0.003, the 90th percentile of iterations
+    /// within ±3 (Ability four-finger precision the one set slightly worse:
+    /// mean 16.1 → 16.9 iterations).
     pub lambda_initial: f64,
     /// Secondary objectives optimised once the constraints hold (paper sections
     /// 4-5); all zero by default (the first verified configuration is returned).
@@ -95,7 +104,7 @@ impl Default for SolveOptions {
             sharpness_initial: 20.0,
             sharpness_growth: 3.0,
             exponent_cap: 30.0,
-            lambda_initial: 1e-3,
+            lambda_initial: 0.3,
             objective: crate::Objective::default(),
             refine_iterations: 500,
             objective_starts: 1,

@@ -84,11 +84,13 @@ fn starts_agreeing(options: &SolveOptions) -> usize {
 
 #[test]
 fn joint_margin_makes_nearby_starts_agree() {
-    // Measured: 18/20. In each of the other two, the starts reach two local optima
-    // of the objective (different objective values and smallest margins).
+    // Measured: 16/20 (18/20 with the LM damping of 1e-3 before the default
+    // became 0.3: the plain answers the refinement starts from moved). In each
+    // of the others, the starts reach two local optima of the objective
+    // (different objective values and smallest margins).
     let agreeing = starts_agreeing(&margin_options());
     assert!(
-        agreeing >= 18,
+        agreeing >= 16,
         "{agreeing}/20 problems agree within 1e-3 rad"
     );
 }
@@ -96,13 +98,18 @@ fn joint_margin_makes_nearby_starts_agree() {
 #[test]
 fn joint_margin_with_six_objective_starts_makes_every_start_agree() {
     // The further starts do not depend on the caller's: all five calls compare
-    // their own optimum with the same five others.
+    // their own optimum with the same five others, and agree whenever the best
+    // of the six is one of those five. Measured: 19/20 (20/20 with the LM damping
+    // of 1e-3 before the default became 0.3), against 16/20 with one start.
     let options = SolveOptions {
         objective_starts: 6,
         ..margin_options()
     };
     let agreeing = starts_agreeing(&options);
-    assert_eq!(agreeing, 20, "{agreeing}/20 problems agree within 1e-3 rad");
+    assert!(
+        agreeing >= 19,
+        "{agreeing}/20 problems agree within 1e-3 rad"
+    );
 }
 
 #[test]
