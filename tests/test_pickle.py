@@ -129,7 +129,7 @@ def test_solve_options_round_trip_every_field(dlr: pg.Hand) -> None:
         max_stages=7,
         penalty_initial=2.0,
         penalty_growth=8.0,
-        sharpness_initial=15.0,
+        sharpness_initial=12.0,
         sharpness_growth=2.5,
         exponent_cap=25.0,
         lambda_initial=2e-3,

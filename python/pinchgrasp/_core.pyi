@@ -311,7 +311,8 @@ class SolveOptions:
     penalty_initial, penalty_growth : float
         Initial equality-penalty weight and its growth per stage.
     sharpness_initial, sharpness_growth : float
-        Initial bound-penalty sharpness and its growth per stage.
+        Initial bound-penalty sharpness and its growth per stage (defaults 15
+        and 3).
     exponent_cap : float
         Cap on a bound penalty's exponent.
     lambda_initial : float

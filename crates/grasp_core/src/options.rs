@@ -48,7 +48,13 @@ pub struct SolveOptions {
     /// Factor by which `p^e` grows per stage. Default 10.
     pub penalty_growth: f64,
     /// Initial sharpness of the exponential bound penalties (paper's `p^b`,
-    /// per unit of normalised violation). Default 20.
+    /// per unit of normalised violation). Default 15: on 1000 generated
+    /// problems per set, against 20 (both with `lambda_initial` 0.3), median
+    /// LM iterations LEAP four-finger precision 9 → 8, DLR Hand II 13 → 11,
+    /// DLR four-finger pinch 16 → 14 (90th percentile 81 → 75), and no set of
+    /// the DLR, Allegro, LEAP, Ability, Shadow and Barrett hands worse in its
+    /// median or verified share; 10 lowered the medians further but raised
+    /// the DLR four-finger pinch's 90th percentile to 90.
     pub sharpness_initial: f64,
     /// Factor by which `p^b` grows per stage. Default 3.
     pub sharpness_growth: f64,
@@ -101,7 +107,7 @@ impl Default for SolveOptions {
             max_stages: 8,
             penalty_initial: 0.1,
             penalty_growth: 10.0,
-            sharpness_initial: 20.0,
+            sharpness_initial: 15.0,
             sharpness_growth: 3.0,
             exponent_cap: 30.0,
             lambda_initial: 0.3,
