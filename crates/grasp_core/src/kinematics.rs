@@ -24,6 +24,7 @@
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
 use crate::hand::{Finger, Hand, Joint};
+use crate::urdf::JointKind;
 
 /// One movable joint of a chain, in the world frame, for Jacobian columns.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,14 +78,17 @@ pub(crate) fn finger_state(
 }
 
 /// `pose ← pose * M(value)`, the joint's motion (rad or m) applied in its own
-/// frame. A rotation moves no origin, so only the rotation is composed: the
-/// full product would add the zero translation rotated, which changes nothing
-/// but the sign of a translation component that is exactly −0.
+/// frame. A rotation moves no origin, so only the rotation is composed, and a
+/// fixed joint does not move: the full product would add the zero translation
+/// rotated (and compose the identity rotation), which changes nothing but the
+/// sign of a component that is exactly −0.
 fn move_joint(pose: &mut Isometry3<f64>, joint: &Joint, value: f64) {
-    if joint.is_rotational() {
-        pose.rotation *= UnitQuaternion::from_axis_angle(&joint.axis, value);
-    } else {
-        *pose *= joint.motion(value);
+    match joint.kind {
+        JointKind::Revolute | JointKind::Continuous => {
+            pose.rotation *= UnitQuaternion::from_axis_angle(&joint.axis, value);
+        }
+        JointKind::Prismatic => *pose *= joint.motion(value),
+        JointKind::Fixed => {}
     }
 }
 
@@ -132,7 +136,9 @@ pub(crate) fn distal_pose(
 ) -> Isometry3<f64> {
     finger.chain.iter().fold(*x_wh, |pose, &j| {
         let joint = &hand.joints[j];
-        pose * joint.origin * joint.motion(joint.value(q))
+        let mut pose = pose * joint.origin;
+        move_joint(&mut pose, joint, joint.value(q));
+        pose
     })
 }
 
@@ -166,14 +172,32 @@ impl Hand {
                 known: self.finger_names().join(", "),
             })?;
         let mut state = FingerState::default();
-        finger_state(self, f, &Isometry3::identity(), q, &mut state);
-        let p = state.point(p_local);
-        let mut cols = vec![Vector3::zeros(); f.dofs.len()];
-        state.point_columns(&p, &mut cols);
+        let mut cols = Vec::new();
+        let p = hand_point_columns(self, f, q, p_local, &mut state, &mut cols);
         let mut jac = nalgebra::Matrix3xX::zeros(self.n_dofs());
         for (k, &d) in f.dofs.iter().enumerate() {
             jac.set_column(d, &cols[k]);
         }
         Ok((p, jac))
     }
+}
+
+/// The point `p_local` (m, distal link frame) of `finger` in the hand frame at
+/// DOF values `q` (rad or m), returned, and `∂p_H/∂q_dof` into `cols` (resized
+/// to one `Vector3` per finger DOF, in the finger's DOF order). `state` is
+/// scratch; reusing it and `cols` avoids allocating per call.
+pub(crate) fn hand_point_columns(
+    hand: &Hand,
+    finger: &Finger,
+    q: &[f64],
+    p_local: &Vector3<f64>,
+    state: &mut FingerState,
+    cols: &mut Vec<Vector3<f64>>,
+) -> Vector3<f64> {
+    finger_state(hand, finger, &Isometry3::identity(), q, state);
+    let p = state.point(p_local);
+    cols.clear();
+    cols.resize(finger.dofs.len(), Vector3::zeros());
+    state.point_columns(&p, cols);
+    p
 }

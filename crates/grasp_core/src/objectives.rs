@@ -26,8 +26,8 @@
 
 use nalgebra::Vector3;
 
-use crate::hand::Hand;
-use crate::kinematics::{finger_state, FingerState};
+use crate::hand::{Finger, Hand};
+use crate::kinematics::{finger_state, hand_point_columns, FingerState};
 use crate::problem::{GraspProblem, GraspType};
 use crate::residuals::{add_row, Layout, NormalEquations, State};
 
@@ -96,18 +96,26 @@ pub fn criteria(
     } else {
         m.iter().sum::<f64>() / m.len() as f64
     };
+    // Non-finite DOF values have no Jacobian: every force is then NaN.
+    let finite = hand.check_dofs(&v.dofs).is_ok();
+    let mut state = FingerState::default();
+    let mut cols = Vec::new();
     let max_normal_force = problem
         .contacts
         .iter()
         .zip(&v.contacts)
         .map(|(c, report)| {
+            if !finite {
+                return f64::NAN;
+            }
             let f = &hand.fingers()[c.finger];
             let local = match report.slide {
                 Some(l) => f.spec.segment_start + f.geometry.axis.into_inner() * l,
                 None => f.spec.segment_end,
             };
             let n_h = wrist.rotation.inverse() * c.normal.into_inner();
-            max_normal_force(hand, c.finger, &v.dofs, &local, &n_h)
+            hand_point_columns(hand, f, &v.dofs, &local, &mut state, &mut cols);
+            max_normal_force(hand, f, &cols, &n_h)
         })
         .collect();
     Criteria {
@@ -117,25 +125,23 @@ pub fn criteria(
     }
 }
 
-/// `min_d effort_d / |J_d · n|` for the point `local` (distal link frame) of finger
-/// `finger`, with the normal `n_h` in the hand frame (N); infinite when no DOF with
-/// an effort limit resists a force along `n`.
+/// `min_d effort_d / |J_d · n|` for finger `finger` with the point Jacobian
+/// columns `cols` (hand frame, m per rad or m per m, one per finger DOF in its
+/// DOF order) and the normal `n_h` in the hand frame (N); infinite when no DOF
+/// with an effort limit resists a force along `n`.
 fn max_normal_force(
     hand: &Hand,
-    finger: usize,
-    q: &[f64],
-    local: &Vector3<f64>,
+    finger: &Finger,
+    cols: &[Vector3<f64>],
     n_h: &Vector3<f64>,
 ) -> f64 {
-    let Ok((_, jac)) = hand.point_jacobian(finger, q, local) else {
-        return f64::NAN;
-    };
-    hand.fingers()[finger]
+    finger
         .dofs
         .iter()
-        .filter_map(|&d| {
+        .zip(cols)
+        .filter_map(|(&d, col)| {
             let effort = hand.joints()[hand.dofs()[d].joint].effort;
-            let lever = jac.column(d).dot(n_h).abs();
+            let lever = col.dot(n_h).abs();
             (effort > 0.0 && lever > MIN_LEVER).then(|| effort / lever)
         })
         .fold(f64::INFINITY, f64::min)
