@@ -46,21 +46,16 @@ pub(crate) struct LmWorkspace {
 impl LmWorkspace {
     pub(crate) fn new(hand: &Hand, layout: &Layout, state: &State) -> Self {
         let n = layout.n_vars;
-        let arrowhead = layout.blocks.is_some();
+        let (factor, ys) = match &layout.blocks {
+            Some(blocks) => (Vec::new(), vec![0.0; blocks.scratch_len()]),
+            None => (vec![0.0; n * n], Vec::new()),
+        };
         Self {
             current: NormalEquations::new(n),
             candidate: NormalEquations::new(n),
-            factor: if arrowhead {
-                Vec::new()
-            } else {
-                vec![0.0; n * n]
-            },
+            factor,
             step: vec![0.0; n],
-            ys: if arrowhead {
-                vec![0.0; crate::schur::scratch_len(n)]
-            } else {
-                Vec::new()
-            },
+            ys,
             trial: state.clone(),
             evaluator: Evaluator::new(hand),
         }

@@ -76,14 +76,22 @@ fn block_storage<const G: usize>(len: usize) -> usize {
     len * (G + 1) + len * len
 }
 
-/// Size of the scratch buffer `ys` for `n` unknowns.
-pub(crate) fn scratch_len(n: usize) -> usize {
-    n * (MAX_GLOBAL + 1 + MAX_BLOCK)
+impl Arrowhead {
+    /// Size of the scratch buffer `ys` of [`arrowhead_solve`]: the values kept
+    /// per block ([`block_storage`]) for the global part as it is padded there.
+    pub(crate) fn scratch_len(&self) -> usize {
+        let per_block: fn(usize) -> usize = if self.n - self.global <= WRIST_GLOBAL {
+            block_storage::<WRIST_GLOBAL>
+        } else {
+            block_storage::<MAX_GLOBAL>
+        };
+        self.blocks.iter().map(|&(_, len)| per_block(len)).sum()
+    }
 }
 
 /// Solves `(JᵀJ + λD) δ = −Jᵀr` as in `lm::damped_solve`; false when not positive definite.
 ///
-/// `ys` has at least [`scratch_len`]`(n)` values; `step` has `n`.
+/// `ys` has at least [`Arrowhead::scratch_len`] values; `step` has `n`.
 pub(crate) fn arrowhead_solve(
     eq: &NormalEquations,
     layout: &Arrowhead,
@@ -362,7 +370,7 @@ mod tests {
         for lambda in [1e-6, 1e-2, 10.0] {
             let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
             let mut factor = vec![0.0; n * n];
-            let mut ys = vec![0.0; scratch_len(n)];
+            let mut ys = vec![0.0; blocks.scratch_len()];
             assert!(damped_solve(
                 &eq,
                 &layout.first,
