@@ -21,7 +21,7 @@
 //! perturbed on the left, `X_WH ← (exp(δω) R, t + δt)`, so
 //! `∂p/∂δt = I`, `∂p/∂δω = −[p − t]×` and `∂d/∂δω = −[d]×`.
 
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3, Vector4};
 
 use crate::hand::{Finger, Hand, Joint};
 use crate::urdf::JointKind;
@@ -62,7 +62,7 @@ pub(crate) fn finger_state(
     let mut pose = *x_wh;
     for step in &finger.steps {
         let joint = &hand.joints[step.joint];
-        pose *= step.origin;
+        compose_fixed(&mut pose, &step.origin);
         if let Some(c) = joint.coupling {
             out.columns.push(JointColumn {
                 local: step.local,
@@ -74,7 +74,21 @@ pub(crate) fn finger_state(
             move_joint(&mut pose, joint, c.multiplier * q[c.dof] + c.offset);
         }
     }
-    out.pose = pose * finger.tail;
+    compose_fixed(&mut pose, &finger.tail);
+    out.pose = pose;
+}
+
+/// `pose ← pose * origin` for a fixed transform (a joint origin). An origin
+/// without rotation (the common URDF `rpy="0 0 0"`) only shifts the frame:
+/// composing its identity rotation would change nothing but the sign of a
+/// quaternion component that is exactly −0.
+fn compose_fixed(pose: &mut Isometry3<f64>, origin: &Isometry3<f64>) {
+    // Exactly (0, 0, 0, 1) (i, j, k, w): `UnitQuaternion`'s `==` also takes −q.
+    if origin.rotation.quaternion().coords == Vector4::w() {
+        *pose *= origin.translation;
+    } else {
+        *pose *= origin;
+    }
 }
 
 /// `pose ← pose * M(value)`, the joint's motion (rad or m) applied in its own
@@ -134,9 +148,9 @@ pub(crate) fn distal_pose(
     x_wh: &Isometry3<f64>,
     q: &[f64],
 ) -> Isometry3<f64> {
-    finger.chain.iter().fold(*x_wh, |pose, &j| {
+    finger.chain.iter().fold(*x_wh, |mut pose, &j| {
         let joint = &hand.joints[j];
-        let mut pose = pose * joint.origin;
+        compose_fixed(&mut pose, &joint.origin);
         move_joint(&mut pose, joint, joint.value(q));
         pose
     })
