@@ -92,6 +92,9 @@ pub(crate) struct Layout {
     pub(crate) contact_cols: Vec<ContactColumns>,
     /// First structurally non-zero column of each row of the normal matrix.
     pub(crate) first: Vec<usize>,
+    /// The envelope as a few index ranges of `jtj` (`n × n` row-major) that
+    /// [`Evaluator::evaluate`] zeroes: see [`zero_spans`].
+    zero_spans: Vec<std::ops::Range<usize>>,
     /// The arrowhead blocks, when no DOF is shared between contacts' fingers.
     pub(crate) blocks: Option<crate::schur::Arrowhead>,
     /// DOF held at a value (equal limits, held joints, DOF that move no contact's finger).
@@ -101,6 +104,28 @@ pub(crate) struct Layout {
     joint_bounds: Vec<BoundTerm>,
     /// Variables of the avoidance rows, when the problem avoids collisions.
     pub(crate) avoidance: Option<AvoidanceLayout>,
+}
+
+/// Entries outside the envelope (never read) that may sit between two rows'
+/// envelopes merged into one zeroed range: rows whose envelopes nearly touch,
+/// such as the full rows of the wrist that end the matrix, take one call.
+const ZERO_GAP: usize = 8;
+
+/// The envelope `first[i] ..= i` of each row of an `n × n` row-major matrix as
+/// ascending index ranges, a row's range joined to the previous one when at
+/// most [`ZERO_GAP`] entries lie between them (zeroing those too costs less
+/// than a call per row).
+fn zero_spans(first: &[usize]) -> Vec<std::ops::Range<usize>> {
+    let n = first.len();
+    let mut spans: Vec<std::ops::Range<usize>> = Vec::new();
+    for (i, &f) in first.iter().enumerate() {
+        let row = i * n + f..i * n + i + 1;
+        match spans.last_mut() {
+            Some(last) if row.start - last.end <= ZERO_GAP => last.end = row.end,
+            _ => spans.push(row),
+        }
+    }
+    spans
 }
 
 /// Range below which a DOF counts as fixed (rad or m).
@@ -233,6 +258,7 @@ impl Layout {
             slide_var,
             contact_cols,
             blocks: crate::schur::Arrowhead::from_envelope(&first, wrist_var - n_shared),
+            zero_spans: zero_spans(&first),
             first,
             frozen,
             frozen_value,
@@ -455,10 +481,8 @@ impl Evaluator {
     ) {
         let n = layout.n_vars;
         // Only the envelope of the lower triangle is ever written or read.
-        for (i, &f) in layout.first.iter().enumerate() {
-            out.jtj[i * n + f..=i * n + i]
-                .iter_mut()
-                .for_each(|v| *v = 0.0);
+        for span in &layout.zero_spans {
+            out.jtj[span.clone()].fill(0.0);
         }
         out.jtr.iter_mut().for_each(|v| *v = 0.0);
         let mut cost = 0.0;
