@@ -123,14 +123,15 @@ struct Damped<'a> {
 }
 
 impl Damped<'_> {
-    /// Entry `(i, j)`, `j <= i`, of the damped matrix.
-    fn at(&self, i: usize, j: usize) -> f64 {
-        let a = self.eq.jtj[i * self.n + j];
-        if i == j {
-            a + self.lambda * a.max(self.floor)
-        } else {
-            a
-        }
+    /// Entry `(i, j)`, `j < i`, of the damped matrix (off the diagonal: undamped).
+    fn below(&self, i: usize, j: usize) -> f64 {
+        self.eq.jtj[i * self.n + j]
+    }
+
+    /// Diagonal entry `(i, i)` of the damped matrix.
+    fn diagonal(&self, i: usize) -> f64 {
+        let a = self.eq.jtj[i * self.n + i];
+        a + self.lambda * a.max(self.floor)
     }
 
     /// Entry `i` of the right-hand side `−Jᵀr`.
@@ -168,9 +169,10 @@ fn solve_padded<const G: usize>(
     let mut rhs = [0.0; G];
     for r in 0..g {
         rhs[r] = system.rhs(w + r);
-        for c in 0..=r {
-            s[r][c] = system.at(w + r, w + c);
+        for c in 0..r {
+            s[r][c] = system.below(w + r, w + c);
         }
+        s[r][r] = system.diagonal(w + r);
     }
     for r in g..G {
         s[r][r] = 1.0;
@@ -211,10 +213,10 @@ impl<const G: usize> BlockFactor<G> {
         let l = &mut self.l;
         for i in 0..len {
             for j in 0..i {
-                let v = dot_from(system.at(start + i, start + j), &l[i][..j], &l[j][..j]);
+                let v = dot_from(system.below(start + i, start + j), &l[i][..j], &l[j][..j]);
                 l[i][j] = v / l[j][j];
             }
-            let v = dot_from(system.at(start + i, start + i), &l[i][..i], &l[i][..i]);
+            let v = dot_from(system.diagonal(start + i), &l[i][..i], &l[i][..i]);
             if !(v > 0.0 && v.is_finite()) {
                 return false;
             }
@@ -230,7 +232,7 @@ impl<const G: usize> BlockFactor<G> {
         for i in 0..len {
             let mut row = [0.0; G];
             for (r, v) in row[..g].iter_mut().enumerate() {
-                *v = system.at(w + r, start + i);
+                *v = system.below(w + r, start + i);
             }
             let mut v = system.rhs(start + i);
             for k in 0..i {
