@@ -3,8 +3,9 @@
 //! Each iteration solves `(JᵀJ + λ D) δ = −Jᵀr` with Marquardt's scaling
 //! `D = diag(JᵀJ)` (floored), by an in-place Cholesky factorisation of a
 //! preallocated buffer, and updates `λ` by the gain ratio
-//! `ρ = (F(x) − F(x ⊞ δ)) / (½ δᵀ(λ D δ − Jᵀr))` (Nielsen's rule). No memory is
-//! allocated inside the loop.
+//! `ρ = (F(x) − F(x ⊞ δ)) / (½ δᵀ(λ D δ − Jᵀr))` (Nielsen's rule). A trial
+//! point's normal equations are accumulated only once its step is accepted.
+//! No memory is allocated inside the loop.
 
 use crate::hand::Hand;
 use crate::options::SolveOptions;
@@ -90,6 +91,45 @@ impl Context<'_> {
             out,
         );
     }
+
+    /// [`Evaluator::evaluate_cost`]: the cost at `x`, the normal equations
+    /// deferred to [`Context::complete`] when true is returned.
+    pub(crate) fn evaluate_cost(
+        &self,
+        ws: &mut Evaluator,
+        x: &State,
+        w: Weights,
+        out: &mut NormalEquations,
+    ) -> bool {
+        ws.evaluate_cost(
+            self.hand,
+            self.problem,
+            self.options,
+            self.layout,
+            x,
+            w,
+            out,
+        )
+    }
+
+    /// [`Evaluator::complete`]: the deferred normal equations at `x`.
+    pub(crate) fn complete(
+        &self,
+        ws: &mut Evaluator,
+        x: &State,
+        w: Weights,
+        out: &mut NormalEquations,
+    ) {
+        ws.complete(
+            self.hand,
+            self.problem,
+            self.options,
+            self.layout,
+            x,
+            w,
+            out,
+        );
+    }
 }
 
 /// Runs one stage from `x` (whose normal equations are in `ws.current`),
@@ -121,7 +161,8 @@ pub(crate) fn run_stage(
             continue;
         }
         x.retract(&ws.step, ctx.layout, &mut ws.trial);
-        ctx.evaluate(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
+        // A rejected step needs only the cost: the normal equations follow on acceptance.
+        let deferred = ctx.evaluate_cost(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
         let predicted = predicted_decrease(&ws.current, &ws.step, *lambda, n);
         let actual = ws.current.cost - ws.candidate.cost;
         let rho = if predicted > 0.0 {
@@ -130,6 +171,9 @@ pub(crate) fn run_stage(
             -1.0
         };
         if ws.candidate.cost.is_finite() && rho > 1e-4 {
+            if deferred {
+                ctx.complete(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
+            }
             std::mem::swap(x, &mut ws.trial);
             std::mem::swap(&mut ws.current, &mut ws.candidate);
             *lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);

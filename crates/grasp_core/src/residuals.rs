@@ -383,6 +383,10 @@ pub(crate) struct Evaluator {
     dir_cols: Vec<Vector3<f64>>,
     pad_cols: Vec<Vector3<f64>>,
     rows: Vec<f64>,
+    /// Per contact, its part of the last evaluation.
+    contacts: Vec<ContactPoint>,
+    /// The joint bound terms of the last evaluation (upper, lower per joint bound).
+    bounds: Vec<Option<BoundValue>>,
     avoidance: AvoidanceBuffers,
     /// When set, [`Evaluator::evaluate`] also stores the equality rows here.
     pub(crate) record: Option<EqualityRows>,
@@ -441,6 +445,8 @@ impl Evaluator {
             dir_cols: vec![Vector3::zeros(); max_dofs],
             pad_cols: vec![Vector3::zeros(); max_dofs],
             rows: vec![0.0; MAX_CONTACT_ROWS * max_cols],
+            contacts: Vec::new(),
+            bounds: Vec::with_capacity(2 * hand.joints.len()),
             avoidance: AvoidanceBuffers::default(),
             record: None,
         }
@@ -479,178 +485,17 @@ impl Evaluator {
         weights: Weights,
         out: &mut NormalEquations,
     ) {
-        let n = layout.n_vars;
-        // Only the envelope of the lower triangle is ever written or read.
-        for span in &layout.zero_spans {
-            out.jtj[span.clone()].fill(0.0);
-        }
-        out.jtr.iter_mut().for_each(|v| *v = 0.0);
-        let mut cost = 0.0;
-        let mut near = true;
-        if let Some(record) = self.record.as_mut() {
-            record.rows = 0;
-        }
-        let sw_pos = weights.equality.sqrt() / options.position_tolerance;
-        let sw_ori = weights.equality.sqrt() / options.orientation_tolerance;
-        let (kappa, cap) = (weights.sharpness, options.exponent_cap);
-        // The direction margin shrinks as the bounds sharpen, so that the bound
-        // itself is the limit (isolated solutions on it stay reachable).
-        let margin = options.direction_margin * options.sharpness_initial / kappa;
-        let t_w = x.wrist.translation.vector;
-
-        for (ci, contact) in problem.contacts.iter().enumerate() {
-            let finger = &hand.fingers[contact.finger];
-            finger_state(hand, finger, &x.wrist, &x.q, &mut self.state);
-            let nd = finger.dofs.len();
-            let cc = &layout.contact_cols[ci];
-            let m = cc.vars.len();
-            self.rows[..MAX_CONTACT_ROWS * m]
-                .iter_mut()
-                .for_each(|v| *v = 0.0);
-            let mut r = [0.0; MAX_CONTACT_ROWS];
-            let nrm = contact.normal.into_inner();
-            let axis = self.state.direction(&finger.geometry.axis.into_inner());
-            self.state
-                .direction_columns(&axis, &mut self.dir_cols[..nd]);
-
-            let (p, slide) = match contact.grasp {
-                GraspType::Pinch => {
-                    let l = x.slides[ci];
-                    let local = finger.spec.segment_start + finger.geometry.axis.into_inner() * l;
-                    (self.state.point(&local), Some(l))
-                }
-                GraspType::Precision => (self.state.point(&finger.spec.segment_end), None),
-            };
-            self.state.point_columns(&p, &mut self.point_cols[..nd]);
-            let err = p - contact.target;
-            near &= err.norm() <= 1.5 * options.position_tolerance;
-            // Position rows 0..3.
-            for k in 0..3 {
-                r[k] = sw_pos * err[k];
-                let row = &mut self.rows[k * m..(k + 1) * m];
-                if let Some(w) = cc.wrist_slot {
-                    row[w + k] = sw_pos;
-                    for a in 0..3 {
-                        row[w + 3 + a] = sw_pos * Vector3::ith(a, 1.0).cross(&(p - t_w))[k];
-                    }
-                }
-                for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                    row[slot] = sw_pos * self.point_cols[d][k];
-                }
-                if let Some(s) = cc.slide_slot {
-                    row[s] = sw_pos * axis[k];
-                }
-            }
-            let axis_dot = axis.dot(&nrm);
-            let u_cross_n = axis.cross(&nrm);
-            let rows_used = match contact.grasp {
-                GraspType::Pinch => {
-                    // Orientation row 3: √pᵉ (u·n)/tol.
-                    r[3] = sw_ori * axis_dot;
-                    near &= axis_dot.abs() <= 1.5 * options.orientation_tolerance;
-                    let row = &mut self.rows[3 * m..4 * m];
-                    if let Some(w) = cc.wrist_slot {
-                        for a in 0..3 {
-                            row[w + 3 + a] = sw_ori * u_cross_n[a];
-                        }
-                    }
-                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = sw_ori * self.dir_cols[d].dot(&nrm);
-                    }
-                    // Pad row 4: exp(pᵇ g / 2), g = b·n − pad_max + margin.
-                    let pad = self.state.direction(&finger.geometry.pad.into_inner());
-                    self.state.direction_columns(&pad, &mut self.pad_cols[..nd]);
-                    let pad_dot = pad.dot(&nrm);
-                    near &= pad_dot < options.pad_max_dot;
-                    let g = pad_dot - options.pad_max_dot + margin;
-                    let (rv, dr) = bound_residual(g, kappa, cap);
-                    r[4] = rv;
-                    let b_cross_n = pad.cross(&nrm);
-                    let row = &mut self.rows[4 * m..5 * m];
-                    if let Some(w) = cc.wrist_slot {
-                        for a in 0..3 {
-                            row[w + 3 + a] = dr * b_cross_n[a];
-                        }
-                    }
-                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = dr * self.pad_cols[d].dot(&nrm);
-                    }
-                    5
-                }
-                GraspType::Precision => {
-                    near &= axis_dot <= options.precision_max_axis_dot;
-                    let g = axis_dot - options.precision_max_axis_dot + margin;
-                    let (rv, dr) = bound_residual(g, kappa, cap);
-                    r[3] = rv;
-                    let row = &mut self.rows[3 * m..4 * m];
-                    if let Some(w) = cc.wrist_slot {
-                        for a in 0..3 {
-                            row[w + 3 + a] = dr * u_cross_n[a];
-                        }
-                    }
-                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = dr * self.dir_cols[d].dot(&nrm);
-                    }
-                    4
-                }
-            };
-            // Accumulate the block into JᵀJ (lower triangle; `vars` ascends) and Jᵀr.
-            if let Some(record) = self.record.as_mut() {
-                let equalities = match contact.grasp {
-                    GraspType::Pinch => 4,
-                    GraspType::Precision => 3,
-                };
-                record.push(n, &cc.vars, &self.rows[..equalities * m], &r[..equalities]);
-            }
-            for (k, &rk) in r[..rows_used].iter().enumerate() {
-                cost += add_row(out, n, &cc.vars, &self.rows[k * m..(k + 1) * m], rk);
-            }
-            // Slide bounds 0 <= l <= L.
-            if let (true, Some(l), Some(var)) =
-                (weights.variable_bounds, slide, layout.slide_var[ci])
-            {
-                let inv = 1.0 / finger.geometry.length;
-                cost += add_bound(
-                    out,
-                    n,
-                    var,
-                    (l - finger.geometry.length) * inv,
-                    inv,
-                    kappa,
-                    cap,
-                );
-                cost += add_bound(out, n, var, -l * inv, -inv, kappa, cap);
-            }
-        }
-        // Joint bounds (DOF and mimic joints).
-        let joint_bounds = if weights.variable_bounds {
-            &layout.joint_bounds[..]
-        } else {
-            &[]
-        };
-        for b in joint_bounds {
-            let v = b.multiplier * x.q[b.dof] + b.offset;
-            let slope = b.multiplier * b.inv_range;
-            cost += add_bound(
-                out,
-                n,
-                b.var,
-                (v - b.upper) * b.inv_range,
-                slope,
-                kappa,
-                cap,
-            );
-            cost += add_bound(
-                out,
-                n,
-                b.var,
-                (b.lower - v) * b.inv_range,
-                -slope,
-                kappa,
-                cap,
-            );
-        }
-        cost += add_wrist_terms(problem, layout, x, kappa, cap, hand.scale, out);
+        let mut cost = self.residuals(hand, problem, options, layout, x, weights, out);
+        self.complete(hand, problem, options, layout, x, weights, out);
+        cost += add_wrist_terms(
+            problem,
+            layout,
+            x,
+            weights.sharpness,
+            options.exponent_cap,
+            hand.scale,
+            out,
+        );
         if let (true, Some(avoid), Some(scene)) = (
             weights.collision > 0.0,
             &layout.avoidance,
@@ -681,8 +526,301 @@ impl Evaluator {
             );
         }
         out.cost = 0.5 * cost;
-        out.near_feasible = near;
     }
+
+    /// Like [`Evaluator::evaluate`], but when the objective has only the
+    /// contact and bound terms (no wrist box or approach cone, avoidance rows,
+    /// secondary objective or recorded rows) only `out.cost` and
+    /// `out.near_feasible` are set, and true is returned: the normal equations
+    /// then follow from [`Evaluator::complete`] with the same arguments, before
+    /// any other evaluation (a rejected LM step never needs them). The cost is
+    /// the same sum, in the same order.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn evaluate_cost(
+        &mut self,
+        hand: &Hand,
+        problem: &GraspProblem,
+        options: &SolveOptions,
+        layout: &Layout,
+        x: &State,
+        weights: Weights,
+        out: &mut NormalEquations,
+    ) -> bool {
+        let wrist_terms =
+            layout.wrist_free && (problem.wrist_box.is_some() || problem.approach.is_some());
+        let avoidance = weights.collision > 0.0 && layout.avoidance.is_some();
+        if wrist_terms || avoidance || !weights.objective.is_none() || self.record.is_some() {
+            self.evaluate(hand, problem, options, layout, x, weights, out);
+            return false;
+        }
+        let cost = self.residuals(hand, problem, options, layout, x, weights, out);
+        out.cost = 0.5 * cost;
+        true
+    }
+
+    /// The contact residuals and the slide and joint bound terms at `x`: sets
+    /// `out.near_feasible`, keeps per contact its finger state and residuals
+    /// and per bound term `(r, dr/dg)` for [`Evaluator::complete`], and
+    /// returns their `Σ r²` (contacts in order, each with its slide bounds,
+    /// then the joint bounds).
+    #[allow(clippy::too_many_arguments)]
+    fn residuals(
+        &mut self,
+        hand: &Hand,
+        problem: &GraspProblem,
+        options: &SolveOptions,
+        layout: &Layout,
+        x: &State,
+        weights: Weights,
+        out: &mut NormalEquations,
+    ) -> f64 {
+        let mut cost = 0.0;
+        let mut near = true;
+        let sw_pos = weights.equality.sqrt() / options.position_tolerance;
+        let sw_ori = weights.equality.sqrt() / options.orientation_tolerance;
+        let (kappa, cap) = (weights.sharpness, options.exponent_cap);
+        // The direction margin shrinks as the bounds sharpen, so that the bound
+        // itself is the limit (isolated solutions on it stay reachable).
+        let margin = options.direction_margin * options.sharpness_initial / kappa;
+        if self.contacts.len() != problem.contacts.len() {
+            self.contacts
+                .resize_with(problem.contacts.len(), ContactPoint::default);
+        }
+        for ((ci, contact), at) in problem.contacts.iter().enumerate().zip(&mut self.contacts) {
+            let finger = &hand.fingers[contact.finger];
+            finger_state(hand, finger, &x.wrist, &x.q, &mut at.state);
+            let nrm = contact.normal.into_inner();
+            at.axis = at.state.direction(&finger.geometry.axis.into_inner());
+            let (p, slide) = match contact.grasp {
+                GraspType::Pinch => {
+                    let l = x.slides[ci];
+                    let local = finger.spec.segment_start + finger.geometry.axis.into_inner() * l;
+                    (at.state.point(&local), Some(l))
+                }
+                GraspType::Precision => (at.state.point(&finger.spec.segment_end), None),
+            };
+            at.p = p;
+            let err = p - contact.target;
+            near &= err.norm() <= 1.5 * options.position_tolerance;
+            for k in 0..3 {
+                at.r[k] = sw_pos * err[k];
+            }
+            let axis_dot = at.axis.dot(&nrm);
+            at.rows = match contact.grasp {
+                GraspType::Pinch => {
+                    // Orientation row 3: √pᵉ (u·n)/tol.
+                    at.r[3] = sw_ori * axis_dot;
+                    near &= axis_dot.abs() <= 1.5 * options.orientation_tolerance;
+                    // Pad row 4: exp(pᵇ g / 2), g = b·n − pad_max + margin.
+                    at.pad = at.state.direction(&finger.geometry.pad.into_inner());
+                    let pad_dot = at.pad.dot(&nrm);
+                    near &= pad_dot < options.pad_max_dot;
+                    let g = pad_dot - options.pad_max_dot + margin;
+                    (at.r[4], at.bound_dr) = bound_residual(g, kappa, cap);
+                    5
+                }
+                GraspType::Precision => {
+                    near &= axis_dot <= options.precision_max_axis_dot;
+                    let g = axis_dot - options.precision_max_axis_dot + margin;
+                    (at.r[3], at.bound_dr) = bound_residual(g, kappa, cap);
+                    4
+                }
+            };
+            for &rk in &at.r[..at.rows] {
+                cost += rk * rk;
+            }
+            // Slide bounds 0 <= l <= L.
+            at.slide_bounds = [None; 2];
+            if let (true, Some(l), Some(_)) = (weights.variable_bounds, slide, layout.slide_var[ci])
+            {
+                let inv = 1.0 / finger.geometry.length;
+                at.slide_bounds = [
+                    bound_term((l - finger.geometry.length) * inv, inv, kappa, cap),
+                    bound_term(-l * inv, -inv, kappa, cap),
+                ];
+                for term in &at.slide_bounds {
+                    cost += term.map_or(0.0, |t| t.r * t.r);
+                }
+            }
+        }
+        // Joint bounds (DOF and mimic joints).
+        self.bounds.clear();
+        if weights.variable_bounds {
+            for b in &layout.joint_bounds {
+                let v = b.multiplier * x.q[b.dof] + b.offset;
+                let slope = b.multiplier * b.inv_range;
+                for term in [
+                    bound_term((v - b.upper) * b.inv_range, slope, kappa, cap),
+                    bound_term((b.lower - v) * b.inv_range, -slope, kappa, cap),
+                ] {
+                    cost += term.map_or(0.0, |t| t.r * t.r);
+                    self.bounds.push(term);
+                }
+            }
+        }
+        out.near_feasible = near;
+        cost
+    }
+
+    /// `JᵀJ` and `Jᵀr` of the contact and bound terms of the last
+    /// [`Evaluator::residuals`] (same arguments) into `out`, its envelope
+    /// zeroed first: the deferred part after an [`Evaluator::evaluate_cost`]
+    /// that returned true.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn complete(
+        &mut self,
+        hand: &Hand,
+        problem: &GraspProblem,
+        options: &SolveOptions,
+        layout: &Layout,
+        x: &State,
+        weights: Weights,
+        out: &mut NormalEquations,
+    ) {
+        let n = layout.n_vars;
+        // Only the envelope of the lower triangle is ever written or read.
+        for span in &layout.zero_spans {
+            out.jtj[span.clone()].fill(0.0);
+        }
+        out.jtr.iter_mut().for_each(|v| *v = 0.0);
+        if let Some(record) = self.record.as_mut() {
+            record.rows = 0;
+        }
+        let sw_pos = weights.equality.sqrt() / options.position_tolerance;
+        let sw_ori = weights.equality.sqrt() / options.orientation_tolerance;
+        let t_w = x.wrist.translation.vector;
+
+        for (ci, (contact, at)) in problem.contacts.iter().zip(&self.contacts).enumerate() {
+            let finger = &hand.fingers[contact.finger];
+            let nd = finger.dofs.len();
+            let cc = &layout.contact_cols[ci];
+            let m = cc.vars.len();
+            self.rows[..MAX_CONTACT_ROWS * m]
+                .iter_mut()
+                .for_each(|v| *v = 0.0);
+            let nrm = contact.normal.into_inner();
+            let (p, axis) = (at.p, at.axis);
+            at.state.direction_columns(&axis, &mut self.dir_cols[..nd]);
+            at.state.point_columns(&p, &mut self.point_cols[..nd]);
+            // Position rows 0..3.
+            for k in 0..3 {
+                let row = &mut self.rows[k * m..(k + 1) * m];
+                if let Some(w) = cc.wrist_slot {
+                    row[w + k] = sw_pos;
+                    for a in 0..3 {
+                        row[w + 3 + a] = sw_pos * Vector3::ith(a, 1.0).cross(&(p - t_w))[k];
+                    }
+                }
+                for (d, &slot) in cc.dof_slot.iter().enumerate() {
+                    row[slot] = sw_pos * self.point_cols[d][k];
+                }
+                if let Some(s) = cc.slide_slot {
+                    row[s] = sw_pos * axis[k];
+                }
+            }
+            let u_cross_n = axis.cross(&nrm);
+            let dr = at.bound_dr;
+            match contact.grasp {
+                GraspType::Pinch => {
+                    let row = &mut self.rows[3 * m..4 * m];
+                    if let Some(w) = cc.wrist_slot {
+                        for a in 0..3 {
+                            row[w + 3 + a] = sw_ori * u_cross_n[a];
+                        }
+                    }
+                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
+                        row[slot] = sw_ori * self.dir_cols[d].dot(&nrm);
+                    }
+                    let pad = at.pad;
+                    at.state.direction_columns(&pad, &mut self.pad_cols[..nd]);
+                    let b_cross_n = pad.cross(&nrm);
+                    let row = &mut self.rows[4 * m..5 * m];
+                    if let Some(w) = cc.wrist_slot {
+                        for a in 0..3 {
+                            row[w + 3 + a] = dr * b_cross_n[a];
+                        }
+                    }
+                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
+                        row[slot] = dr * self.pad_cols[d].dot(&nrm);
+                    }
+                }
+                GraspType::Precision => {
+                    let row = &mut self.rows[3 * m..4 * m];
+                    if let Some(w) = cc.wrist_slot {
+                        for a in 0..3 {
+                            row[w + 3 + a] = dr * u_cross_n[a];
+                        }
+                    }
+                    for (d, &slot) in cc.dof_slot.iter().enumerate() {
+                        row[slot] = dr * self.dir_cols[d].dot(&nrm);
+                    }
+                }
+            }
+            let r = &at.r[..at.rows];
+            // Accumulate the block into JᵀJ (lower triangle; `vars` ascends) and Jᵀr.
+            if let Some(record) = self.record.as_mut() {
+                let equalities = match contact.grasp {
+                    GraspType::Pinch => 4,
+                    GraspType::Precision => 3,
+                };
+                record.push(n, &cc.vars, &self.rows[..equalities * m], &r[..equalities]);
+            }
+            for (k, &rk) in r.iter().enumerate() {
+                add_row(out, n, &cc.vars, &self.rows[k * m..(k + 1) * m], rk);
+            }
+            if let Some(var) = layout.slide_var[ci] {
+                for term in at.slide_bounds.iter().flatten() {
+                    add_bound(out, n, var, term);
+                }
+            }
+        }
+        // Joint bounds (DOF and mimic joints), two terms each as `residuals` kept them.
+        for (b, terms) in layout.joint_bounds.iter().zip(self.bounds.chunks_exact(2)) {
+            for term in terms.iter().flatten() {
+                add_bound(out, n, b.var, term);
+            }
+        }
+    }
+}
+
+/// One contact's part of an evaluation, kept between [`Evaluator::residuals`]
+/// and [`Evaluator::complete`] (world frame, m).
+#[derive(Debug, Clone, Default)]
+struct ContactPoint {
+    /// The contact finger's distal pose and joint columns.
+    state: FingerState,
+    /// The contact point on the finger (segment end, or the slide's point).
+    p: Vector3<f64>,
+    /// The segment axis `u`.
+    axis: Vector3<f64>,
+    /// The pad direction `b` (pinch).
+    pad: Vector3<f64>,
+    /// Residuals: position (3), then orientation and pad (pinch) or axis (precision).
+    r: [f64; MAX_CONTACT_ROWS],
+    /// How many of `r` are used (5 pinch, 4 precision).
+    rows: usize,
+    /// `dr/dg` of the contact's bound row (pad or axis).
+    bound_dr: f64,
+    /// The slide's upper and lower bound terms (pinch, with variable bounds).
+    slide_bounds: [Option<BoundValue>; 2],
+}
+
+/// A bound term `r = exp(pᵇ g / 2)` with `dr/dx = dr/dg · dg/dx`.
+#[derive(Debug, Clone, Copy)]
+struct BoundValue {
+    r: f64,
+    dr: f64,
+    dg_dx: f64,
+}
+
+/// The bound term on a normalised violation `g` with slope `dg_dx`; `None`
+/// far inside the bound (below 1e-30, its exp skipped).
+fn bound_term(g: f64, dg_dx: f64, kappa: f64, cap: f64) -> Option<BoundValue> {
+    if kappa * g < NEGLIGIBLE_EXPONENT {
+        return None;
+    }
+    let (r, dr) = bound_residual(g, kappa, cap);
+    Some(BoundValue { r, dr, dg_dx })
 }
 
 /// Adds one residual `r` with Jacobian row `vals` over the ascending columns
@@ -707,23 +845,9 @@ pub(crate) fn add_row(
     r * r
 }
 
-/// Adds one bound residual on a single variable; returns `r²`.
-fn add_bound(
-    out: &mut NormalEquations,
-    n: usize,
-    var: usize,
-    g: f64,
-    dg_dx: f64,
-    kappa: f64,
-    cap: f64,
-) -> f64 {
-    // Far inside the bound the term is below 1e-30: skip its exp.
-    if kappa * g < NEGLIGIBLE_EXPONENT {
-        return 0.0;
-    }
-    let (r, dr) = bound_residual(g, kappa, cap);
-    let j = dr * dg_dx;
+/// Adds the Jacobian of one bound term on the single unknown `var` to `JᵀJ` and `Jᵀr`.
+fn add_bound(out: &mut NormalEquations, n: usize, var: usize, term: &BoundValue) {
+    let j = term.dr * term.dg_dx;
     out.jtj[var * n + var] += j * j;
-    out.jtr[var] += j * r;
-    r * r
+    out.jtr[var] += j * term.r;
 }
