@@ -76,14 +76,22 @@ fn block_storage<const G: usize>(len: usize) -> usize {
     len * (G + 1) + len * len
 }
 
-/// Size of the scratch buffer `ys` for `n` unknowns.
-pub(crate) fn scratch_len(n: usize) -> usize {
-    n * (MAX_GLOBAL + 1 + MAX_BLOCK)
+impl Arrowhead {
+    /// Size of the scratch buffer `ys` of [`arrowhead_solve`]: the values kept
+    /// per block ([`block_storage`]) for the global part as it is padded there.
+    pub(crate) fn scratch_len(&self) -> usize {
+        let per_block: fn(usize) -> usize = if self.n - self.global <= WRIST_GLOBAL {
+            block_storage::<WRIST_GLOBAL>
+        } else {
+            block_storage::<MAX_GLOBAL>
+        };
+        self.blocks.iter().map(|&(_, len)| per_block(len)).sum()
+    }
 }
 
 /// Solves `(JᵀJ + λD) δ = −Jᵀr` as in `lm::damped_solve`; false when not positive definite.
 ///
-/// `ys` has at least [`scratch_len`]`(n)` values; `step` has `n`.
+/// `ys` has at least [`Arrowhead::scratch_len`] values; `step` has `n`.
 pub(crate) fn arrowhead_solve(
     eq: &NormalEquations,
     layout: &Arrowhead,
@@ -115,14 +123,15 @@ struct Damped<'a> {
 }
 
 impl Damped<'_> {
-    /// Entry `(i, j)`, `j <= i`, of the damped matrix.
-    fn at(&self, i: usize, j: usize) -> f64 {
-        let a = self.eq.jtj[i * self.n + j];
-        if i == j {
-            a + self.lambda * a.max(self.floor)
-        } else {
-            a
-        }
+    /// Entry `(i, j)`, `j < i`, of the damped matrix (off the diagonal: undamped).
+    fn below(&self, i: usize, j: usize) -> f64 {
+        self.eq.jtj[i * self.n + j]
+    }
+
+    /// Diagonal entry `(i, i)` of the damped matrix.
+    fn diagonal(&self, i: usize) -> f64 {
+        let a = self.eq.jtj[i * self.n + i];
+        a + self.lambda * a.max(self.floor)
     }
 
     /// Entry `i` of the right-hand side `−Jᵀr`.
@@ -160,9 +169,10 @@ fn solve_padded<const G: usize>(
     let mut rhs = [0.0; G];
     for r in 0..g {
         rhs[r] = system.rhs(w + r);
-        for c in 0..=r {
-            s[r][c] = system.at(w + r, w + c);
+        for c in 0..r {
+            s[r][c] = system.below(w + r, w + c);
         }
+        s[r][r] = system.diagonal(w + r);
     }
     for r in g..G {
         s[r][r] = 1.0;
@@ -203,10 +213,10 @@ impl<const G: usize> BlockFactor<G> {
         let l = &mut self.l;
         for i in 0..len {
             for j in 0..i {
-                let v = dot_from(system.at(start + i, start + j), &l[i][..j], &l[j][..j]);
+                let v = dot_from(system.below(start + i, start + j), &l[i][..j], &l[j][..j]);
                 l[i][j] = v / l[j][j];
             }
-            let v = dot_from(system.at(start + i, start + i), &l[i][..i], &l[i][..i]);
+            let v = dot_from(system.diagonal(start + i), &l[i][..i], &l[i][..i]);
             if !(v > 0.0 && v.is_finite()) {
                 return false;
             }
@@ -222,7 +232,7 @@ impl<const G: usize> BlockFactor<G> {
         for i in 0..len {
             let mut row = [0.0; G];
             for (r, v) in row[..g].iter_mut().enumerate() {
-                *v = system.at(w + r, start + i);
+                *v = system.below(w + r, start + i);
             }
             let mut v = system.rhs(start + i);
             for k in 0..i {
@@ -362,7 +372,7 @@ mod tests {
         for lambda in [1e-6, 1e-2, 10.0] {
             let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
             let mut factor = vec![0.0; n * n];
-            let mut ys = vec![0.0; scratch_len(n)];
+            let mut ys = vec![0.0; blocks.scratch_len()];
             assert!(damped_solve(
                 &eq,
                 &layout.first,
