@@ -45,6 +45,15 @@ const OPEN_HAND_FRACTION: f64 = 0.35;
 /// Least equality and collision weight of a repair (the weights of the stage
 /// where the start verified, when larger).
 const REPAIR_PENALTY_FLOOR: f64 = 1.0;
+/// LM damping of a repair at its start and after each of its stages. A repair
+/// starts at a verified configuration, near a solution, where lighter damping
+/// than a start from afar needs (`lambda_initial`, 0.3) suits it. Thumb-index
+/// pinches with avoidance (`benchmarks/collisions.py`, and 64 other pinches
+/// per object), collision-free counts of marker, mug and sponge and the
+/// sponge's median time: with 0.3, 31, 17, 26 of 32 at 2.5 and 3.5 ms (two
+/// runs), and 61, 31, 52 of 64 at 2.3 and 1.4 ms; with 0.01, 31, 17, 27 at
+/// 1.3 and 1.4 ms, and 60, 30, 54 at 1.5 and 1.1 ms.
+const REPAIR_LAMBDA: f64 = 0.01;
 /// Rounding allowed when a later start's smallest margin is compared with the
 /// first verified answer's (normalised).
 const MARGIN_SLACK: f64 = 1e-12;
@@ -498,7 +507,7 @@ fn repair(
         collision: from.penalty.max(REPAIR_PENALTY_FLOOR),
         variable_bounds: true,
     };
-    let mut lambda = options.lambda_initial;
+    let mut lambda = REPAIR_LAMBDA;
     let mut used = 0;
     let mut accepted: Option<(Verification, Isometry3<f64>, CollisionReport)> = None;
     for stage in 0..REPAIR_STAGES {
@@ -534,7 +543,7 @@ fn repair(
             break;
         }
         weights.collision *= REPAIR_GROWTH;
-        lambda = lambda.max(options.lambda_initial);
+        lambda = lambda.max(REPAIR_LAMBDA);
     }
     let candidate = accepted.map(|(verification, wrist, report)| {
         let violation = verification.violation(options);
