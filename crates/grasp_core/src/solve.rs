@@ -74,7 +74,8 @@ const REPAIR_GROWTH: f64 = 10.0;
 /// (`benchmarks/collisions.py`), with 40, 10 and 5 here the collision-free
 /// counts on the marker, mug and sponge stayed 31, 20 and 27, and the mug's
 /// mean time went from 43 to 32 and 35 ms; on 64 other pinches per object, at
-/// 10 against 40: counts equal, mug median 61 to 49 ms.
+/// 10 against 40: counts equal, mug median 61 to 49 ms (measured with the
+/// earlier LM defaults, `lambda_initial` 1e-3 and `sharpness_initial` 20).
 const LATER_REPAIR_STAGE_ITERATIONS: usize = 10;
 /// Repairs per solve; once spent, the solve returns the least colliding
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
@@ -580,7 +581,8 @@ impl StartKind {
     /// and cut the median time from 0.6 to 0.4 ms (marker) and from 1.6 to
     /// 1.0 ms (sponge), mug 23 to 22 ms; on 64 other pinches per object the
     /// counts were again equal, the medians 0.4 to 0.3 ms (marker), 1.1 ms
-    /// both (sponge) and 57 to 59 ms (mug).
+    /// both (sponge) and 57 to 59 ms (mug); measured with the earlier LM
+    /// defaults, `lambda_initial` 1e-3 and `sharpness_initial` 20.
     fn of(start: usize, open_first: bool) -> Self {
         match (start, open_first) {
             (0, false) | (1, true) => Self::Given,
