@@ -5,6 +5,9 @@
 //! mug scan when `../shared` is present, else a sphere of the same triangle
 //! count. `cargo bench -p grasp_core --bench collision`.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -13,7 +16,7 @@ use grasp_core::collision::{
     check_collisions, read_mesh_file, CollisionScene, CollisionSettings, HandCollision, ObjectMesh,
     Obstacle,
 };
-use grasp_core::{solve, GraspProblem, GraspType, Hand, Initial, SolveOptions};
+use grasp_core::{solve, Hand, Initial, SolveOptions};
 use nalgebra::{Isometry3, Vector3};
 
 /// A UV sphere of radius `r` (m) with `2 · n · (n − 1)` triangles, outward winding.
@@ -68,26 +71,6 @@ fn object() -> ObjectMesh {
     ObjectMesh::new("sphere", &v, &t).expect("the sphere builds")
 }
 
-/// A thumb-index pinch across the object: the extreme vertices along x with
-/// normals ±x (object frame = world).
-fn pinch(hand: &Hand, mesh: &ObjectMesh) -> GraspProblem {
-    let v = mesh.trimesh().vertices();
-    let (lo, hi) = v.iter().fold((v[0], v[0]), |(lo, hi), p| {
-        (
-            if p.x < lo.x { *p } else { lo },
-            if p.x > hi.x { *p } else { hi },
-        )
-    });
-    GraspProblem::new(
-        hand,
-        &[[hi.x, hi.y, hi.z], [lo.x, lo.y, lo.z]],
-        &[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
-        &["thumb", "index"],
-        &[GraspType::Pinch, GraspType::Pinch],
-    )
-    .expect("valid pinch")
-}
-
 fn collisions(c: &mut Criterion) {
     let hand = Hand::dlr_hand2();
     let model = Arc::new(HandCollision::new(&hand).expect("collision model"));
@@ -106,8 +89,8 @@ fn collisions(c: &mut Criterion) {
         )
     };
     let options = SolveOptions::default();
-    let plain = pinch(&hand, &mesh).with_collision_scene(scene(false));
-    let avoid = pinch(&hand, &mesh).with_collision_scene(scene(true));
+    let plain = common::pinch_across(&hand, &mesh).with_collision_scene(scene(false));
+    let avoid = common::pinch_across(&hand, &mesh).with_collision_scene(scene(true));
     let solved_plain = solve(&hand, &plain, &options, &Initial::default(), 0).expect("solve");
     let solved_avoid = solve(&hand, &avoid, &options, &Initial::default(), 0).expect("solve");
     for (label, sol) in [

@@ -10,6 +10,9 @@
 //!
 //! Needs the shared assets (`PINCHGRASP_SHARED`, default `../shared`).
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -17,9 +20,9 @@ use grasp_core::collision::{
     check_collisions, read_mesh_file, CollisionReport, CollisionScene, CollisionSettings,
     HandCollision, ObjectMesh, Obstacle,
 };
-use grasp_core::{solve, GraspProblem, GraspType, Hand, Initial, SolveOptions};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use rand::{RngExt, SeedableRng};
+use grasp_core::{solve, Hand, Initial, SolveOptions};
+use nalgebra::{Isometry3, Vector3};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 fn mesh(name: &str) -> ObjectMesh {
@@ -39,25 +42,6 @@ fn mesh(name: &str) -> ObjectMesh {
         std::process::exit(2)
     });
     ObjectMesh::new(name, &v, &t).expect("the mesh loads")
-}
-
-/// The bench's thumb-index pinch across the object.
-fn pinch(hand: &Hand, mesh: &ObjectMesh) -> GraspProblem {
-    let v = mesh.trimesh().vertices();
-    let (lo, hi) = v.iter().fold((v[0], v[0]), |(lo, hi), p| {
-        (
-            if p.x < lo.x { *p } else { lo },
-            if p.x > hi.x { *p } else { hi },
-        )
-    });
-    GraspProblem::new(
-        hand,
-        &[[hi.x, hi.y, hi.z], [lo.x, lo.y, lo.z]],
-        &[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
-        &["thumb", "index"],
-        &[GraspType::Pinch, GraspType::Pinch],
-    )
-    .expect("valid pinch")
 }
 
 fn scene(
@@ -101,8 +85,10 @@ fn main() {
     let model = Arc::new(HandCollision::new(&hand).expect("collision model"));
     let mug = Arc::new(mesh("025_mug"));
     let options = SolveOptions::default();
-    let plain = pinch(&hand, &mug).with_collision_scene(scene(&hand, &model, &mug, false));
-    let avoid = pinch(&hand, &mug).with_collision_scene(scene(&hand, &model, &mug, true));
+    let plain =
+        common::pinch_across(&hand, &mug).with_collision_scene(scene(&hand, &model, &mug, false));
+    let avoid =
+        common::pinch_across(&hand, &mug).with_collision_scene(scene(&hand, &model, &mug, true));
     let answers = [
         solve(&hand, &plain, &options, &Initial::default(), 0).expect("solve"),
         solve(&hand, &avoid, &options, &Initial::default(), 0).expect("solve"),
@@ -140,25 +126,7 @@ fn main() {
                 let bb = object.trimesh().local_aabb();
                 let centre = Vector3::new(bb.center().x, bb.center().y, bb.center().z);
                 for i in 0..400 {
-                    let q: Vec<f64> = hand
-                        .dofs()
-                        .iter()
-                        .map(|d| rng.random_range(d.lower..=d.upper))
-                        .collect();
-                    let axis = Vector3::new(
-                        rng.random_range(-1.0..1.0),
-                        rng.random_range(-1.0..1.0),
-                        rng.random_range(-1.0..1.0),
-                    );
-                    let offset = Vector3::new(
-                        rng.random_range(-0.12..0.12),
-                        rng.random_range(-0.12..0.12),
-                        rng.random_range(-0.12..0.12),
-                    );
-                    let x_wh = Isometry3::from_parts(
-                        Translation3::from(centre + offset),
-                        UnitQuaternion::from_scaled_axis(axis * 3.0),
-                    );
+                    let (q, x_wh) = common::random_placement(&mut rng, &hand, &centre);
                     let report =
                         check_collisions(&hand, &sc, &x_wh, &q, plain.contacts()).expect("check");
                     println!("{name} {i} {}", line(&report));

@@ -446,25 +446,7 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
         let bb = mesh.trimesh().local_aabb();
         let centre = (x_wo * Point3::new(bb.center().x, bb.center().y, bb.center().z)).coords;
         for _ in 0..60 {
-            let q: Vec<f64> = hand
-                .dofs()
-                .iter()
-                .map(|d| rng.random_range(d.lower..=d.upper))
-                .collect();
-            let axis = Vector3::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            );
-            let offset = Vector3::new(
-                rng.random_range(-0.12..0.12),
-                rng.random_range(-0.12..0.12),
-                rng.random_range(-0.12..0.12),
-            );
-            let x_wh = Isometry3::from_parts(
-                Translation3::from(centre + offset),
-                UnitQuaternion::from_scaled_axis(axis * 3.0),
-            );
+            let (q, x_wh) = common::random_placement(&mut rng, &hand, &centre);
             let report = check_collisions(&hand, &scene, &x_wh, &q, &[]).unwrap();
             let poses = hand.link_poses(&q).unwrap();
             for shape in model.shapes() {

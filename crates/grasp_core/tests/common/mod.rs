@@ -1,13 +1,16 @@
-//! Shared helpers of the integration tests.
+//! Shared helpers of the integration tests (also included by the collision
+//! bench and the `check_cost` example, through `#[path]`).
 #![allow(dead_code, unreachable_pub, clippy::unwrap_used)]
 
 use std::path::PathBuf;
 
+use grasp_core::collision::ObjectMesh;
 use grasp_core::generate::GeneratedProblem;
 use grasp_core::{
     solve, ContactReport, GraspProblem, GraspType, Hand, Initial, Solution, SolveOptions,
 };
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rand::{Rng, RngExt};
 
 /// The project's shared assets: `$PINCHGRASP_SHARED` or `<repo>/../shared`.
 pub fn shared_dir() -> Option<PathBuf> {
@@ -107,4 +110,54 @@ pub fn solve_default(hand: &Hand, problem: &GraspProblem, seed: u64) -> Solution
         seed,
     )
     .unwrap()
+}
+
+/// The collision bench's thumb-index pinch across `mesh`: its extreme vertices
+/// along x, with normals ±x (object frame = world).
+pub fn pinch_across(hand: &Hand, mesh: &ObjectMesh) -> GraspProblem {
+    let v = mesh.trimesh().vertices();
+    let (lo, hi) = v.iter().fold((v[0], v[0]), |(lo, hi), p| {
+        (
+            if p.x < lo.x { *p } else { lo },
+            if p.x > hi.x { *p } else { hi },
+        )
+    });
+    GraspProblem::new(
+        hand,
+        &[[hi.x, hi.y, hi.z], [lo.x, lo.y, lo.z]],
+        &[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
+        &["thumb", "index"],
+        &[GraspType::Pinch, GraspType::Pinch],
+    )
+    .expect("valid pinch")
+}
+
+/// A random hand placement near `centre` (world, m): DOF values anywhere in
+/// their limits, and a wrist pose `X_WH` within 12 cm of `centre` per axis,
+/// turned about a random axis by up to 3√3 rad.
+pub fn random_placement(
+    rng: &mut impl Rng,
+    hand: &Hand,
+    centre: &Vector3<f64>,
+) -> (Vec<f64>, Isometry3<f64>) {
+    let q: Vec<f64> = hand
+        .dofs()
+        .iter()
+        .map(|d| rng.random_range(d.lower..=d.upper))
+        .collect();
+    let axis = Vector3::new(
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+    );
+    let offset = Vector3::new(
+        rng.random_range(-0.12..0.12),
+        rng.random_range(-0.12..0.12),
+        rng.random_range(-0.12..0.12),
+    );
+    let x_wh = Isometry3::from_parts(
+        Translation3::from(centre + offset),
+        UnitQuaternion::from_scaled_axis(axis * 3.0),
+    );
+    (q, x_wh)
 }
