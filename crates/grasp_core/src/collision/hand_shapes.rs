@@ -26,7 +26,7 @@ use parry3d_f64::query::gjk::VoronoiSimplex;
 use parry3d_f64::query::point::local_point_projection_on_support_map;
 use parry3d_f64::query::PointProjection;
 use parry3d_f64::shape::{
-    Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape, SupportMap,
+    Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, Shape, SharedShape, SupportMap,
 };
 
 use super::convert::{from_vector, to_vector};
@@ -106,14 +106,23 @@ pub struct LinkShape {
     pub(crate) hull_support: Option<HullSupport>,
 }
 
+/// The hill-climbing support map `hull` when given, else `shape`'s own
+/// (`None` for a shape without one).
+pub(crate) fn support_of<'a>(
+    hull: Option<&'a HullSupport>,
+    shape: &'a dyn Shape,
+) -> Option<&'a dyn SupportMap> {
+    match hull {
+        Some(h) => Some(h),
+        None => shape.as_support_map(),
+    }
+}
+
 impl LinkShape {
     /// The support map of the parry shape (shape frame), the fast one for a
     /// large hull; `None` for a shape without one.
     pub(crate) fn support_map(&self) -> Option<&dyn SupportMap> {
-        match &self.hull_support {
-            Some(h) => Some(h),
-            None => self.shape.as_support_map(),
-        }
+        support_of(self.hull_support.as_ref(), &*self.shape)
     }
 
     /// The projection of the point `p` (shape frame, m) on the shape's

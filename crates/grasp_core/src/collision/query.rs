@@ -20,7 +20,7 @@ use parry3d_f64::query::{contact, Contact, PointQuery};
 use parry3d_f64::shape::{Cuboid, Cylinder, Shape, SupportMap};
 
 use super::convert::{from_vector, to_pose, to_vector};
-use super::hand_shapes::{HandCollision, LinkShape};
+use super::hand_shapes::{support_of, HandCollision, LinkShape};
 use super::hull_support::HullSupport;
 use super::object::ObjectMesh;
 
@@ -354,17 +354,6 @@ fn shape_contact(
             Some(c)
         }
         _ => contact(pose_a, a, pose_b, b, 0.0).ok().flatten(),
-    }
-}
-
-/// The hill-climbing support map `hull` when given, else the shape's own.
-fn support_of<'a>(
-    hull: Option<&'a HullSupport>,
-    shape: &'a dyn Shape,
-) -> Option<&'a dyn SupportMap> {
-    match hull {
-        Some(h) => Some(h),
-        None => shape.as_support_map(),
     }
 }
 
