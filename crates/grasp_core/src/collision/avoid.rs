@@ -127,27 +127,38 @@ impl AvoidanceLayout {
             }
             link_joints[link] = joints;
         }
+        // The scene's pairs in both orders, by first then second link.
+        let mut ordered: Vec<(usize, usize)> = if scene.settings.self_collision {
+            scene
+                .link_pairs
+                .iter()
+                .flat_map(|&(a, b)| [(a, b), (b, a)])
+                .collect()
+        } else {
+            Vec::new()
+        };
+        ordered.sort_unstable();
         let mut self_pairs = Vec::new();
-        let model = &scene.model;
-        for a in (0..n_links).filter(|_| scene.settings.self_collision) {
-            for b in 0..n_links {
-                if a == b
-                    || model.is_disabled(a, b)
-                    || model.link_shapes(a).is_empty()
-                    || model.link_shapes(b).is_empty()
-                {
-                    continue;
-                }
-                let joints: Vec<usize> = link_joints[a]
+        // Buffers reused across the pairs (a hand has hundreds).
+        let (mut joints, mut vars, mut cols) = (Vec::new(), Vec::new(), Vec::new());
+        for (a, b) in ordered {
+            joints.clear();
+            joints.extend(
+                link_joints[a]
                     .iter()
                     .copied()
-                    .filter(|j| !link_joints[b].contains(j))
-                    .collect();
-                let vars = free_vars(hand, &joints, dof_var, frozen);
-                let cols: Vec<usize> = vars.iter().map(|&(_, v)| v).collect();
-                if in_envelope(&cols, first) && !vars.is_empty() {
-                    self_pairs.push(SelfPair { a, b, joints, vars });
-                }
+                    .filter(|j| !link_joints[b].contains(j)),
+            );
+            free_vars_into(hand, &joints, dof_var, frozen, &mut vars);
+            cols.clear();
+            cols.extend(vars.iter().map(|&(_, v)| v));
+            if !vars.is_empty() && in_envelope(&cols, first) {
+                self_pairs.push(SelfPair {
+                    a,
+                    b,
+                    joints: joints.clone(),
+                    vars: vars.clone(),
+                });
             }
         }
         Self {
@@ -166,15 +177,29 @@ fn free_vars(
     dof_var: &[usize],
     frozen: &[bool],
 ) -> Vec<(usize, usize)> {
-    let mut vars: Vec<(usize, usize)> = joints
-        .iter()
-        .filter_map(|&j| hand.joints()[j].coupling.map(|c| c.dof))
-        .filter(|&d| !frozen[d])
-        .map(|d| (d, dof_var[d]))
-        .collect();
+    let mut vars = Vec::new();
+    free_vars_into(hand, joints, dof_var, frozen, &mut vars);
+    vars
+}
+
+/// [`free_vars`] into `vars` (cleared first).
+fn free_vars_into(
+    hand: &Hand,
+    joints: &[usize],
+    dof_var: &[usize],
+    frozen: &[bool],
+    vars: &mut Vec<(usize, usize)>,
+) {
+    vars.clear();
+    vars.extend(
+        joints
+            .iter()
+            .filter_map(|&j| hand.joints()[j].coupling.map(|c| c.dof))
+            .filter(|&d| !frozen[d])
+            .map(|d| (d, dof_var[d])),
+    );
     vars.sort_unstable_by_key(|&(_, v)| v);
     vars.dedup();
-    vars
 }
 
 /// True when a row over the ascending columns `cols` stays inside the normal
