@@ -64,19 +64,19 @@ const RESTART_STREAM: u64 = 0x5245_5354_4152_5453;
 /// Range of that weight drawn for restarts, for diversity.
 const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 
-/// Stages of collision repair after a verified but colliding start, and the
-/// growth of the collision weight between them.
-const REPAIR_STAGES: usize = 2;
-const REPAIR_GROWTH: f64 = 10.0;
-/// Iterations of a repair stage after the first (the first has
-/// `stage_iterations`): a later stage mostly fails, and a failing stage runs
-/// to its end. On 32 thumb-index pinches per YCB object
-/// (`benchmarks/collisions.py`), with 40, 10 and 5 here the collision-free
-/// counts on the marker, mug and sponge stayed 31, 20 and 27, and the mug's
-/// mean time went from 43 to 32 and 35 ms; on 64 other pinches per object, at
-/// 10 against 40: counts equal, mug median 61 to 49 ms (measured with the
-/// earlier LM defaults, `lambda_initial` 1e-3 and `sharpness_initial` 20).
-const LATER_REPAIR_STAGE_ITERATIONS: usize = 10;
+/// LM iterations of a repair (at most `stage_iterations`), in one stage: a
+/// repair that finds no collision-free configuration this soon rarely finds
+/// one later. On 32 thumb-index pinches per YCB object
+/// (`benchmarks/collisions.py`), every successful repair succeeded within 10
+/// (marker), 13 (mug) and 30 (sponge) iterations, and none in the second
+/// stage of 10 that a 10-fold collision weight used to add; with one stage of
+/// 20, 25 or 30 iterations instead of 40 + 10 the collision-free counts stayed
+/// 31, 17, 27 (at 20, the mug's mean instructions per solve fell from 303 M to
+/// 161 M, the sponge's from 63 M to 38 M). On 64 other
+/// pinches per object (seed 7), one stage of 25 kept the marker at 60 and the
+/// mug at 30, the sponge fell from 54 to 53 (53 at 20 and 30 too), and the
+/// mug's median time fell from 63 to 31 ms.
+const REPAIR_ITERATIONS: usize = 25;
 /// Repairs per solve; once spent, the solve returns the least colliding
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
 /// this bounds the cost of problems that have no collision-free answer).
@@ -490,9 +490,9 @@ fn collision_depth(
     depth
 }
 
-/// Stages with the avoidance rows on, from a verified but colliding `x`, with
-/// the collision weight growing tenfold per stage; the first configuration that
-/// verifies and is collision-free ends it.
+/// LM with the avoidance rows on, from a verified but colliding `x`, for at
+/// most [`REPAIR_ITERATIONS`]; the first configuration that verifies and is
+/// collision-free ends it.
 fn repair(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,
@@ -501,7 +501,7 @@ fn repair(
     scene: &CollisionScene,
 ) -> (Option<Candidate>, usize) {
     let options = ctx.options;
-    let mut weights = Weights {
+    let weights = Weights {
         equality: from.penalty.max(REPAIR_PENALTY_FLOOR),
         sharpness: from.sharpness.max(options.sharpness_initial),
         objective: Objective::default(),
@@ -509,43 +509,23 @@ fn repair(
         variable_bounds: true,
     };
     let mut lambda = REPAIR_LAMBDA;
-    let mut used = 0;
     let mut accepted: Option<(Verification, Isometry3<f64>, CollisionReport)> = None;
-    for stage in 0..REPAIR_STAGES {
-        ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
-        let mut check = |s: &State| {
-            let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
-            if !v.feasible() {
-                return false;
-            }
-            match check_collisions(ctx.hand, scene, &s.wrist, &v.dofs, &ctx.problem.contacts) {
-                Ok(report) if report.collision_free() => {
-                    accepted = Some((v, s.wrist, report));
-                    true
-                }
-                _ => false,
-            }
-        };
-        let (end, iters) = run_stage(
-            ctx,
-            ws,
-            x,
-            weights,
-            &mut lambda,
-            if stage == 0 {
-                options.stage_iterations
-            } else {
-                options.stage_iterations.min(LATER_REPAIR_STAGE_ITERATIONS)
-            },
-            &mut check,
-        );
-        used += iters;
-        if end == StageEnd::Accepted {
-            break;
+    ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
+    let mut check = |s: &State| {
+        let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
+        if !v.feasible() {
+            return false;
         }
-        weights.collision *= REPAIR_GROWTH;
-        lambda = lambda.max(REPAIR_LAMBDA);
-    }
+        match check_collisions(ctx.hand, scene, &s.wrist, &v.dofs, &ctx.problem.contacts) {
+            Ok(report) if report.collision_free() => {
+                accepted = Some((v, s.wrist, report));
+                true
+            }
+            _ => false,
+        }
+    };
+    let budget = options.stage_iterations.min(REPAIR_ITERATIONS);
+    let (_, used) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut check);
     let candidate = accepted.map(|(verification, wrist, report)| {
         let violation = verification.violation(options);
         Candidate {
