@@ -88,7 +88,11 @@ const MAX_REPAIRS: usize = 10;
 /// with 4, 6, 8 and 12 mm here, 17, 19, 19 and 19 of the 32 pinches ended
 /// collision-free, at a median of 87, 67, 51 and 50 ms.
 const SHALLOW_DEPTH: f64 = 8e-3;
-/// Deep colliding starts that wait before the shallowest is repaired.
+/// Deep colliding starts that wait before the shallowest is repaired. On the
+/// 32 sponge pinches (instructions per avoiding solve, callgrind; all kept 27
+/// collision-free), 1, 2, 3, 4 and 6 here gave medians of 7.0, 7.6, 7.1, 7.8
+/// and 8.2 M and means of 55, 51, 51, 50 and 44 M: fewer waiting start
+/// repairs sooner but spend more on sets whose first starts are hopeless.
 const DEFERRED_REPAIRS: usize = 6;
 
 /// Largest number of unknowns (wrist, DOF, slides) of one solve: its dense
