@@ -127,6 +127,8 @@ pub struct Finger {
     pub(crate) steps: Vec<ChainStep>,
     /// Fixed transform from the last movable joint's child to the distal link.
     pub(crate) tail: Isometry3<f64>,
+    /// `tail`'s rotation is exactly the identity (see [`ChainStep::shift_only`]).
+    pub(crate) tail_shift_only: bool,
 }
 
 /// One movable joint of a finger chain, for fast forward kinematics.
@@ -134,10 +136,19 @@ pub struct Finger {
 pub(crate) struct ChainStep {
     /// From the previous movable joint's child frame (or the root) to this joint's frame.
     pub(crate) origin: Isometry3<f64>,
+    /// `origin`'s rotation is exactly the identity quaternion `(0, 0, 0, 1)`:
+    /// composing it is a shift of the frame (decided once, at construction).
+    pub(crate) shift_only: bool,
     /// The joint index.
     pub(crate) joint: usize,
     /// Position of its DOF in the finger's DOF list.
     pub(crate) local: usize,
+    /// The joint's coupling to its DOF (a chain step is a movable joint).
+    pub(crate) coupling: Coupling,
+    /// The joint's type.
+    pub(crate) kind: JointKind,
+    /// The joint's unit axis, in its own frame.
+    pub(crate) axis: Unit<Vector3<f64>>,
 }
 
 impl Finger {

@@ -378,8 +378,12 @@ fn build_fingers(
                 let local = dofs.binary_search(&c.dof).unwrap_or(0);
                 steps.push(ChainStep {
                     origin: pending,
+                    shift_only: crate::kinematics::is_shift(&pending),
                     joint: j,
                     local,
+                    coupling: c,
+                    kind: joint.kind,
+                    axis: joint.axis,
                 });
                 pending = nalgebra::Isometry3::identity();
             }
@@ -392,6 +396,7 @@ fn build_fingers(
             geometry,
             steps,
             tail: pending,
+            tail_shift_only: crate::kinematics::is_shift(&pending),
         });
     }
     Ok(fingers)

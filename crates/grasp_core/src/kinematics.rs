@@ -51,6 +51,11 @@ pub(crate) struct FingerState {
 }
 
 /// Fills `out` for finger `finger` at wrist pose `X_WH` and DOF values `q` (rad or m).
+///
+/// The same products as [`distal_pose`] on the chain with its fixed joints
+/// folded into the steps' origins, read from the steps (no lookup of the
+/// joints), so the pose and columns are bit-identical to composing joint by joint
+/// through [`compose_fixed`] and [`move_joint`].
 pub(crate) fn finger_state(
     hand: &Hand,
     finger: &Finger,
@@ -61,34 +66,51 @@ pub(crate) fn finger_state(
     out.columns.clear();
     let mut pose = *x_wh;
     for step in &finger.steps {
-        let joint = &hand.joints[step.joint];
-        compose_fixed(&mut pose, &step.origin);
-        if let Some(c) = joint.coupling {
-            out.columns.push(JointColumn {
-                local: step.local,
-                multiplier: c.multiplier,
-                rotational: joint.is_rotational(),
-                axis_w: pose.rotation * joint.axis.into_inner(),
-                origin_w: pose.translation.vector,
-            });
-            move_joint(&mut pose, joint, c.multiplier * q[c.dof] + c.offset);
+        compose_origin(&mut pose, &step.origin, step.shift_only);
+        let c = step.coupling;
+        let rotational = matches!(step.kind, JointKind::Revolute | JointKind::Continuous);
+        out.columns.push(JointColumn {
+            local: step.local,
+            multiplier: c.multiplier,
+            rotational,
+            axis_w: pose.rotation * step.axis.into_inner(),
+            origin_w: pose.translation.vector,
+        });
+        let value = c.multiplier * q[c.dof] + c.offset;
+        if rotational {
+            pose.rotation *= UnitQuaternion::from_axis_angle(&step.axis, value);
+        } else {
+            move_joint(&mut pose, &hand.joints[step.joint], value);
         }
     }
-    compose_fixed(&mut pose, &finger.tail);
+    compose_origin(&mut pose, &finger.tail, finger.tail_shift_only);
     out.pose = pose;
+}
+
+/// True when `origin`'s rotation is exactly `(0, 0, 0, 1)` (i, j, k, w):
+/// [`compose_fixed`] then only shifts the frame. `UnitQuaternion`'s `==` also
+/// takes −q, so the coordinates are compared.
+pub(crate) fn is_shift(origin: &Isometry3<f64>) -> bool {
+    origin.rotation.quaternion().coords == Vector4::w()
+}
+
+/// [`compose_fixed`] with [`is_shift`] of `origin` known (`shift_only`).
+#[inline]
+fn compose_origin(pose: &mut Isometry3<f64>, origin: &Isometry3<f64>, shift_only: bool) {
+    if shift_only {
+        *pose *= origin.translation;
+    } else {
+        *pose *= origin;
+    }
 }
 
 /// `pose ← pose * origin` for a fixed transform (a joint origin). An origin
 /// without rotation (the common URDF `rpy="0 0 0"`) only shifts the frame:
 /// composing its identity rotation would change nothing but the sign of a
 /// quaternion component that is exactly −0.
+#[inline]
 fn compose_fixed(pose: &mut Isometry3<f64>, origin: &Isometry3<f64>) {
-    // Exactly (0, 0, 0, 1) (i, j, k, w): `UnitQuaternion`'s `==` also takes −q.
-    if origin.rotation.quaternion().coords == Vector4::w() {
-        *pose *= origin.translation;
-    } else {
-        *pose *= origin;
-    }
+    compose_origin(pose, origin, is_shift(origin));
 }
 
 /// `pose ← pose * M(value)`, the joint's motion (rad or m) applied in its own
@@ -96,6 +118,7 @@ fn compose_fixed(pose: &mut Isometry3<f64>, origin: &Isometry3<f64>) {
 /// fixed joint does not move: the full product would add the zero translation
 /// rotated (and compose the identity rotation), which changes nothing but the
 /// sign of a component that is exactly −0.
+#[inline]
 fn move_joint(pose: &mut Isometry3<f64>, joint: &Joint, value: f64) {
     match joint.kind {
         JointKind::Revolute | JointKind::Continuous => {
