@@ -31,8 +31,8 @@ pub(crate) fn rigid_fit(
     direction_weight: f64,
 ) -> Isometry3<f64> {
     let n = problem.contacts.len() as f64;
-    let mut hs = Vec::with_capacity(problem.contacts.len());
-    let mut ds = Vec::with_capacity(problem.contacts.len());
+    // Per contact: the hand-frame point `h_i` and direction `d_i` (one buffer).
+    let mut hd: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(problem.contacts.len());
     for contact in &problem.contacts {
         let finger = &hand.fingers[contact.finger];
         let pose = distal_pose(hand, finger, &Isometry3::identity(), q);
@@ -45,10 +45,9 @@ pub(crate) fn rigid_fit(
             GraspType::Pinch => pad,
             GraspType::Precision => (pad + finger.geometry.axis.into_inner()).normalize(),
         };
-        hs.push((pose * Point3::from(local)).coords);
-        ds.push(pose.rotation * dir);
+        hd.push(((pose * Point3::from(local)).coords, pose.rotation * dir));
     }
-    let h_mean = hs.iter().sum::<Vector3<f64>>() / n;
+    let h_mean = hd.iter().map(|(h, _)| h).sum::<Vector3<f64>>() / n;
     let c_mean = problem
         .contacts
         .iter()
@@ -57,7 +56,7 @@ pub(crate) fn rigid_fit(
         / n;
     let w = direction_weight * hand.scale * hand.scale;
     let mut h = Matrix3::zeros();
-    for ((hi, di), c) in hs.iter().zip(&ds).zip(&problem.contacts) {
+    for ((hi, di), c) in hd.iter().zip(&problem.contacts) {
         h += (hi - h_mean) * (c.target - c_mean).transpose();
         h -= w * di * c.normal.transpose();
     }

@@ -64,7 +64,7 @@ pub struct Criteria {
 }
 
 /// Normalised margins of every movable joint with finite limits, for DOF values `q`.
-fn margins(hand: &Hand, q: &[f64]) -> Vec<f64> {
+fn margins<'a>(hand: &'a Hand, q: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
     hand.joints()
         .iter()
         .filter(|j| j.coupling.is_some() && j.lower.is_finite() && j.upper.is_finite())
@@ -77,7 +77,6 @@ fn margins(hand: &Hand, q: &[f64]) -> Vec<f64> {
                 ((v - j.lower).min(j.upper - v) / range).clamp(0.0, 0.5)
             }
         })
-        .collect()
 }
 
 /// The criteria of a verified configuration: `wrist` is `X_WH`, `v` the verification
@@ -89,13 +88,15 @@ pub fn criteria(
     wrist: &nalgebra::Isometry3<f64>,
     v: &crate::verify::Verification,
 ) -> Criteria {
-    let m = margins(hand, &v.dofs);
-    let min_joint_margin = m.iter().copied().fold(0.5, f64::min);
-    let mean_joint_margin = if m.is_empty() {
-        0.5
-    } else {
-        m.iter().sum::<f64>() / m.len() as f64
-    };
+    // One pass, no buffer: the smallest margin folded from ½ and the sum, in joint order.
+    let (mut min_joint_margin, mut count) = (0.5, 0usize);
+    let sum: f64 = margins(hand, &v.dofs)
+        .inspect(|&m| {
+            min_joint_margin = f64::min(min_joint_margin, m);
+            count += 1;
+        })
+        .sum();
+    let mean_joint_margin = if count == 0 { 0.5 } else { sum / count as f64 };
     // Non-finite DOF values have no Jacobian: every force is then NaN.
     let finite = hand.check_dofs(&v.dofs).is_ok();
     let mut state = FingerState::default();

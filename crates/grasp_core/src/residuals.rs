@@ -117,7 +117,7 @@ const ZERO_GAP: usize = 8;
 /// than a call per row).
 fn zero_spans(first: &[usize]) -> Vec<std::ops::Range<usize>> {
     let n = first.len();
-    let mut spans: Vec<std::ops::Range<usize>> = Vec::new();
+    let mut spans: Vec<std::ops::Range<usize>> = Vec::with_capacity(n);
     for (i, &f) in first.iter().enumerate() {
         let row = i * n + f..i * n + i + 1;
         match spans.last_mut() {
@@ -179,7 +179,9 @@ impl Layout {
             .enumerate()
             .map(|(ci, c)| {
                 let finger = &hand.fingers[c.finger];
-                let mut vars: Vec<usize> = finger.dofs.iter().map(|&d| dof_var[d]).collect();
+                // Sized once: the DOF, the slide and the wrist.
+                let mut vars = Vec::with_capacity(finger.dofs.len() + 1 + WRIST_VARS);
+                vars.extend(finger.dofs.iter().map(|&d| dof_var[d]));
                 vars.extend(slide_var[ci]);
                 if wrist_free {
                     vars.extend(wrist_var..wrist_var + WRIST_VARS);
@@ -218,7 +220,7 @@ impl Layout {
             frozen[d] = true;
             frozen_value[d] = v;
         }
-        let mut joint_bounds = Vec::new();
+        let mut joint_bounds = Vec::with_capacity(hand.joints.len());
         for j in &hand.joints {
             let Some(c) = j.coupling else { continue };
             let finite = j.lower.is_finite() && j.upper.is_finite();

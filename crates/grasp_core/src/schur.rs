@@ -46,7 +46,7 @@ impl Arrowhead {
     /// with the global part starting at `global`, or `None` when some row before
     /// it reaches outside its block, or a block or the global part is too large.
     pub(crate) fn from_envelope(first: &[usize], global: usize) -> Option<Self> {
-        let mut blocks: Vec<(usize, usize)> = Vec::new();
+        let mut blocks: Vec<(usize, usize)> = Vec::with_capacity(global);
         for (i, &f) in first.iter().enumerate().take(global) {
             if f == i {
                 blocks.push((i, 1));
