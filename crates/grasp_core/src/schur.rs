@@ -184,13 +184,19 @@ fn solve_padded<const G: usize>(
     };
     let mut rest = &mut ys[..];
     for &(start, len) in &layout.blocks {
-        if !block.factor(system, start, len) {
-            return false;
-        }
-        block.eliminate(system, start, len, w, g);
-        block.update_schur(len, &mut s, &mut rhs);
         let (kept, tail) = rest.split_at_mut(block_storage::<G>(len));
-        block.store(len, kept);
+        if len == 1 {
+            if !eliminate_single(system, start, w, g, &mut s, &mut rhs, kept) {
+                return false;
+            }
+        } else {
+            if !block.factor(system, start, len) {
+                return false;
+            }
+            block.eliminate(system, start, len, w, g);
+            block.update_schur(len, &mut s, &mut rhs);
+            block.store(len, kept);
+        }
         rest = tail;
     }
     let Some(dg) = solve_global(&mut s, &rhs) else {
@@ -276,6 +282,59 @@ impl<const G: usize> BlockFactor<G> {
             dst.copy_from_slice(&src[..len]);
         }
     }
+}
+
+/// [`BlockFactor::factor`], [`BlockFactor::eliminate`],
+/// [`BlockFactor::update_schur`] and [`BlockFactor::store`] of the
+/// single-unknown block `start`, with the same operations in the same order
+/// (the most common block: a lone DOF, or a finger's only DOF), without the
+/// general loops; false when not positive definite. When the block's column of
+/// `C` is exactly `+0` (bitwise; a DOF that no residual touches) its row of `Y`
+/// is `+0 / l = +0`: the update `S −= 0 · 0` would leave `S` unchanged and is
+/// skipped, and only `rhs −= 0 · y` is kept (it turns a `−0` into `+0`).
+#[allow(clippy::too_many_arguments)]
+fn eliminate_single<const G: usize>(
+    system: &Damped<'_>,
+    start: usize,
+    w: usize,
+    g: usize,
+    s: &mut [[f64; G]; G],
+    rhs: &mut [f64; G],
+    kept: &mut [f64],
+) -> bool {
+    let d = system.diagonal(start);
+    if !(d > 0.0 && d.is_finite()) {
+        return false;
+    }
+    let l = d.sqrt();
+    let mut row = [0.0; G];
+    let mut coupled = false;
+    for (r, v) in row[..g].iter_mut().enumerate() {
+        *v = system.below(w + r, start);
+        coupled |= v.to_bits() != 0;
+    }
+    let y = system.rhs(start) / l;
+    if coupled {
+        for a in &mut row {
+            *a /= l;
+        }
+        for r in 0..G {
+            let yr = row[r];
+            rhs[r] -= yr * y;
+            for (sc, &yc) in s[r][..=r].iter_mut().zip(&row) {
+                *sc -= yr * yc;
+            }
+        }
+    } else {
+        for v in rhs.iter_mut() {
+            *v -= 0.0 * y;
+        }
+    }
+    // The layout of `store`: Y (1 × G), y, L (1 × 1).
+    kept[..G].copy_from_slice(&row);
+    kept[G] = y;
+    kept[G + 1] = l;
+    true
 }
 
 /// `a − Σ_k x_k y_k`, subtracting in order of `k`.
