@@ -427,10 +427,12 @@ fn finish(
 ) -> Solution {
     let feasible = c.verification.feasible();
     let criteria = criteria(hand, problem, &c.wrist, &c.verification);
-    let joints = hand
-        .movable_joints()
-        .map(|j| hand.joint_value(j, &c.verification.dofs))
-        .collect();
+    // Sized once (the filtered iterator's length is not known up front).
+    let mut joints = Vec::with_capacity(hand.joints.len());
+    joints.extend(
+        hand.movable_joints()
+            .map(|j| hand.joint_value(j, &c.verification.dofs)),
+    );
     let collisions = match c.collisions {
         Some(report) => Some(report),
         None => problem.collision.as_deref().and_then(|scene| {
