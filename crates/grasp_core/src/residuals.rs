@@ -381,9 +381,11 @@ impl NormalEquations {
 #[derive(Debug)]
 pub(crate) struct Evaluator {
     state: FingerState,
-    point_cols: Vec<Vector3<f64>>,
-    dir_cols: Vec<Vector3<f64>>,
-    pad_cols: Vec<Vector3<f64>>,
+    /// A contact's point, axis and pad Jacobian columns (world frame), one
+    /// buffer of three parts of `max_dofs` each.
+    cols: Vec<Vector3<f64>>,
+    /// The most DOF of a finger (the length of each part of `cols`).
+    max_dofs: usize,
     rows: Vec<f64>,
     /// Per contact, its part of the last evaluation.
     contacts: Vec<ContactPoint>,
@@ -443,9 +445,8 @@ impl Evaluator {
         let max_cols = WRIST_VARS + max_dofs + 1;
         Self {
             state: FingerState::default(),
-            point_cols: vec![Vector3::zeros(); max_dofs],
-            dir_cols: vec![Vector3::zeros(); max_dofs],
-            pad_cols: vec![Vector3::zeros(); max_dofs],
+            cols: vec![Vector3::zeros(); 3 * max_dofs],
+            max_dofs,
             rows: vec![0.0; MAX_CONTACT_ROWS * max_cols],
             contacts: Vec::new(),
             bounds: Vec::with_capacity(2 * hand.joints.len()),
@@ -702,8 +703,10 @@ impl Evaluator {
                 .for_each(|v| *v = 0.0);
             let nrm = contact.normal.into_inner();
             let (p, axis) = (at.p, at.axis);
-            at.state.direction_columns(&axis, &mut self.dir_cols[..nd]);
-            at.state.point_columns(&p, &mut self.point_cols[..nd]);
+            let (point_cols, rest) = self.cols.split_at_mut(self.max_dofs);
+            let (dir_cols, pad_cols) = rest.split_at_mut(self.max_dofs);
+            at.state.direction_columns(&axis, &mut dir_cols[..nd]);
+            at.state.point_columns(&p, &mut point_cols[..nd]);
             // Position rows 0..3.
             for k in 0..3 {
                 let row = &mut self.rows[k * m..(k + 1) * m];
@@ -714,7 +717,7 @@ impl Evaluator {
                     }
                 }
                 for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                    row[slot] = sw_pos * self.point_cols[d][k];
+                    row[slot] = sw_pos * point_cols[d][k];
                 }
                 if let Some(s) = cc.slide_slot {
                     row[s] = sw_pos * axis[k];
@@ -731,10 +734,10 @@ impl Evaluator {
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = sw_ori * self.dir_cols[d].dot(&nrm);
+                        row[slot] = sw_ori * dir_cols[d].dot(&nrm);
                     }
                     let pad = at.pad;
-                    at.state.direction_columns(&pad, &mut self.pad_cols[..nd]);
+                    at.state.direction_columns(&pad, &mut pad_cols[..nd]);
                     let b_cross_n = pad.cross(&nrm);
                     let row = &mut self.rows[4 * m..5 * m];
                     if let Some(w) = cc.wrist_slot {
@@ -743,7 +746,7 @@ impl Evaluator {
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = dr * self.pad_cols[d].dot(&nrm);
+                        row[slot] = dr * pad_cols[d].dot(&nrm);
                     }
                 }
                 GraspType::Precision => {
@@ -754,7 +757,7 @@ impl Evaluator {
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = dr * self.dir_cols[d].dot(&nrm);
+                        row[slot] = dr * dir_cols[d].dot(&nrm);
                     }
                 }
             }
