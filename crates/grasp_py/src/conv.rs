@@ -67,6 +67,15 @@ pub(crate) fn shape_str(shape: &[usize]) -> String {
 /// # Errors
 /// `ShapeError` naming `what` and the shape received.
 pub(crate) fn rows3(obj: &Bound<'_, PyAny>, what: &str) -> Result<Vec<[f64; 3]>, PyGraspError> {
+    // Fast path of `read_array` for a C-contiguous float64 `(n, 3)` ndarray:
+    // its shape is checked in place, not copied.
+    if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+        if array.is_c_contiguous() && matches!(array.shape(), [_, 3]) {
+            if let Ok(values) = array.to_vec() {
+                return Ok(values.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect());
+            }
+        }
+    }
     let (shape, values) = read_array(obj, what, "(n, 3)")?;
     if shape.len() != 2 || shape[1] != 3 {
         return Err(shape_error(what, "(n, 3)", shape_str(&shape)));

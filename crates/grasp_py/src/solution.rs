@@ -177,14 +177,14 @@ impl PySolution {
         s: grasp_core::Solution,
         obstacle_names: &[String],
     ) -> Self {
-        let finger_names = hand.finger_names();
         let contacts = s
             .contacts
             .iter()
             .map(|c| PyContactReport {
-                finger: finger_names
+                finger: hand
+                    .fingers()
                     .get(c.finger)
-                    .map_or_else(String::new, |n| (*n).to_owned()),
+                    .map_or_else(String::new, |f| f.spec.name.clone()),
                 grasp: c.grasp.as_str(),
                 position_error: c.position_error,
                 axis_dot: c.axis_dot,
