@@ -173,6 +173,30 @@ pub struct Hand {
     pub(crate) urdf_path: Option<PathBuf>,
     /// A characteristic size: the mean distance from the root to the fingertips at mid range (m).
     pub(crate) scale: f64,
+    /// This hand's identity for the per-thread reuse of solve buffers ([`crate::pool`]).
+    pub(crate) id: HandId,
+}
+
+/// The identity of a constructed hand: what is derived from a hand alone (a
+/// solve's layout) may be reused for any hand of the same identity. A clone
+/// keeps it (a clone is equal in every field), a new construction draws a new
+/// one; it takes no part in `==` (two hands built alike are equal).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct HandId(pub(crate) u64);
+
+impl HandId {
+    /// A value no other construction has drawn (in this process).
+    pub(crate) fn new() -> Self {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        Self(NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
+impl PartialEq for HandId {
+    /// Always true: equality of hands is that of their contents.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl Hand {

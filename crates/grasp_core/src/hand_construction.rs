@@ -239,6 +239,7 @@ fn build(robot: &UrdfRobot, urdf_text: String, specs: Vec<FingerSpec>) -> Result
         urdf_text,
         urdf_path: None,
         scale: 0.0,
+        id: crate::hand::HandId::new(),
     };
     hand.fingers = build_fingers(&hand, &link_index, specs)?;
     hand.scale = characteristic_scale(&hand);

@@ -35,6 +35,7 @@ mod lm;
 pub mod objectives;
 pub mod options;
 pub mod penalty;
+mod pool;
 pub mod problem;
 pub mod reach;
 mod refine;

@@ -61,6 +61,23 @@ impl LmWorkspace {
             evaluator: Evaluator::new(hand),
         }
     }
+
+    /// [`LmWorkspace::new`], in the buffers of `spare` when given: a workspace
+    /// made by `new` for the same hand and an identical layout (see
+    /// [`crate::pool`]), reset to the very values `new` would give.
+    pub(crate) fn renew(spare: Option<Self>, hand: &Hand, layout: &Layout, state: &State) -> Self {
+        let Some(mut ws) = spare else {
+            return Self::new(hand, layout, state);
+        };
+        ws.current.reset();
+        ws.candidate.reset();
+        ws.factor.fill(0.0);
+        ws.step.fill(0.0);
+        ws.ys.fill(0.0);
+        ws.trial.copy_from(state);
+        ws.evaluator.reset();
+        ws
+    }
 }
 
 /// The fixed context of a solve.

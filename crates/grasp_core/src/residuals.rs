@@ -270,6 +270,25 @@ impl Layout {
 }
 
 impl Layout {
+    /// A layout of no unknowns (allocates nothing): a placeholder.
+    pub(crate) fn empty() -> Self {
+        Self {
+            n_vars: 0,
+            wrist_free: true,
+            dof_var: Vec::new(),
+            wrist_var: 0,
+            slide_var: Vec::new(),
+            contact_cols: Vec::new(),
+            first: Vec::new(),
+            zero_spans: Vec::new(),
+            blocks: None,
+            frozen: Vec::new(),
+            frozen_value: Vec::new(),
+            joint_bounds: Vec::new(),
+            avoidance: None,
+        }
+    }
+
     /// The box `[lower, upper]` of every unknown, in its own units (rad or m for
     /// a DOF, m for a slide; unbounded for the wrist and frozen DOF): the
     /// intersection of the limits of every joint a DOF drives (a mimic joint
@@ -312,6 +331,13 @@ pub(crate) struct State {
 }
 
 impl State {
+    /// `self = other.clone()`, in `self`'s buffers.
+    pub(crate) fn copy_from(&mut self, other: &Self) {
+        self.wrist = other.wrist;
+        self.q.clone_from(&other.q);
+        self.slides.clone_from(&other.slides);
+    }
+
     /// `out = self ⊞ delta` (left rotation increment on the wrist).
     pub(crate) fn retract(&self, delta: &[f64], layout: &Layout, out: &mut State) {
         let (t, rotation) = if layout.wrist_free {
@@ -374,6 +400,14 @@ impl NormalEquations {
             cost: 0.0,
             near_feasible: false,
         }
+    }
+
+    /// Back to the values of [`NormalEquations::new`] of the same size.
+    pub(crate) fn reset(&mut self) {
+        self.jtj.fill(0.0);
+        self.jtr.fill(0.0);
+        self.cost = 0.0;
+        self.near_feasible = false;
     }
 }
 
@@ -453,6 +487,26 @@ impl Evaluator {
             avoidance: AvoidanceBuffers::default(),
             record: None,
         }
+    }
+
+    /// Back to the state of [`Evaluator::new`] for the same hand, keeping the
+    /// buffers: every value a new evaluator holds, and per contact of the last
+    /// problem a default [`ContactPoint`] (what [`Evaluator::residuals`] gives
+    /// a new evaluator before it reads any) that keeps its columns' buffer.
+    pub(crate) fn reset(&mut self) {
+        self.state.columns.clear();
+        self.state.pose = Isometry3::identity();
+        self.cols.fill(Vector3::zeros());
+        self.rows.fill(0.0);
+        for at in &mut self.contacts {
+            let mut columns = std::mem::take(&mut at.state.columns);
+            columns.clear();
+            *at = ContactPoint::default();
+            at.state.columns = columns;
+        }
+        self.bounds.clear();
+        self.avoidance = AvoidanceBuffers::default();
+        self.record = None;
     }
 
     /// The value `½ Σ r²` of the secondary objectives alone at `x` (`scratch` is overwritten).

@@ -24,6 +24,7 @@ use crate::initial::{lerp, random_configuration, rigid_fit, unit};
 use crate::lm::{run_stage, Context, LmWorkspace, StageEnd};
 use crate::objectives::{criteria, Objective};
 use crate::options::SolveOptions;
+use crate::pool::Pooled;
 use crate::problem::GraspProblem;
 use crate::reach::certify_unreachable;
 use crate::refine::refine;
@@ -170,7 +171,10 @@ pub fn solve(
         }
     }
     let started = Instant::now();
-    let layout = Layout::new(hand, problem);
+    // The layout, and the LM buffers of an earlier solve of this structure on
+    // this thread (both go back to the thread's pool at the end).
+    let mut pooled = Pooled::take(hand, problem);
+    let layout = &pooled.layout;
     if layout.n_vars > MAX_VARIABLES {
         return Err(Error::InvalidOption {
             option: "hand",
@@ -186,7 +190,7 @@ pub fn solve(
         hand,
         problem,
         options,
-        layout: &layout,
+        layout,
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // A stream of its own: `generate` draws its problems from stream 0 of the
@@ -200,7 +204,7 @@ pub fn solve(
     };
     if let Some(certificate) = certificate {
         // Report the start configuration and the certificate; no iteration can help.
-        let x = start_state(hand, problem, initial, StartKind::Given, &layout, &mut rng);
+        let x = start_state(hand, problem, initial, StartKind::Given, layout, &mut rng);
         let verification = verify(hand, problem, &x.wrist, &x.q, options);
         let violation = verification.violation(options);
         let start = Candidate {
@@ -226,7 +230,6 @@ pub fn solve(
     let mut waiting: Vec<(f64, State, Candidate)> = Vec::new();
     let mut repairs = 0;
     let mut iterations = 0;
-    let mut workspace: Option<LmWorkspace> = None;
     // With an objective: the refined answers so far, the best kept with its objective value.
     let objective = !options.objective.is_none();
     let mut optimum: Option<(Candidate, f64)> = None;
@@ -257,7 +260,7 @@ pub fn solve(
                 problem,
                 &Initial::default(),
                 kind,
-                &layout,
+                layout,
                 &mut explore,
             )
         } else {
@@ -266,11 +269,13 @@ pub fn solve(
                 problem,
                 initial,
                 StartKind::of(start, avoid.is_some() && !given),
-                &layout,
+                layout,
                 &mut rng,
             )
         };
-        let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
+        let ws = pooled
+            .workspace
+            .get_or_insert_with(|| LmWorkspace::renew(pooled.spare.take(), hand, layout, &x));
         let (mut found, used) = run_start(&ctx, ws, &mut x);
         iterations += used;
         let verified = found.verification.feasible();

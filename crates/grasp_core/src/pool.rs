@@ -1,0 +1,192 @@
+//! Per-thread reuse of a solve's layout and LM buffers between solves of the
+//! same structure.
+//!
+//! A Python loop or a batch solves many problems of one hand with the same
+//! fingers and grasp types: their [`Layout`] is the same (it depends on the
+//! hand, the finger and grasp type of each contact and whether the wrist is
+//! free, and here on nothing else: problems with held joints, a rest posture
+//! or obstacles are not pooled), and their [`LmWorkspace`] has the same
+//! shapes. Building both costs about a tenth of a short solve (allocations
+//! mostly), so the last few are kept per thread and handed to the next solve
+//! of the same structure: the layout as it is (it is never modified), the
+//! workspace reset by [`LmWorkspace::renew`] to the values a new one holds.
+//! Results are bit-identical to building them anew.
+
+use std::cell::RefCell;
+
+use crate::hand::Hand;
+use crate::lm::LmWorkspace;
+use crate::problem::{GraspProblem, GraspType};
+use crate::residuals::Layout;
+
+/// Structures kept per thread (the least recently returned is dropped).
+const CAPACITY: usize = 4;
+/// Largest layout kept (its workspace holds about `3 · 8 · n²` bytes: 100 kB).
+const MAX_POOLED_VARIABLES: usize = 64;
+
+/// What a layout is built from: the hand, each contact's finger and grasp
+/// type, and whether the wrist is free.
+#[derive(Debug, Clone, PartialEq)]
+struct Key {
+    hand: u64,
+    contacts: Vec<(usize, GraspType)>,
+    wrist_free: bool,
+}
+
+impl Key {
+    /// True when `problem` (without held joints, rest posture or obstacles) on
+    /// `hand` has this structure.
+    fn matches(&self, hand: &Hand, problem: &GraspProblem) -> bool {
+        self.hand == hand.id.0
+            && self.wrist_free == problem.fixed_wrist.is_none()
+            && self.contacts.len() == problem.contacts.len()
+            && self
+                .contacts
+                .iter()
+                .zip(&problem.contacts)
+                .all(|(&(finger, grasp), c)| finger == c.finger && grasp == c.grasp)
+    }
+}
+
+struct Entry {
+    key: Key,
+    layout: Layout,
+    workspace: Option<LmWorkspace>,
+}
+
+thread_local! {
+    static POOL: RefCell<Vec<Entry>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The layout of a solve, and the workspace of an earlier solve of the same
+/// structure on this thread; both go back to the thread's pool when dropped.
+pub(crate) struct Pooled {
+    key: Option<Key>,
+    /// The solve's layout (as [`Layout::new`] builds it).
+    pub(crate) layout: Layout,
+    /// A workspace to [`LmWorkspace::renew`] for this layout, if one was kept.
+    pub(crate) spare: Option<LmWorkspace>,
+    /// The solve's workspace once made; returned to the pool with the layout.
+    pub(crate) workspace: Option<LmWorkspace>,
+}
+
+impl Pooled {
+    /// The layout of `problem` on `hand`: a kept one of the same structure, or a new one.
+    pub(crate) fn take(hand: &Hand, problem: &GraspProblem) -> Self {
+        let plain =
+            problem.held.is_empty() && problem.rest.is_none() && problem.collision.is_none();
+        if !plain {
+            return Self {
+                key: None,
+                layout: Layout::new(hand, problem),
+                spare: None,
+                workspace: None,
+            };
+        }
+        let kept = POOL.with_borrow_mut(|pool| {
+            let at = pool.iter().position(|e| e.key.matches(hand, problem))?;
+            Some(pool.remove(at))
+        });
+        if let Some(entry) = kept {
+            return Self {
+                key: Some(entry.key),
+                layout: entry.layout,
+                spare: entry.workspace,
+                workspace: None,
+            };
+        }
+        let layout = Layout::new(hand, problem);
+        let key = (layout.n_vars <= MAX_POOLED_VARIABLES).then(|| Key {
+            hand: hand.id.0,
+            contacts: problem
+                .contacts
+                .iter()
+                .map(|c| (c.finger, c.grasp))
+                .collect(),
+            wrist_free: problem.fixed_wrist.is_none(),
+        });
+        Self {
+            key,
+            layout,
+            spare: None,
+            workspace: None,
+        }
+    }
+}
+
+impl Drop for Pooled {
+    fn drop(&mut self) {
+        let Some(key) = self.key.take() else {
+            return;
+        };
+        let entry = Entry {
+            key,
+            layout: std::mem::replace(&mut self.layout, Layout::empty()),
+            workspace: self.workspace.take().or_else(|| self.spare.take()),
+        };
+        // `try_with`: nothing is kept while the thread's locals are being destroyed.
+        let _ = POOL.try_with(|pool| {
+            let mut pool = pool.borrow_mut();
+            if pool.len() >= CAPACITY {
+                pool.remove(0);
+            }
+            pool.push(entry);
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use crate::generate::reachable;
+    use crate::problem::{GraspProblem, GraspType};
+    use crate::{solve, Hand, Initial, Objective, SolveOptions};
+
+    /// A solve's answer, every float to the bit (`Debug` prints them exactly).
+    fn answer(hand: &Hand, problem: &GraspProblem, options: &SolveOptions) -> String {
+        let s = solve(hand, problem, options, &Initial::default(), 7).unwrap();
+        format!("{s:?}")
+    }
+
+    #[test]
+    fn reused_buffers_give_the_answers_of_new_ones() {
+        let hand = Hand::dlr_hand2();
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let plain = SolveOptions::default();
+        let refined = SolveOptions {
+            objective: Objective {
+                joint_margin: 1.0,
+                force: 0.0,
+            },
+            ..SolveOptions::default()
+        };
+        let mut cases = Vec::new();
+        for (fingers, grasp) in [
+            (vec![0, 1], GraspType::Pinch),
+            (vec![0, 1, 2], GraspType::Precision),
+            (vec![0, 1], GraspType::Precision),
+        ] {
+            for options in [plain, refined] {
+                let grasps = vec![grasp; fingers.len()];
+                let g = reachable(&hand, &fingers, &grasps, &mut rng).unwrap();
+                let names: Vec<&str> = fingers.iter().map(|&f| hand.finger_names()[f]).collect();
+                let problem =
+                    GraspProblem::new(&hand, &g.points, &g.normals, &names, &g.grasp).unwrap();
+                cases.push((problem, options));
+            }
+        }
+        // Each on a thread of its own: new buffers.
+        let fresh: Vec<String> = cases
+            .iter()
+            .map(|(p, o)| std::thread::scope(|s| s.spawn(|| answer(&hand, p, o)).join().unwrap()))
+            .collect();
+        // All on this thread, twice over: buffers of earlier solves of each structure.
+        for _ in 0..2 {
+            for ((p, o), want) in cases.iter().zip(&fresh) {
+                assert_eq!(&answer(&hand, p, o), want);
+            }
+        }
+    }
+}
