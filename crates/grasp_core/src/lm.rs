@@ -153,6 +153,11 @@ impl Context<'_> {
 /// at most `max_iters` iterations. `accept` is called after every accepted
 /// step that looks near feasible; returning true ends the stage.
 /// Returns how it ended and the iterations used.
+///
+/// After [`StageEnd::Accepted`], `ws.current` has the cost of the accepted
+/// `x` but not its normal equations (they would only be thrown away: every
+/// caller evaluates afresh before it solves again); after [`StageEnd::Done`]
+/// it has both.
 pub(crate) fn run_stage(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,
@@ -188,7 +193,10 @@ pub(crate) fn run_stage(
             -1.0
         };
         if ws.candidate.cost.is_finite() && rho > 1e-4 {
-            if deferred {
+            // The check first: a point it accepts ends the stage, and then its
+            // normal equations are never read (see the doc above).
+            let accepted = ws.candidate.near_feasible && accept(&ws.trial);
+            if deferred && !accepted {
                 ctx.complete(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
             }
             std::mem::swap(x, &mut ws.trial);
@@ -196,7 +204,7 @@ pub(crate) fn run_stage(
             *lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
             *lambda = lambda.max(1e-12);
             nu = 2.0;
-            if ws.current.near_feasible && accept(x) {
+            if accepted {
                 return (StageEnd::Accepted, iter);
             }
             if actual <= RELATIVE_DECREASE * ws.current.cost.max(f64::MIN_POSITIVE) {
