@@ -65,9 +65,14 @@ impl LmWorkspace {
     /// [`LmWorkspace::new`], in the buffers of `spare` when given: a workspace
     /// made by `new` for the same hand and an identical layout (see
     /// [`crate::pool`]), reset to the very values `new` would give.
-    pub(crate) fn renew(spare: Option<Self>, hand: &Hand, layout: &Layout, state: &State) -> Self {
+    pub(crate) fn renew(
+        spare: Option<Box<Self>>,
+        hand: &Hand,
+        layout: &Layout,
+        state: &State,
+    ) -> Box<Self> {
         let Some(mut ws) = spare else {
-            return Self::new(hand, layout, state);
+            return Box::new(Self::new(hand, layout, state));
         };
         ws.current.reset();
         ws.candidate.reset();

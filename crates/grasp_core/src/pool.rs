@@ -48,10 +48,11 @@ impl Key {
     }
 }
 
+/// A kept layout and workspace (boxed: handing them over moves two pointers).
 struct Entry {
     key: Key,
-    layout: Layout,
-    workspace: Option<LmWorkspace>,
+    layout: Box<Layout>,
+    workspace: Option<Box<LmWorkspace>>,
 }
 
 thread_local! {
@@ -62,12 +63,12 @@ thread_local! {
 /// structure on this thread; both go back to the thread's pool when dropped.
 pub(crate) struct Pooled {
     key: Option<Key>,
-    /// The solve's layout (as [`Layout::new`] builds it).
-    pub(crate) layout: Layout,
+    /// The solve's layout (as [`Layout::new`] builds it); `None` once returned.
+    layout: Option<Box<Layout>>,
     /// A workspace to [`LmWorkspace::renew`] for this layout, if one was kept.
-    pub(crate) spare: Option<LmWorkspace>,
+    spare: Option<Box<LmWorkspace>>,
     /// The solve's workspace once made; returned to the pool with the layout.
-    pub(crate) workspace: Option<LmWorkspace>,
+    workspace: Option<Box<LmWorkspace>>,
 }
 
 impl Pooled {
@@ -78,7 +79,7 @@ impl Pooled {
         if !plain {
             return Self {
                 key: None,
-                layout: Layout::new(hand, problem),
+                layout: Some(Box::new(Layout::new(hand, problem))),
                 spare: None,
                 workspace: None,
             };
@@ -90,12 +91,12 @@ impl Pooled {
         if let Some(entry) = kept {
             return Self {
                 key: Some(entry.key),
-                layout: entry.layout,
+                layout: Some(entry.layout),
                 spare: entry.workspace,
                 workspace: None,
             };
         }
-        let layout = Layout::new(hand, problem);
+        let layout = Box::new(Layout::new(hand, problem));
         let key = (layout.n_vars <= MAX_POOLED_VARIABLES).then(|| Key {
             hand: hand.id.0,
             contacts: problem
@@ -107,21 +108,38 @@ impl Pooled {
         });
         Self {
             key,
-            layout,
+            layout: Some(layout),
             spare: None,
             workspace: None,
         }
+    }
+
+    /// The layout; the solve's workspace (to be made once, see
+    /// [`LmWorkspace::renew`]); and the kept workspace to make it from.
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn parts(
+        &mut self,
+    ) -> (
+        &Layout,
+        &mut Option<Box<LmWorkspace>>,
+        &mut Option<Box<LmWorkspace>>,
+    ) {
+        let layout = self
+            .layout
+            .as_deref()
+            .unwrap_or_else(|| unreachable!("the layout is only taken by drop"));
+        (layout, &mut self.workspace, &mut self.spare)
     }
 }
 
 impl Drop for Pooled {
     fn drop(&mut self) {
-        let Some(key) = self.key.take() else {
+        let (Some(key), Some(layout)) = (self.key.take(), self.layout.take()) else {
             return;
         };
         let entry = Entry {
             key,
-            layout: std::mem::replace(&mut self.layout, Layout::empty()),
+            layout,
             workspace: self.workspace.take().or_else(|| self.spare.take()),
         };
         // `try_with`: nothing is kept while the thread's locals are being destroyed.

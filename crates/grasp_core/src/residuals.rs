@@ -270,25 +270,6 @@ impl Layout {
 }
 
 impl Layout {
-    /// A layout of no unknowns (allocates nothing): a placeholder.
-    pub(crate) fn empty() -> Self {
-        Self {
-            n_vars: 0,
-            wrist_free: true,
-            dof_var: Vec::new(),
-            wrist_var: 0,
-            slide_var: Vec::new(),
-            contact_cols: Vec::new(),
-            first: Vec::new(),
-            zero_spans: Vec::new(),
-            blocks: None,
-            frozen: Vec::new(),
-            frozen_value: Vec::new(),
-            joint_bounds: Vec::new(),
-            avoidance: None,
-        }
-    }
-
     /// The box `[lower, upper]` of every unknown, in its own units (rad or m for
     /// a DOF, m for a slide; unbounded for the wrist and frozen DOF): the
     /// intersection of the limits of every joint a DOF drives (a mimic joint

@@ -174,7 +174,7 @@ pub fn solve(
     // The layout, and the LM buffers of an earlier solve of this structure on
     // this thread (both go back to the thread's pool at the end).
     let mut pooled = Pooled::take(hand, problem);
-    let layout = &pooled.layout;
+    let (layout, workspace, spare) = pooled.parts();
     if layout.n_vars > MAX_VARIABLES {
         return Err(Error::InvalidOption {
             option: "hand",
@@ -273,9 +273,8 @@ pub fn solve(
                 &mut rng,
             )
         };
-        let ws = pooled
-            .workspace
-            .get_or_insert_with(|| LmWorkspace::renew(pooled.spare.take(), hand, layout, &x));
+        let ws =
+            workspace.get_or_insert_with(|| LmWorkspace::renew(spare.take(), hand, layout, &x));
         let (mut found, used) = run_start(&ctx, ws, &mut x);
         iterations += used;
         let verified = found.verification.feasible();
