@@ -239,6 +239,7 @@ fn build(robot: &UrdfRobot, urdf_text: String, specs: Vec<FingerSpec>) -> Result
         urdf_text,
         urdf_path: None,
         scale: 0.0,
+        id: crate::hand::HandId::new(),
     };
     hand.fingers = build_fingers(&hand, &link_index, specs)?;
     hand.scale = characteristic_scale(&hand);
@@ -378,8 +379,12 @@ fn build_fingers(
                 let local = dofs.binary_search(&c.dof).unwrap_or(0);
                 steps.push(ChainStep {
                     origin: pending,
+                    shift_only: crate::kinematics::is_shift(&pending),
                     joint: j,
                     local,
+                    coupling: c,
+                    kind: joint.kind,
+                    axis: joint.axis,
                 });
                 pending = nalgebra::Isometry3::identity();
             }
@@ -392,6 +397,7 @@ fn build_fingers(
             geometry,
             steps,
             tail: pending,
+            tail_shift_only: crate::kinematics::is_shift(&pending),
         });
     }
     Ok(fingers)

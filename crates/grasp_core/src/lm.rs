@@ -61,6 +61,28 @@ impl LmWorkspace {
             evaluator: Evaluator::new(hand),
         }
     }
+
+    /// [`LmWorkspace::new`], in the buffers of `spare` when given: a workspace
+    /// made by `new` for the same hand and an identical layout (see
+    /// [`crate::pool`]), reset to the very values `new` would give.
+    pub(crate) fn renew(
+        spare: Option<Box<Self>>,
+        hand: &Hand,
+        layout: &Layout,
+        state: &State,
+    ) -> Box<Self> {
+        let Some(mut ws) = spare else {
+            return Box::new(Self::new(hand, layout, state));
+        };
+        ws.current.reset();
+        ws.candidate.reset();
+        ws.factor.fill(0.0);
+        ws.step.fill(0.0);
+        ws.ys.fill(0.0);
+        ws.trial.copy_from(state);
+        ws.evaluator.reset();
+        ws
+    }
 }
 
 /// The fixed context of a solve.
@@ -136,6 +158,11 @@ impl Context<'_> {
 /// at most `max_iters` iterations. `accept` is called after every accepted
 /// step that looks near feasible; returning true ends the stage.
 /// Returns how it ended and the iterations used.
+///
+/// After [`StageEnd::Accepted`], `ws.current` has the cost of the accepted
+/// `x` but not its normal equations (they would only be thrown away: every
+/// caller evaluates afresh before it solves again); after [`StageEnd::Done`]
+/// it has both.
 pub(crate) fn run_stage(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,
@@ -171,7 +198,10 @@ pub(crate) fn run_stage(
             -1.0
         };
         if ws.candidate.cost.is_finite() && rho > 1e-4 {
-            if deferred {
+            // The check first: a point it accepts ends the stage, and then its
+            // normal equations are never read (see the doc above).
+            let accepted = ws.candidate.near_feasible && accept(&ws.trial);
+            if deferred && !accepted {
                 ctx.complete(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
             }
             std::mem::swap(x, &mut ws.trial);
@@ -179,7 +209,7 @@ pub(crate) fn run_stage(
             *lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
             *lambda = lambda.max(1e-12);
             nu = 2.0;
-            if ws.current.near_feasible && accept(x) {
+            if accepted {
                 return (StageEnd::Accepted, iter);
             }
             if actual <= RELATIVE_DECREASE * ws.current.cost.max(f64::MIN_POSITIVE) {

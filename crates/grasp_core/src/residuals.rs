@@ -117,7 +117,7 @@ const ZERO_GAP: usize = 8;
 /// than a call per row).
 fn zero_spans(first: &[usize]) -> Vec<std::ops::Range<usize>> {
     let n = first.len();
-    let mut spans: Vec<std::ops::Range<usize>> = Vec::new();
+    let mut spans: Vec<std::ops::Range<usize>> = Vec::with_capacity(n);
     for (i, &f) in first.iter().enumerate() {
         let row = i * n + f..i * n + i + 1;
         match spans.last_mut() {
@@ -179,7 +179,9 @@ impl Layout {
             .enumerate()
             .map(|(ci, c)| {
                 let finger = &hand.fingers[c.finger];
-                let mut vars: Vec<usize> = finger.dofs.iter().map(|&d| dof_var[d]).collect();
+                // Sized once: the DOF, the slide and the wrist.
+                let mut vars = Vec::with_capacity(finger.dofs.len() + 1 + WRIST_VARS);
+                vars.extend(finger.dofs.iter().map(|&d| dof_var[d]));
                 vars.extend(slide_var[ci]);
                 if wrist_free {
                     vars.extend(wrist_var..wrist_var + WRIST_VARS);
@@ -218,7 +220,7 @@ impl Layout {
             frozen[d] = true;
             frozen_value[d] = v;
         }
-        let mut joint_bounds = Vec::new();
+        let mut joint_bounds = Vec::with_capacity(hand.joints.len());
         for j in &hand.joints {
             let Some(c) = j.coupling else { continue };
             let finite = j.lower.is_finite() && j.upper.is_finite();
@@ -310,6 +312,13 @@ pub(crate) struct State {
 }
 
 impl State {
+    /// `self = other.clone()`, in `self`'s buffers.
+    pub(crate) fn copy_from(&mut self, other: &Self) {
+        self.wrist = other.wrist;
+        self.q.clone_from(&other.q);
+        self.slides.clone_from(&other.slides);
+    }
+
     /// `out = self ⊞ delta` (left rotation increment on the wrist).
     pub(crate) fn retract(&self, delta: &[f64], layout: &Layout, out: &mut State) {
         let (t, rotation) = if layout.wrist_free {
@@ -373,15 +382,25 @@ impl NormalEquations {
             near_feasible: false,
         }
     }
+
+    /// Back to the values of [`NormalEquations::new`] of the same size.
+    pub(crate) fn reset(&mut self) {
+        self.jtj.fill(0.0);
+        self.jtr.fill(0.0);
+        self.cost = 0.0;
+        self.near_feasible = false;
+    }
 }
 
 /// Reusable buffers for evaluating residuals without allocating.
 #[derive(Debug)]
 pub(crate) struct Evaluator {
     state: FingerState,
-    point_cols: Vec<Vector3<f64>>,
-    dir_cols: Vec<Vector3<f64>>,
-    pad_cols: Vec<Vector3<f64>>,
+    /// A contact's point, axis and pad Jacobian columns (world frame), one
+    /// buffer of three parts of `max_dofs` each.
+    cols: Vec<Vector3<f64>>,
+    /// The most DOF of a finger (the length of each part of `cols`).
+    max_dofs: usize,
     rows: Vec<f64>,
     /// Per contact, its part of the last evaluation.
     contacts: Vec<ContactPoint>,
@@ -441,15 +460,34 @@ impl Evaluator {
         let max_cols = WRIST_VARS + max_dofs + 1;
         Self {
             state: FingerState::default(),
-            point_cols: vec![Vector3::zeros(); max_dofs],
-            dir_cols: vec![Vector3::zeros(); max_dofs],
-            pad_cols: vec![Vector3::zeros(); max_dofs],
+            cols: vec![Vector3::zeros(); 3 * max_dofs],
+            max_dofs,
             rows: vec![0.0; MAX_CONTACT_ROWS * max_cols],
             contacts: Vec::new(),
             bounds: Vec::with_capacity(2 * hand.joints.len()),
             avoidance: AvoidanceBuffers::default(),
             record: None,
         }
+    }
+
+    /// Back to the state of [`Evaluator::new`] for the same hand, keeping the
+    /// buffers: every value a new evaluator holds, and per contact of the last
+    /// problem a default [`ContactPoint`] (what [`Evaluator::residuals`] gives
+    /// a new evaluator before it reads any) that keeps its columns' buffer.
+    pub(crate) fn reset(&mut self) {
+        self.state.columns.clear();
+        self.state.pose = Isometry3::identity();
+        self.cols.fill(Vector3::zeros());
+        self.rows.fill(0.0);
+        for at in &mut self.contacts {
+            let mut columns = std::mem::take(&mut at.state.columns);
+            columns.clear();
+            *at = ContactPoint::default();
+            at.state.columns = columns;
+        }
+        self.bounds.clear();
+        self.avoidance = AvoidanceBuffers::default();
+        self.record = None;
     }
 
     /// The value `½ Σ r²` of the secondary objectives alone at `x` (`scratch` is overwritten).
@@ -700,8 +738,10 @@ impl Evaluator {
                 .for_each(|v| *v = 0.0);
             let nrm = contact.normal.into_inner();
             let (p, axis) = (at.p, at.axis);
-            at.state.direction_columns(&axis, &mut self.dir_cols[..nd]);
-            at.state.point_columns(&p, &mut self.point_cols[..nd]);
+            let (point_cols, rest) = self.cols.split_at_mut(self.max_dofs);
+            let (dir_cols, pad_cols) = rest.split_at_mut(self.max_dofs);
+            at.state.direction_columns(&axis, &mut dir_cols[..nd]);
+            at.state.point_columns(&p, &mut point_cols[..nd]);
             // Position rows 0..3.
             for k in 0..3 {
                 let row = &mut self.rows[k * m..(k + 1) * m];
@@ -712,7 +752,7 @@ impl Evaluator {
                     }
                 }
                 for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                    row[slot] = sw_pos * self.point_cols[d][k];
+                    row[slot] = sw_pos * point_cols[d][k];
                 }
                 if let Some(s) = cc.slide_slot {
                     row[s] = sw_pos * axis[k];
@@ -729,10 +769,10 @@ impl Evaluator {
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = sw_ori * self.dir_cols[d].dot(&nrm);
+                        row[slot] = sw_ori * dir_cols[d].dot(&nrm);
                     }
                     let pad = at.pad;
-                    at.state.direction_columns(&pad, &mut self.pad_cols[..nd]);
+                    at.state.direction_columns(&pad, &mut pad_cols[..nd]);
                     let b_cross_n = pad.cross(&nrm);
                     let row = &mut self.rows[4 * m..5 * m];
                     if let Some(w) = cc.wrist_slot {
@@ -741,7 +781,7 @@ impl Evaluator {
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = dr * self.pad_cols[d].dot(&nrm);
+                        row[slot] = dr * pad_cols[d].dot(&nrm);
                     }
                 }
                 GraspType::Precision => {
@@ -752,7 +792,7 @@ impl Evaluator {
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = dr * self.dir_cols[d].dot(&nrm);
+                        row[slot] = dr * dir_cols[d].dot(&nrm);
                     }
                 }
             }

@@ -24,6 +24,7 @@ use crate::initial::{lerp, random_configuration, rigid_fit, unit};
 use crate::lm::{run_stage, Context, LmWorkspace, StageEnd};
 use crate::objectives::{criteria, Objective};
 use crate::options::SolveOptions;
+use crate::pool::Pooled;
 use crate::problem::GraspProblem;
 use crate::reach::certify_unreachable;
 use crate::refine::refine;
@@ -174,7 +175,10 @@ pub fn solve(
         }
     }
     let started = Instant::now();
-    let layout = Layout::new(hand, problem);
+    // The layout, and the LM buffers of an earlier solve of this structure on
+    // this thread (both go back to the thread's pool at the end).
+    let mut pooled = Pooled::take(hand, problem);
+    let (layout, workspace, spare) = pooled.parts();
     if layout.n_vars > MAX_VARIABLES {
         return Err(Error::InvalidOption {
             option: "hand",
@@ -190,7 +194,7 @@ pub fn solve(
         hand,
         problem,
         options,
-        layout: &layout,
+        layout,
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // A stream of its own: `generate` draws its problems from stream 0 of the
@@ -204,7 +208,7 @@ pub fn solve(
     };
     if let Some(certificate) = certificate {
         // Report the start configuration and the certificate; no iteration can help.
-        let x = start_state(hand, problem, initial, StartKind::Given, &layout, &mut rng);
+        let x = start_state(hand, problem, initial, StartKind::Given, layout, &mut rng);
         let verification = verify(hand, problem, &x.wrist, &x.q, options);
         let violation = verification.violation(options);
         let start = Candidate {
@@ -230,7 +234,6 @@ pub fn solve(
     let mut waiting: Vec<(f64, State, Candidate)> = Vec::new();
     let mut repairs = 0;
     let mut iterations = 0;
-    let mut workspace: Option<LmWorkspace> = None;
     // With an objective: the refined answers so far, the best kept with its objective value.
     let objective = !options.objective.is_none();
     let mut optimum: Option<(Candidate, f64)> = None;
@@ -261,7 +264,7 @@ pub fn solve(
                 problem,
                 &Initial::default(),
                 kind,
-                &layout,
+                layout,
                 &mut explore,
             )
         } else {
@@ -270,11 +273,12 @@ pub fn solve(
                 problem,
                 initial,
                 StartKind::of(start, avoid.is_some() && !given),
-                &layout,
+                layout,
                 &mut rng,
             )
         };
-        let ws = workspace.get_or_insert_with(|| LmWorkspace::new(hand, &layout, &x));
+        let ws =
+            workspace.get_or_insert_with(|| LmWorkspace::renew(spare.take(), hand, layout, &x));
         let (mut found, used) = run_start(&ctx, ws, &mut x);
         iterations += used;
         let verified = found.verification.feasible();
@@ -431,10 +435,12 @@ fn finish(
 ) -> Solution {
     let feasible = c.verification.feasible();
     let criteria = criteria(hand, problem, &c.wrist, &c.verification);
-    let joints = hand
-        .movable_joints()
-        .map(|j| hand.joint_value(j, &c.verification.dofs))
-        .collect();
+    // Sized once (the filtered iterator's length is not known up front).
+    let mut joints = Vec::with_capacity(hand.joints.len());
+    joints.extend(
+        hand.movable_joints()
+            .map(|j| hand.joint_value(j, &c.verification.dofs)),
+    );
     let collisions = match c.collisions {
         Some(report) => Some(report),
         None => problem.collision.as_deref().and_then(|scene| {
