@@ -5,7 +5,8 @@
 //! fingers and grasp types: their [`Layout`] is the same (it depends on the
 //! hand, the finger and grasp type of each contact and whether the wrist is
 //! free, and here on nothing else: problems with held joints, a rest posture
-//! or obstacles are not pooled), and their [`LmWorkspace`] has the same
+//! or collision avoidance are not pooled; obstacles that are only checked
+//! after the solve take no part in the layout), and their [`LmWorkspace`] has the same
 //! shapes. Building both costs about a tenth of a short solve (allocations
 //! mostly), so the last few are kept per thread and handed to the next solve
 //! of the same structure: the layout as it is (it is never modified), the
@@ -34,8 +35,8 @@ struct Key {
 }
 
 impl Key {
-    /// True when `problem` (without held joints, rest posture or obstacles) on
-    /// `hand` has this structure.
+    /// True when `problem` (without held joints, rest posture or collision
+    /// avoidance) on `hand` has this structure.
     fn matches(&self, hand: &Hand, problem: &GraspProblem) -> bool {
         self.hand == hand.id.0
             && self.wrist_free == problem.fixed_wrist.is_none()
@@ -74,8 +75,11 @@ pub(crate) struct Pooled {
 impl Pooled {
     /// The layout of `problem` on `hand`: a kept one of the same structure, or a new one.
     pub(crate) fn take(hand: &Hand, problem: &GraspProblem) -> Self {
-        let plain =
-            problem.held.is_empty() && problem.rest.is_none() && problem.collision.is_none();
+        let avoids = problem
+            .collision
+            .as_deref()
+            .is_some_and(|scene| scene.settings().avoid);
+        let plain = problem.held.is_empty() && problem.rest.is_none() && !avoids;
         if !plain {
             return Self {
                 key: None,
@@ -158,6 +162,13 @@ mod tests {
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
+    use std::sync::Arc;
+
+    use nalgebra::{Isometry3, Vector3};
+
+    use crate::collision::{
+        CollisionScene, CollisionSettings, HandCollision, ObjectMesh, Obstacle,
+    };
     use crate::generate::reachable;
     use crate::problem::{GraspProblem, GraspType};
     use crate::{solve, Hand, Initial, Objective, SolveOptions};
@@ -180,6 +191,10 @@ mod tests {
             },
             ..SolveOptions::default()
         };
+        // An obstacle only checked after the solve (pooled like no obstacle).
+        let model = Arc::new(HandCollision::new(&hand).unwrap());
+        let (v, t) = crate::collision::test_shapes::closed_box(Vector3::repeat(0.02));
+        let mesh = Arc::new(ObjectMesh::new("box", &v, &t).unwrap());
         let mut cases = Vec::new();
         for (fingers, grasp) in [
             (vec![0, 1], GraspType::Pinch),
@@ -192,7 +207,21 @@ mod tests {
                 let names: Vec<&str> = fingers.iter().map(|&f| hand.finger_names()[f]).collect();
                 let problem =
                     GraspProblem::new(&hand, &g.points, &g.normals, &names, &g.grasp).unwrap();
+                let a = Vector3::from(g.points[0]);
+                let obstacle = Obstacle {
+                    mesh: Arc::clone(&mesh),
+                    pose: Isometry3::translation(a.x, a.y, a.z),
+                };
+                let scene = CollisionScene::new(
+                    &hand,
+                    Arc::clone(&model),
+                    vec![obstacle],
+                    CollisionSettings::default(),
+                )
+                .unwrap();
+                let checked = problem.clone().with_collision_scene(Arc::new(scene));
                 cases.push((problem, options));
+                cases.push((checked, options));
             }
         }
         // Each on a thread of its own: new buffers.
