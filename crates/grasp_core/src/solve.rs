@@ -73,10 +73,10 @@ const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 /// stage of 10 that a 10-fold collision weight used to add; with one stage of
 /// 20, 25 or 30 iterations instead of 40 + 10 the collision-free counts stayed
 /// 31, 17, 27 (at 20, the mug's mean instructions per solve fell from 303 M to
-/// 161 M, the sponge's from 63 M to 38 M). On 64 other
-/// pinches per object (seed 7), one stage of 25 kept the marker at 60 and the
-/// mug at 30, the sponge fell from 54 to 53 (53 at 20 and 30 too), and the
-/// mug's median time fell from 63 to 31 ms.
+/// 161 M, the sponge's from 63 M to 38 M). On 64 other pinches per object
+/// (seed 7), one stage of 25 kept the marker at 60 and the mug at 30, the
+/// sponge fell from 54 to 53 (53 at 20 and 30 too), and the mug's median time
+/// fell from 63 to 31 ms.
 const REPAIR_ITERATIONS: usize = 25;
 /// Repairs per solve; once spent, the solve returns the least colliding
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
@@ -92,8 +92,9 @@ const SHALLOW_DEPTH: f64 = 8e-3;
 /// Deep colliding starts that wait before the shallowest is repaired. On the
 /// 32 sponge pinches (instructions per avoiding solve, callgrind; all kept 27
 /// collision-free), 1, 2, 3, 4 and 6 here gave medians of 7.0, 7.6, 7.1, 7.8
-/// and 8.2 M and means of 55, 51, 51, 50 and 44 M: fewer waiting start
-/// repairs sooner but spend more on sets whose first starts are hopeless.
+/// and 8.2 M and means of 55, 51, 51, 50 and 44 M: with fewer waiting, the
+/// first repair comes sooner, but sets whose first starts are hopeless spend
+/// more.
 const DEFERRED_REPAIRS: usize = 6;
 
 /// Largest number of unknowns (wrist, DOF, slides) of one solve: its dense
