@@ -6,12 +6,12 @@
 //! hand, the finger and grasp type of each contact and whether the wrist is
 //! free, and here on nothing else: problems with held joints, a rest posture
 //! or collision avoidance are not pooled; obstacles that are only checked
-//! after the solve take no part in the layout), and their [`LmWorkspace`] has the same
-//! shapes. Building both costs about a tenth of a short solve (allocations
-//! mostly), so the last few are kept per thread and handed to the next solve
-//! of the same structure: the layout as it is (it is never modified), the
-//! workspace reset by [`LmWorkspace::renew`] to the values a new one holds.
-//! Results are bit-identical to building them anew.
+//! after the solve take no part in the layout), and their [`LmWorkspace`] has
+//! the same shapes. Building both costs about a tenth of a short solve
+//! (allocations mostly), so the last few are kept per thread and handed to the
+//! next solve of the same structure: the layout as it is (it is never
+//! modified), the workspace reset by [`LmWorkspace::renew`] to the values a new
+//! one holds. Results are bit-identical to building them anew.
 
 use std::cell::RefCell;
 
