@@ -95,65 +95,6 @@ pub(crate) struct Context<'a> {
     pub(crate) layout: &'a Layout,
 }
 
-impl Context<'_> {
-    pub(crate) fn evaluate(
-        &self,
-        ws: &mut Evaluator,
-        x: &State,
-        w: Weights,
-        out: &mut NormalEquations,
-    ) {
-        ws.evaluate(
-            self.hand,
-            self.problem,
-            self.options,
-            self.layout,
-            x,
-            w,
-            out,
-        );
-    }
-
-    /// [`Evaluator::evaluate_cost`]: the cost at `x`, the normal equations
-    /// deferred to [`Context::complete`] when true is returned.
-    pub(crate) fn evaluate_cost(
-        &self,
-        ws: &mut Evaluator,
-        x: &State,
-        w: Weights,
-        out: &mut NormalEquations,
-    ) -> bool {
-        ws.evaluate_cost(
-            self.hand,
-            self.problem,
-            self.options,
-            self.layout,
-            x,
-            w,
-            out,
-        )
-    }
-
-    /// [`Evaluator::complete`]: the deferred normal equations at `x`.
-    pub(crate) fn complete(
-        &self,
-        ws: &mut Evaluator,
-        x: &State,
-        w: Weights,
-        out: &mut NormalEquations,
-    ) {
-        ws.complete(
-            self.hand,
-            self.problem,
-            self.options,
-            self.layout,
-            x,
-            w,
-            out,
-        );
-    }
-}
-
 /// Runs one stage from `x` (whose normal equations are in `ws.current`),
 /// at most `max_iters` iterations. `accept` is called after every accepted
 /// step that looks near feasible; returning true ends the stage.
@@ -189,7 +130,9 @@ pub(crate) fn run_stage(
         }
         x.retract(&ws.step, ctx.layout, &mut ws.trial);
         // A rejected step needs only the cost: the normal equations follow on acceptance.
-        let deferred = ctx.evaluate_cost(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
+        let deferred = ws
+            .evaluator
+            .evaluate_cost(ctx, &ws.trial, weights, &mut ws.candidate);
         let predicted = predicted_decrease(&ws.current, &ws.step, *lambda, n);
         let actual = ws.current.cost - ws.candidate.cost;
         let rho = if predicted > 0.0 {
@@ -202,7 +145,8 @@ pub(crate) fn run_stage(
             // normal equations are never read (see the doc above).
             let accepted = ws.candidate.near_feasible && accept(&ws.trial);
             if deferred && !accepted {
-                ctx.complete(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
+                ws.evaluator
+                    .complete(ctx, &ws.trial, weights, &mut ws.candidate);
             }
             std::mem::swap(x, &mut ws.trial);
             std::mem::swap(&mut ws.current, &mut ws.candidate);

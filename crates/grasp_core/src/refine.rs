@@ -191,7 +191,7 @@ pub(crate) fn refine(
     let mut used = project(ctx, ws, &mut s, x, projection);
     let start = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options);
     let mut merit = if start.feasible() {
-        ctx.evaluate(&mut ws.evaluator, x, lagrangian, &mut ws.candidate);
+        ws.evaluator.evaluate(ctx, x, lagrangian, &mut ws.candidate);
         used += 1;
         ws.candidate.cost
     } else {
@@ -224,7 +224,8 @@ pub(crate) fn refine(
             let v = verify(ctx.hand, ctx.problem, &trial.wrist, &trial.q, options);
             // The answer is the clamped configuration: judge that one.
             trial.q.clone_from(&v.dofs);
-            ctx.evaluate(&mut ws.evaluator, &trial, lagrangian, &mut ws.candidate);
+            ws.evaluator
+                .evaluate(ctx, &trial, lagrangian, &mut ws.candidate);
             used += 1;
             let value = ws.candidate.cost;
             if v.feasible() && value < merit {
@@ -263,7 +264,7 @@ fn step_system(
     weights: Weights,
 ) -> usize {
     let n = ctx.layout.n_vars;
-    ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
+    ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
     let mut used = 1;
     if let Some(record) = ws.evaluator.record.as_ref() {
         s.rows.copy_from(record);
@@ -297,7 +298,8 @@ fn step_system(
         for sign in [1.0, -1.0] {
             s.delta[j] = sign * DIFFERENCE_STEP;
             x.retract(&s.delta, ctx.layout, &mut ws.trial);
-            ctx.evaluate(&mut ws.evaluator, &ws.trial, weights, &mut ws.candidate);
+            ws.evaluator
+                .evaluate(ctx, &ws.trial, weights, &mut ws.candidate);
             used += 1;
             // ∇L at the perturbed point: Jᵀr + Aᵀ(μ − h).
             s.work.copy_from_slice(&ws.candidate.jtr);
@@ -440,7 +442,7 @@ fn project(
     let n = ctx.layout.n_vars;
     let mut previous = f64::INFINITY;
     for iter in 1..=PROJECTION_ITERATIONS {
-        ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.candidate);
+        ws.evaluator.evaluate(ctx, x, weights, &mut ws.candidate);
         let Some(rows) = ws.evaluator.record.as_ref() else {
             return iter;
         };

@@ -33,8 +33,8 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use crate::collision::avoid::{add_avoidance_rows, AvoidanceBuffers, AvoidanceLayout};
 use crate::hand::Hand;
 use crate::kinematics::{finger_state, FingerState};
+use crate::lm::Context;
 use crate::objectives::{add_objectives, Objective};
-use crate::options::SolveOptions;
 use crate::penalty::bound_residual;
 use crate::problem::{GraspProblem, GraspType};
 use crate::wrist_limits::add_wrist_terms;
@@ -512,19 +512,22 @@ impl Evaluator {
     }
 
     /// Evaluates the objective at `x` into `out` (the normal equations and cost).
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn evaluate(
         &mut self,
-        hand: &Hand,
-        problem: &GraspProblem,
-        options: &SolveOptions,
-        layout: &Layout,
+        ctx: &Context<'_>,
         x: &State,
         weights: Weights,
         out: &mut NormalEquations,
     ) {
-        let mut cost = self.residuals(hand, problem, options, layout, x, weights, out);
-        self.complete(hand, problem, options, layout, x, weights, out);
+        let Context {
+            hand,
+            problem,
+            options,
+            layout,
+            ..
+        } = *ctx;
+        let mut cost = self.residuals(ctx, x, weights, out);
+        self.complete(ctx, x, weights, out);
         cost += add_wrist_terms(
             problem,
             layout,
@@ -573,25 +576,22 @@ impl Evaluator {
     /// then follow from [`Evaluator::complete`] with the same arguments, before
     /// any other evaluation (a rejected LM step never needs them). The cost is
     /// the same sum, in the same order.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn evaluate_cost(
         &mut self,
-        hand: &Hand,
-        problem: &GraspProblem,
-        options: &SolveOptions,
-        layout: &Layout,
+        ctx: &Context<'_>,
         x: &State,
         weights: Weights,
         out: &mut NormalEquations,
     ) -> bool {
+        let (problem, layout) = (ctx.problem, ctx.layout);
         let wrist_terms =
             layout.wrist_free && (problem.wrist_box.is_some() || problem.approach.is_some());
         let avoidance = weights.collision > 0.0 && layout.avoidance.is_some();
         if wrist_terms || avoidance || !weights.objective.is_none() || self.record.is_some() {
-            self.evaluate(hand, problem, options, layout, x, weights, out);
+            self.evaluate(ctx, x, weights, out);
             return false;
         }
-        let cost = self.residuals(hand, problem, options, layout, x, weights, out);
+        let cost = self.residuals(ctx, x, weights, out);
         out.cost = 0.5 * cost;
         true
     }
@@ -601,17 +601,20 @@ impl Evaluator {
     /// and per bound term `(r, dr/dg)` for [`Evaluator::complete`], and
     /// returns their `Σ r²` (contacts in order, each with its slide bounds,
     /// then the joint bounds).
-    #[allow(clippy::too_many_arguments)]
     fn residuals(
         &mut self,
-        hand: &Hand,
-        problem: &GraspProblem,
-        options: &SolveOptions,
-        layout: &Layout,
+        ctx: &Context<'_>,
         x: &State,
         weights: Weights,
         out: &mut NormalEquations,
     ) -> f64 {
+        let Context {
+            hand,
+            problem,
+            options,
+            layout,
+            ..
+        } = *ctx;
         let mut cost = 0.0;
         let mut near = true;
         let sw_pos = weights.equality.sqrt() / options.position_tolerance;
@@ -704,17 +707,20 @@ impl Evaluator {
     /// [`Evaluator::residuals`] (same arguments) into `out`, its envelope
     /// zeroed first: the deferred part after an [`Evaluator::evaluate_cost`]
     /// that returned true.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn complete(
         &mut self,
-        hand: &Hand,
-        problem: &GraspProblem,
-        options: &SolveOptions,
-        layout: &Layout,
+        ctx: &Context<'_>,
         x: &State,
         weights: Weights,
         out: &mut NormalEquations,
     ) {
+        let Context {
+            hand,
+            problem,
+            options,
+            layout,
+            ..
+        } = *ctx;
         let n = layout.n_vars;
         // Only the envelope of the lower triangle is ever written or read.
         for span in &layout.zero_spans {

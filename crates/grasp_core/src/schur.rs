@@ -389,7 +389,7 @@ fn back_substitute<const G: usize>(kept: &[f64], dg: &[f64; G], delta: &mut [f64
 mod tests {
     use super::*;
     use crate::generate::reachable;
-    use crate::lm::damped_solve;
+    use crate::lm::{damped_solve, Context};
     use crate::problem::{GraspProblem, GraspType};
     use crate::residuals::{Evaluator, Layout, State, Weights};
     use crate::{Hand, Objective, SolveOptions};
@@ -418,15 +418,14 @@ mod tests {
             collision: 0.0,
             variable_bounds: true,
         };
-        Evaluator::new(hand).evaluate(
+        let ctx = Context {
+            deadline: None,
             hand,
-            &problem,
-            &SolveOptions::default(),
-            &layout,
-            &state,
-            weights,
-            &mut eq,
-        );
+            problem: &problem,
+            options: &SolveOptions::default(),
+            layout: &layout,
+        };
+        Evaluator::new(hand).evaluate(&ctx, &state, weights, &mut eq);
         let n = layout.n_vars;
         for lambda in [1e-6, 1e-2, 10.0] {
             let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);

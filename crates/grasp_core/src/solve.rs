@@ -521,7 +521,7 @@ fn repair(
     };
     let mut lambda = REPAIR_LAMBDA;
     let mut accepted: Option<(Verification, Isometry3<f64>, CollisionReport)> = None;
-    ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
+    ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
     let mut check = |s: &State| {
         let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
         if !v.feasible() {
@@ -660,7 +660,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
     let mut lambda = options.lambda_initial;
     let mut used = 0;
     let mut accepted: Option<(Verification, Isometry3<f64>)> = None;
-    ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
+    ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
     // The start itself may already hold (a tracked grasp refined online).
     let v = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options);
     if v.feasible() {
@@ -690,7 +690,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
         weights.equality *= options.penalty_growth;
         weights.sharpness *= options.sharpness_growth;
         lambda = lambda.max(options.lambda_initial);
-        ctx.evaluate(&mut ws.evaluator, x, weights, &mut ws.current);
+        ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
     }
     let (verification, wrist) = accepted.unwrap_or_else(|| {
         (

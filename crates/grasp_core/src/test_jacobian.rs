@@ -7,6 +7,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 
 use crate::kinematics::{finger_state, FingerState};
+use crate::lm::Context;
 use crate::problem::{GraspProblem, GraspType};
 use crate::residuals::{EqualityRows, Evaluator, Layout, NormalEquations, State, Weights};
 use crate::{ApproachCone, Hand, Objective, SolveOptions, WristBox};
@@ -112,11 +113,18 @@ fn check_gradient(hand: &Hand, problem: &GraspProblem, state: &State, weights: W
     let options = SolveOptions::default();
     let layout = Layout::new(hand, problem);
     let mut ev = Evaluator::new(hand);
+    let ctx = Context {
+        deadline: None,
+        hand,
+        problem,
+        options: &options,
+        layout: &layout,
+    };
     let mut at = NormalEquations::new(layout.n_vars);
-    ev.evaluate(hand, problem, &options, &layout, state, weights, &mut at);
+    ev.evaluate(&ctx, state, weights, &mut at);
     let mut scratch = NormalEquations::new(layout.n_vars);
     let fd = fd_gradient(&layout, state, |s| {
-        ev.evaluate(hand, problem, &options, &layout, s, weights, &mut scratch);
+        ev.evaluate(&ctx, s, weights, &mut scratch);
         scratch.cost
     });
     for (i, fd) in fd.into_iter().enumerate() {
@@ -264,12 +272,13 @@ proptest! {
             let mut ev = Evaluator::new(&hand);
             ev.record = Some(EqualityRows::new(&problem, n));
             let mut scratch = NormalEquations::new(n);
-            ev.evaluate(&hand, &problem, &options, &layout, &state, weights, &mut scratch);
+            let ctx = Context { deadline: None, hand: &hand, problem: &problem, options: &options, layout: &layout };
+            ev.evaluate(&ctx, &state, weights, &mut scratch);
             let at = ev.record.clone().unwrap();
             prop_assert!(at.rows > 0);
             for row in 0..at.rows {
                 let fd = fd_gradient(&layout, &state, |s| {
-                    ev.evaluate(&hand, &problem, &options, &layout, s, weights, &mut scratch);
+                    ev.evaluate(&ctx, s, weights, &mut scratch);
                     ev.record.as_ref().unwrap().c[row]
                 });
                 for (j, fd) in fd.into_iter().enumerate() {
