@@ -123,6 +123,7 @@ impl SupportMap for HullSupport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::collision::test_shapes::spiral_points;
     use parry3d_f64::shape::ConvexPolyhedron;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -141,12 +142,11 @@ mod tests {
                     rng.random_range(-0.005..0.005),
                 )
             })
-            .chain((0..2000).map(|k| {
-                let a = f64::from(k) * 2.4;
-                let z = 1.0 - 2.0 * (f64::from(k) + 0.5) / 2000.0;
-                let r = (1.0 - z * z).sqrt();
-                Vector::new(0.03 * r * a.cos(), 0.012 * r * a.sin(), 0.01 * z)
-            }))
+            .chain(
+                spiral_points(2000, Vector3::new(0.03, 0.012, 0.01))
+                    .iter()
+                    .map(to_vector),
+            )
             .collect();
         let hull = ConvexPolyhedron::from_convex_hull(&cloud).expect("a hull");
         let (points, faces) = hull.to_trimesh();

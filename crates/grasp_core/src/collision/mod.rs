@@ -76,4 +76,18 @@ pub(crate) mod test_shapes {
             .collect();
         (corners, triangles)
     }
+
+    /// `n` points spread evenly over the ellipsoid of semi-axes `half` (m)
+    /// centred at the origin, along a Fibonacci spiral (the unit sphere for
+    /// `half = (1, 1, 1)`).
+    pub(crate) fn spiral_points(n: u32, half: Vector3<f64>) -> Vec<Vector3<f64>> {
+        (0..n)
+            .map(|k| {
+                let a = f64::from(k) * 2.4;
+                let z = 1.0 - 2.0 * (f64::from(k) + 0.5) / f64::from(n);
+                let r = (1.0 - z * z).sqrt();
+                Vector3::new(half.x * r * a.cos(), half.y * r * a.sin(), half.z * z)
+            })
+            .collect()
+    }
 }

@@ -273,6 +273,7 @@ fn triangle_probes(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::collision::test_shapes::spiral_points;
     use parry3d_f64::shape::{Capsule, Cuboid, Cylinder, Shape};
 
     /// Every probe lies on the shape's surface, and every point of the surface
@@ -301,11 +302,7 @@ mod tests {
             assert!(d < 1e-9, "probe {p:?} is {d} m off the surface");
         }
         // Surface points: projections of a sphere of directions from far away.
-        for k in 0..400 {
-            let z = 1.0 - 2.0 * (f64::from(k) + 0.5) / 400.0;
-            let r = (1.0 - z * z).sqrt();
-            let a = 2.4 * f64::from(k);
-            let far = Vector3::new(r * a.cos(), r * a.sin(), z) * 1.0;
+        for far in spiral_points(400, Vector3::repeat(1.0)) {
             let s = shape.project_local_point(to_parry(&far), false).point;
             let s = (turn * Point3::new(s.x, s.y, s.z)).coords;
             let nearest = probes
@@ -381,11 +378,7 @@ mod tests {
             let proj = hull.project_local_point(to_parry(p), false);
             assert!((proj.point - to_parry(p)).length() < 1e-9);
         }
-        for k in 0..400 {
-            let z = 1.0 - 2.0 * (f64::from(k) + 0.5) / 400.0;
-            let r = (1.0 - z * z).sqrt();
-            let a = 2.4 * f64::from(k);
-            let far = Vector3::new(r * a.cos(), r * a.sin(), z);
+        for far in spiral_points(400, Vector3::repeat(1.0)) {
             let s = hull.project_local_point(to_parry(&far), false).point;
             let s = Vector3::new(s.x, s.y, s.z);
             let nearest = probes

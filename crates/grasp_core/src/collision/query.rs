@@ -578,6 +578,7 @@ pub(crate) fn link_pair_depth(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::collision::test_shapes::spiral_points;
     use parry3d_f64::math::Rot3;
     use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, Triangle};
     use rand::{RngExt, SeedableRng};
@@ -616,13 +617,9 @@ mod tests {
     #[test]
     fn hull_contacts_by_climbing_match_parrys() {
         let mut rng = ChaCha8Rng::seed_from_u64(29);
-        let cloud: Vec<Vector> = (0..600)
-            .map(|k| {
-                let a = f64::from(k) * 2.4;
-                let z = 1.0 - 2.0 * (f64::from(k) + 0.5) / 600.0;
-                let r = (1.0 - z * z).sqrt();
-                Vector::new(0.02 * r * a.cos(), 0.012 * r * a.sin(), 0.008 * z)
-            })
+        let cloud: Vec<Vector> = spiral_points(600, Vector3::new(0.02, 0.012, 0.008))
+            .iter()
+            .map(to_vector)
             .collect();
         let hull = ConvexPolyhedron::from_convex_hull(&cloud).expect("a hull");
         let (points, faces) = hull.to_trimesh();
