@@ -598,8 +598,9 @@ def solve(
     hold : mapping, optional
         Joints held at these values (rad or m).
     rest : mapping, optional
-        Posture of the joints that move no contact's finger (unused fingers);
-        the others stay at mid range.
+        Posture (rad or m) of the joints that move no contact's finger (unused
+        fingers); the others stay at mid range, or with ``avoid_collisions`` at
+        zero clamped into their limits (straight fingers, out of the way).
 
     obstacles : sequence of Mesh or (Mesh, (4, 4) X_WO), optional
         Object meshes (object frame) placed in the world (identity if no pose
@@ -614,7 +615,10 @@ def solve(
         that still collides is repaired with them (the shallowest collisions
         first, at most 10 repairs); the least colliding answer is returned only
         when no collision-free one is found. Without ``initial``, the first
-        start is then an open hand (it collides less than the mid-range one).
+        start is then an open hand (it collides less than the mid-range one),
+        and without ``rest`` the unused fingers are held at zero clamped into
+        their limits (the URDF's reference pose: straight fingers) rather than
+        at mid range.
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float
@@ -776,7 +780,8 @@ def solve_batch(
         (and, with ``self_collision``, its links apart) during the solve, repair
         verified answers that still collide (shallowest first, at most 10
         repairs), and return the least colliding answer only when no
-        collision-free one is found.
+        collision-free one is found; unused fingers straight unless ``rest``
+        is given.
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float

@@ -239,8 +239,9 @@ impl GraspProblem {
         Ok(self)
     }
 
-    /// The posture of the DOF that move no contact's finger (unused fingers); the
-    /// joints not named stay at mid range.
+    /// The posture (rad or m) of the DOF that move no contact's finger (unused
+    /// fingers); the joints not named stay at mid range. Without it, a solve
+    /// avoiding collisions holds them at zero clamped into their limits.
     ///
     /// # Errors
     /// As [`GraspProblem::with_held_joints`].
@@ -250,8 +251,10 @@ impl GraspProblem {
     }
 
     /// Checks the answer against the obstacles of `scene` (and avoids them
-    /// during the solve when `scene.settings().avoid`). The scene's model must
-    /// have been built for the hand that solves.
+    /// during the solve when `scene.settings().avoid`, which also holds the
+    /// unused fingers straight unless a rest posture is given: see
+    /// [`GraspProblem::with_rest_posture`]). The scene's model must have been
+    /// built for the hand that solves.
     #[must_use]
     pub fn with_collision_scene(mut self, scene: Arc<CollisionScene>) -> Self {
         self.collision = Some(scene);

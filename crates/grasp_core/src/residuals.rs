@@ -99,7 +99,18 @@ pub(crate) struct Layout {
     pub(crate) blocks: Option<crate::schur::Arrowhead>,
     /// DOF held at a value (equal limits, held joints, DOF that move no contact's finger).
     pub(crate) frozen: Vec<bool>,
-    /// The value of each frozen DOF (rad or m).
+    /// The value of each frozen DOF (rad or m): a held joint's value; the lower
+    /// limit of a DOF with (nearly) equal limits; for a DOF that moves no
+    /// contact's finger, the rest posture when given, else mid range, except
+    /// that a solve avoiding collisions holds it at zero clamped into its
+    /// limits: the URDF's reference pose, straight fingers on every hand here,
+    /// since a half-closed idle finger is what most often hits the object
+    /// (the middle finger, in 12 of the 15 mug pinches left colliding at mid
+    /// range). `benchmarks/collisions.py` (DLR Hand II, thumb-index pinches),
+    /// collision-free answers with avoidance, mid range → zero: on 32 sets of
+    /// seed 1, mug 17 → 19, sponge 27 and marker 31 unchanged, mug median
+    /// 32–37 → 16–20 ms (three runs each); on 64 sets of seed 7, mug 27 → 32,
+    /// sponge 48 → 52, marker 60 unchanged.
     pub(crate) frozen_value: Vec<f64>,
     joint_bounds: Vec<BoundTerm>,
     /// Variables of the avoidance rows, when the problem avoids collisions.
@@ -204,6 +215,13 @@ impl Layout {
             }
         }
         let mut frozen = vec![false; n_dofs];
+        // See `frozen_value`: an avoiding solve without a rest posture holds
+        // the fingers no contact moves at their zero pose, out of the way.
+        let idle_at_zero = problem.rest.is_none()
+            && problem
+                .collision
+                .as_deref()
+                .is_some_and(|scene| scene.settings().avoid);
         let mut frozen_value = problem
             .rest
             .clone()
@@ -214,6 +232,9 @@ impl Layout {
                 frozen_value[d] = dof.lower;
             } else if users[d] == 0 {
                 frozen[d] = true;
+                if idle_at_zero {
+                    frozen_value[d] = 0.0_f64.clamp(dof.lower, dof.upper);
+                }
             }
         }
         for &(d, v) in &problem.held {

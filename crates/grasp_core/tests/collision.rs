@@ -177,6 +177,76 @@ fn a_touching_contact_is_not_a_collision() {
     assert!(sol.collisions.is_some());
 }
 
+/// The DOF of the fingers that carry no contact: at mid range in a plain
+/// solve, at zero clamped into their limits in one that avoids collisions
+/// (straight fingers), at the rest posture when one is given, in either.
+#[test]
+fn unused_fingers_are_straight_when_avoiding_collisions() {
+    let hand = Hand::dlr_hand2();
+    let thumb = hand.finger_index("thumb").unwrap();
+    let index = hand.finger_index("index").unwrap();
+    let grasps = [GraspType::Pinch, GraspType::Pinch];
+    let g = generate::reachable(
+        &hand,
+        &[thumb, index],
+        &grasps,
+        &mut ChaCha8Rng::seed_from_u64(5),
+    )
+    .unwrap();
+    // A box far from the hand: nothing to avoid, so only the posture differs.
+    let far = Obstacle {
+        mesh: Arc::new(box_mesh("far", Vector3::new(0.01, 0.01, 0.01))),
+        pose: Isometry3::translation(5.0, 0.0, 0.0),
+    };
+    let idle: Vec<usize> = hand
+        .dof_names()
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.starts_with("middle") || n.starts_with("ring"))
+        .map(|(d, _)| d)
+        .collect();
+    assert_eq!(idle.len(), 6);
+    let rest = [("middle_proximal_flexion", 0.3), ("ring_abduction", -0.1)];
+    let mid = hand.mid_configuration();
+    for (avoid, with_rest) in [(false, false), (true, false), (false, true), (true, true)] {
+        let mut problem =
+            GraspProblem::new(&hand, &g.points, &g.normals, &["thumb", "index"], &grasps)
+                .unwrap()
+                .with_collision_scene(scene(&hand, vec![far.clone()], avoid));
+        if with_rest {
+            problem = problem.with_rest_posture(&hand, &rest).unwrap();
+        }
+        let sol = solve(
+            &hand,
+            &problem,
+            &SolveOptions::default(),
+            &Initial::default(),
+            0,
+        )
+        .unwrap();
+        assert!(sol.feasible, "avoid {avoid}, rest {with_rest}");
+        for &d in &idle {
+            let name = hand.dof_names()[d];
+            let named = rest.iter().find(|(n, _)| *n == name).map(|&(_, v)| v);
+            let expected = match (with_rest, named) {
+                (true, Some(v)) => v,
+                (false, _) if avoid => {
+                    let dof = &hand.dofs()[d];
+                    0.0_f64.clamp(dof.lower, dof.upper)
+                }
+                _ => mid[d],
+            };
+            // Held, not solved for: the very value.
+            assert_eq!(
+                sol.dofs[d].to_bits(),
+                expected.to_bits(),
+                "{name} = {}, not {expected}: avoid {avoid}, rest {with_rest}",
+                sol.dofs[d]
+            );
+        }
+    }
+}
+
 /// Counts, over seeds, verified answers that are also collision-free, with and
 /// without avoidance, for a precision contact on a large plate.
 fn plate_rates(avoid: bool, count: u64) -> (usize, usize) {
