@@ -95,9 +95,29 @@ pub(crate) struct Context<'a> {
     pub(crate) layout: &'a Layout,
 }
 
+/// How long a stage may run.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Budget {
+    /// At most this many iterations.
+    pub(crate) iterations: usize,
+    /// An early end once the cost levels off: `.1` accepted steps in a row,
+    /// each lowering the cost by at most `.0` of its value before the step.
+    pub(crate) stall: Option<(f64, usize)>,
+}
+
+impl Budget {
+    /// At most `iterations`, no early end but convergence.
+    pub(crate) fn iterations(iterations: usize) -> Self {
+        Self {
+            iterations,
+            stall: None,
+        }
+    }
+}
+
 /// Runs one stage from `x` (whose normal equations are in `ws.current`),
-/// at most `max_iters` iterations. `accept` is called after every accepted
-/// step that looks near feasible; returning true ends the stage.
+/// within `budget`. `accept` is called after every accepted step that looks
+/// near feasible; returning true ends the stage.
 /// Returns how it ended and the iterations used.
 ///
 /// After [`StageEnd::Accepted`], `ws.current` has the cost of the accepted
@@ -110,11 +130,14 @@ pub(crate) fn run_stage(
     x: &mut State,
     weights: Weights,
     lambda: &mut f64,
-    max_iters: usize,
+    budget: Budget,
     accept: &mut dyn FnMut(&State) -> bool,
 ) -> (StageEnd, usize) {
     let n = ctx.layout.n_vars;
+    let max_iters = budget.iterations;
     let mut nu = 2.0;
+    // Accepted steps in a row that lowered the cost by at most the stall fraction.
+    let mut level = 0;
     for iter in 1..=max_iters {
         if ctx.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             return (StageEnd::Done, iter - 1);
@@ -158,6 +181,17 @@ pub(crate) fn run_stage(
             }
             if actual <= RELATIVE_DECREASE * ws.current.cost.max(f64::MIN_POSITIVE) {
                 return (StageEnd::Done, iter);
+            }
+            if let Some((fraction, steps)) = budget.stall {
+                // `ws.candidate` now holds the cost before the step.
+                level = if actual <= fraction * ws.candidate.cost {
+                    level + 1
+                } else {
+                    0
+                };
+                if level >= steps {
+                    return (StageEnd::Done, iter);
+                }
             }
         } else {
             *lambda *= nu;
@@ -297,5 +331,83 @@ mod tests {
         let mut f = vec![0.0; 4];
         let mut s = vec![0.0; 2];
         assert!(!damped_solve(&eq, &[0, 0], 0.0, &mut f, &mut s));
+    }
+
+    /// One stage on a DLR Hand II four-finger pinch from the mid-range hand,
+    /// with the given budget: its end, iterations and final cost.
+    fn stage_with(budget: Budget) -> (StageEnd, usize, f64) {
+        use nalgebra::{Isometry3, Vector3};
+        let hand = Hand::dlr_hand2();
+        let q = hand.mid_configuration();
+        let poses = hand.link_poses(&q).unwrap_or_default();
+        let (mut points, mut normals) = (Vec::new(), Vec::new());
+        for f in hand.fingers() {
+            // Off the answer: every contact row starts non-zero.
+            let tip = poses[f.link] * nalgebra::Point3::from(f.spec.segment_end);
+            points.push((tip.coords + Vector3::new(0.01, -0.008, 0.006)).into());
+            normals.push(Vector3::new(0.3, -0.2, 0.9).normalize().into());
+        }
+        let names = hand.finger_names();
+        let grasp = vec![crate::GraspType::Pinch; names.len()];
+        let problem = GraspProblem::new(&hand, &points, &normals, &names, &grasp)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let options = SolveOptions::default();
+        let layout = Layout::new(&hand, &problem);
+        let slides = vec![0.01; names.len()];
+        let mut x = State {
+            wrist: Isometry3::identity(),
+            q,
+            slides,
+        };
+        let ctx = Context {
+            deadline: None,
+            hand: &hand,
+            problem: &problem,
+            options: &options,
+            layout: &layout,
+        };
+        let mut ws = LmWorkspace::new(&hand, &layout, &x);
+        let weights = Weights {
+            equality: 1.0,
+            sharpness: options.sharpness_initial,
+            objective: crate::Objective::default(),
+            collision: 0.0,
+            variable_bounds: false,
+        };
+        ws.evaluator.evaluate(&ctx, &x, weights, &mut ws.current);
+        let mut lambda = options.lambda_initial;
+        let (end, used) = run_stage(
+            &ctx,
+            &mut ws,
+            &mut x,
+            weights,
+            &mut lambda,
+            budget,
+            &mut |_| false,
+        );
+        (end, used, ws.current.cost)
+    }
+
+    #[test]
+    fn a_stall_budget_ends_a_stage_once_its_cost_levels_off() {
+        let full = stage_with(Budget::iterations(200));
+        // An accepted step always lowers the cost: a zero fraction never stalls.
+        let never = stage_with(Budget {
+            iterations: 200,
+            stall: Some((0.0, 1)),
+        });
+        assert_eq!(full, never);
+        // Steps that each take off under half the cost end it much sooner.
+        let (end, used, cost) = stage_with(Budget {
+            iterations: 200,
+            stall: Some((0.5, 2)),
+        });
+        assert_eq!(end, StageEnd::Done);
+        assert!(used < full.1, "{used} iterations, {} without", full.1);
+        assert!(
+            cost >= full.2,
+            "cost {cost} below the full stage's {}",
+            full.2
+        );
     }
 }

@@ -21,7 +21,7 @@ use crate::collision::{check_collisions, CollisionReport, CollisionScene};
 use crate::error::{Error, Result};
 use crate::hand::Hand;
 use crate::initial::{lerp, random_configuration, rigid_fit, unit};
-use crate::lm::{run_stage, Context, LmWorkspace, StageEnd};
+use crate::lm::{run_stage, Budget, Context, LmWorkspace, StageEnd};
 use crate::objectives::{criteria, Objective};
 use crate::options::SolveOptions;
 use crate::pool::Pooled;
@@ -78,6 +78,17 @@ const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 /// sponge fell from 54 to 53 (53 at 20 and 30 too), and the mug's median time
 /// fell from 63 to 31 ms.
 const REPAIR_ITERATIONS: usize = 25;
+/// A repair ends early once [`REPAIR_STALL_STEPS`] accepted steps in a row
+/// each lower its cost by at most this fraction: it has settled where the
+/// contacts and the avoidance rows balance, still colliding. Logged on every
+/// repair of 32 thumb-index pinches per YCB object (`benchmarks/collisions.py`;
+/// mug, sponge, marker: 174, 96, 18 repairs, of which 19, 25, 7 succeeded),
+/// this rule ends no successful repair early, and saves 35 %, 22 % and 42 % of
+/// the iterations of the failing ones (1 % and one step would cut one mug and
+/// two sponge successes; 3 % and two steps, three sponge ones).
+const REPAIR_STALL_DECREASE: f64 = 0.01;
+/// See [`REPAIR_STALL_DECREASE`].
+const REPAIR_STALL_STEPS: usize = 2;
 /// Repairs per solve; once spent, the solve returns the least colliding
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
 /// this bounds the cost of problems that have no collision-free answer).
@@ -535,7 +546,10 @@ fn repair(
             _ => false,
         }
     };
-    let budget = options.stage_iterations.min(REPAIR_ITERATIONS);
+    let budget = Budget {
+        iterations: options.stage_iterations.min(REPAIR_ITERATIONS),
+        stall: Some((REPAIR_STALL_DECREASE, REPAIR_STALL_STEPS)),
+    };
     let (_, used) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut check);
     let candidate = accepted.map(|(verification, wrist, report)| {
         let violation = verification.violation(options);
@@ -679,7 +693,15 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
             }
             ok
         };
-        let (end, iters) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut check);
+        let (end, iters) = run_stage(
+            ctx,
+            ws,
+            x,
+            weights,
+            &mut lambda,
+            Budget::iterations(budget),
+            &mut check,
+        );
         used += iters;
         if end == StageEnd::Accepted {
             break;
