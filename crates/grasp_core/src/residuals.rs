@@ -422,7 +422,10 @@ pub(crate) struct Evaluator {
     cols: Vec<Vector3<f64>>,
     /// The most DOF of a finger (the length of each part of `cols`).
     max_dofs: usize,
-    rows: Vec<f64>,
+    /// A contact's Jacobian rows by column: entry `[slot][k]` is row `k`'s
+    /// value in column `vars[slot]` of its `ContactColumns` (rows as in
+    /// `ContactPoint::r`).
+    rows: Vec<[f64; MAX_CONTACT_ROWS]>,
     /// Per contact, its part of the last evaluation.
     contacts: Vec<ContactPoint>,
     /// The joint bound terms of the last evaluation (upper, lower per joint bound).
@@ -460,14 +463,14 @@ impl EqualityRows {
         self.rows = other.rows;
     }
 
-    /// Appends the rows `block` (`r.len()` rows over the columns `vars`).
-    fn push(&mut self, n: usize, vars: &[usize], block: &[f64], r: &[f64]) {
-        let m = vars.len();
+    /// Appends the first `r.len()` rows of `block` (by column, as
+    /// `Evaluator::rows`, over the columns `vars`).
+    fn push(&mut self, n: usize, vars: &[usize], block: &[[f64; MAX_CONTACT_ROWS]], r: &[f64]) {
         for (k, &rk) in r.iter().enumerate() {
             let row = &mut self.a[self.rows * n..(self.rows + 1) * n];
             row.fill(0.0);
-            for (&var, &value) in vars.iter().zip(&block[k * m..(k + 1) * m]) {
-                row[var] = value;
+            for (&var, values) in vars.iter().zip(block) {
+                row[var] = values[k];
             }
             self.c[self.rows] = rk;
             self.rows += 1;
@@ -483,7 +486,7 @@ impl Evaluator {
             state: FingerState::default(),
             cols: vec![Vector3::zeros(); 3 * max_dofs],
             max_dofs,
-            rows: vec![0.0; MAX_CONTACT_ROWS * max_cols],
+            rows: vec![[0.0; MAX_CONTACT_ROWS]; max_cols],
             contacts: Vec::new(),
             bounds: Vec::with_capacity(2 * hand.joints.len()),
             avoidance: AvoidanceBuffers::default(),
@@ -499,7 +502,7 @@ impl Evaluator {
         self.state.columns.clear();
         self.state.pose = Isometry3::identity();
         self.cols.fill(Vector3::zeros());
-        self.rows.fill(0.0);
+        self.rows.fill([0.0; MAX_CONTACT_ROWS]);
         for at in &mut self.contacts {
             let mut columns = std::mem::take(&mut at.state.columns);
             columns.clear();
@@ -760,9 +763,8 @@ impl Evaluator {
             let nd = finger.dofs.len();
             let cc = &layout.contact_cols[ci];
             let m = cc.vars.len();
-            self.rows[..MAX_CONTACT_ROWS * m]
-                .iter_mut()
-                .for_each(|v| *v = 0.0);
+            let rows = &mut self.rows[..m];
+            rows.fill([0.0; MAX_CONTACT_ROWS]);
             let nrm = contact.normal.into_inner();
             let (p, axis) = (at.p, at.axis);
             let (point_cols, rest) = self.cols.split_at_mut(self.max_dofs);
@@ -771,55 +773,51 @@ impl Evaluator {
             at.state.point_columns(&p, &mut point_cols[..nd]);
             // Position rows 0..3.
             for k in 0..3 {
-                let row = &mut self.rows[k * m..(k + 1) * m];
                 if let Some(w) = cc.wrist_slot {
-                    row[w + k] = sw_pos;
+                    rows[w + k][k] = sw_pos;
                     for a in 0..3 {
-                        row[w + 3 + a] = sw_pos * Vector3::ith(a, 1.0).cross(&(p - t_w))[k];
+                        rows[w + 3 + a][k] = sw_pos * Vector3::ith(a, 1.0).cross(&(p - t_w))[k];
                     }
                 }
                 for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                    row[slot] = sw_pos * point_cols[d][k];
+                    rows[slot][k] = sw_pos * point_cols[d][k];
                 }
                 if let Some(s) = cc.slide_slot {
-                    row[s] = sw_pos * axis[k];
+                    rows[s][k] = sw_pos * axis[k];
                 }
             }
             let u_cross_n = axis.cross(&nrm);
             let dr = at.bound_dr;
             match contact.grasp {
                 GraspType::Pinch => {
-                    let row = &mut self.rows[3 * m..4 * m];
                     if let Some(w) = cc.wrist_slot {
                         for a in 0..3 {
-                            row[w + 3 + a] = sw_ori * u_cross_n[a];
+                            rows[w + 3 + a][3] = sw_ori * u_cross_n[a];
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = sw_ori * dir_cols[d].dot(&nrm);
+                        rows[slot][3] = sw_ori * dir_cols[d].dot(&nrm);
                     }
                     let pad = at.pad;
                     at.state.direction_columns(&pad, &mut pad_cols[..nd]);
                     let b_cross_n = pad.cross(&nrm);
-                    let row = &mut self.rows[4 * m..5 * m];
                     if let Some(w) = cc.wrist_slot {
                         for a in 0..3 {
-                            row[w + 3 + a] = dr * b_cross_n[a];
+                            rows[w + 3 + a][4] = dr * b_cross_n[a];
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = dr * pad_cols[d].dot(&nrm);
+                        rows[slot][4] = dr * pad_cols[d].dot(&nrm);
                     }
                 }
                 GraspType::Precision => {
-                    let row = &mut self.rows[3 * m..4 * m];
                     if let Some(w) = cc.wrist_slot {
                         for a in 0..3 {
-                            row[w + 3 + a] = dr * u_cross_n[a];
+                            rows[w + 3 + a][3] = dr * u_cross_n[a];
                         }
                     }
                     for (d, &slot) in cc.dof_slot.iter().enumerate() {
-                        row[slot] = dr * dir_cols[d].dot(&nrm);
+                        rows[slot][3] = dr * dir_cols[d].dot(&nrm);
                     }
                 }
             }
@@ -830,10 +828,12 @@ impl Evaluator {
                     GraspType::Pinch => 4,
                     GraspType::Precision => 3,
                 };
-                record.push(n, &cc.vars, &self.rows[..equalities * m], &r[..equalities]);
+                record.push(n, &cc.vars, rows, &r[..equalities]);
             }
-            for (k, &rk) in r.iter().enumerate() {
-                add_row(out, n, &cc.vars, &self.rows[k * m..(k + 1) * m], rk);
+            match *r {
+                [r0, r1, r2, r3] => add_rows(out, n, &cc.vars, rows, [r0, r1, r2, r3]),
+                [r0, r1, r2, r3, r4] => add_rows(out, n, &cc.vars, rows, [r0, r1, r2, r3, r4]),
+                _ => unreachable!("a contact has 4 or 5 rows"),
             }
             if let Some(var) = layout.slide_var[ci] {
                 for term in at.slide_bounds.iter().flatten() {
@@ -910,6 +910,59 @@ pub(crate) fn add_row(
         }
     }
     r * r
+}
+
+/// Adds the `R` rows of one contact, `vals[slot][k]` the value of row `k`
+/// (residual `r[k]`) in column `cols[slot]` (ascending, inside the envelope),
+/// to `JᵀJ` and `Jᵀr`: the very sums [`add_row`] gives row by row.
+///
+/// Each entry of `JᵀJ` and `Jᵀr` takes the same products in the same order
+/// (row `0` first), one entry at a time, so it reads the short columns once
+/// for all rows. [`add_row`] skips a column whose value is zero; adding its
+/// product `±0` instead changes nothing when every value is finite (the entries
+/// start at `+0` and a sum is never `−0`), so the zero test is dropped then;
+/// with a value or residual that is not finite, the rows go through the same
+/// steps as [`add_row`].
+fn add_rows<const R: usize>(
+    out: &mut NormalEquations,
+    n: usize,
+    cols: &[usize],
+    vals: &[[f64; MAX_CONTACT_ROWS]],
+    r: [f64; R],
+) {
+    let finite = r.iter().all(|v| v.is_finite())
+        && vals.iter().all(|v| v[..R].iter().all(|x| x.is_finite()));
+    if !finite {
+        for (k, &rk) in r.iter().enumerate() {
+            for (a, (&ca, va)) in cols.iter().zip(vals).enumerate() {
+                let va = va[k];
+                if va == 0.0 {
+                    continue;
+                }
+                out.jtr[ca] += va * rk;
+                let target = &mut out.jtj[ca * n..=ca * n + ca];
+                for (&cb, vb) in cols[..=a].iter().zip(&vals[..=a]) {
+                    target[cb] += va * vb[k];
+                }
+            }
+        }
+        return;
+    }
+    for (a, (&ca, va)) in cols.iter().zip(vals).enumerate() {
+        let mut g = out.jtr[ca];
+        for k in 0..R {
+            g += va[k] * r[k];
+        }
+        out.jtr[ca] = g;
+        let target = &mut out.jtj[ca * n..=ca * n + ca];
+        for (&cb, vb) in cols[..=a].iter().zip(&vals[..=a]) {
+            let mut t = target[cb];
+            for k in 0..R {
+                t += va[k] * vb[k];
+            }
+            target[cb] = t;
+        }
+    }
 }
 
 /// Adds the Jacobian of one bound term on the single unknown `var` to `JᵀJ` and `Jᵀr`.
