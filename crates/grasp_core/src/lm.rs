@@ -271,7 +271,7 @@ pub(crate) fn damped_solve(
             row_i[j] = (row_i[j] - dot) / row_j[j];
         }
         let d = row_i[i] - row_i[fi..i].iter().map(|a| a * a).sum::<f64>();
-        if !(d > 0.0 && d.is_finite()) {
+        if !crate::schur::is_pivot(d) {
             return false;
         }
         row_i[i] = d.sqrt();

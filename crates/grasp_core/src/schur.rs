@@ -140,13 +140,18 @@ impl Damped<'_> {
     }
 }
 
-/// One block's part of the elimination: its factor `L`, `Y = L⁻¹ Cᵀ` (rows of
-/// the global part padded to `G`) and `y = L⁻¹ g`; only the first `len` rows
-/// are used.
-struct BlockFactor<const G: usize> {
-    l: [[f64; MAX_BLOCK]; MAX_BLOCK],
-    y_mat: [[f64; G]; MAX_BLOCK],
-    y_vec: [f64; MAX_BLOCK],
+/// Blocks up to this size (a finger's own DOF and its slide, on the built-in
+/// hands) are factored in a [`BlockFactor`] of this size, cheaper to set up
+/// for every solve than one of [`MAX_BLOCK`].
+const SMALL_BLOCK: usize = 5;
+
+/// One block's part of the elimination, for blocks of up to `B` unknowns: its
+/// factor `L`, `Y = L⁻¹ Cᵀ` (rows of the global part padded to `G`) and
+/// `y = L⁻¹ g`; only the first `len` rows are used.
+struct BlockFactor<const G: usize, const B: usize> {
+    l: [[f64; B]; B],
+    y_mat: [[f64; G]; B],
+    y_vec: [f64; B],
 }
 
 /// The block elimination with the global part padded to `G >= g` unknowns.
@@ -177,25 +182,23 @@ fn solve_padded<const G: usize>(
     for r in g..G {
         s[r][r] = 1.0;
     }
-    let mut block = BlockFactor::<G> {
-        l: [[0.0; MAX_BLOCK]; MAX_BLOCK],
-        y_mat: [[0.0; G]; MAX_BLOCK],
-        y_vec: [0.0; MAX_BLOCK],
-    };
+    // Made on the first block of their size (the same arithmetic in either).
+    let mut small: Option<BlockFactor<G, SMALL_BLOCK>> = None;
+    let mut large: Option<BlockFactor<G, MAX_BLOCK>> = None;
     let mut rest = &mut ys[..];
     for &(start, len) in &layout.blocks {
         let (kept, tail) = rest.split_at_mut(block_storage::<G>(len));
-        if len == 1 {
-            if !eliminate_single(system, start, w, g, &mut s, &mut rhs, kept) {
-                return false;
-            }
+        let ok = if len == 1 {
+            eliminate_single(system, start, w, g, &mut s, &mut rhs, kept)
+        } else if len <= SMALL_BLOCK {
+            let block = small.get_or_insert_with(BlockFactor::new);
+            block.eliminate_block(system, start, len, w, g, &mut s, &mut rhs, kept)
         } else {
-            if !block.factor(system, start, len) {
-                return false;
-            }
-            block.eliminate(system, start, len, w, g);
-            block.update_schur(len, &mut s, &mut rhs);
-            block.store(len, kept);
+            let block = large.get_or_insert_with(BlockFactor::new);
+            block.eliminate_block(system, start, len, w, g, &mut s, &mut rhs, kept)
+        };
+        if !ok {
+            return false;
         }
         rest = tail;
     }
@@ -212,7 +215,40 @@ fn solve_padded<const G: usize>(
     step.iter().all(|v| v.is_finite())
 }
 
-impl<const G: usize> BlockFactor<G> {
+impl<const G: usize, const B: usize> BlockFactor<G, B> {
+    fn new() -> Self {
+        Self {
+            l: [[0.0; B]; B],
+            y_mat: [[0.0; G]; B],
+            y_vec: [0.0; B],
+        }
+    }
+
+    /// The elimination of the block `start..start + len` (`len <= B`):
+    /// [`BlockFactor::factor`], [`BlockFactor::eliminate`],
+    /// [`BlockFactor::update_schur`] and [`BlockFactor::store`] into `kept`;
+    /// false when the block is not positive definite.
+    #[allow(clippy::too_many_arguments)]
+    fn eliminate_block(
+        &mut self,
+        system: &Damped<'_>,
+        start: usize,
+        len: usize,
+        w: usize,
+        g: usize,
+        s: &mut [[f64; G]; G],
+        rhs: &mut [f64; G],
+        kept: &mut [f64],
+    ) -> bool {
+        if !self.factor(system, start, len) {
+            return false;
+        }
+        self.eliminate(system, start, len, w, g);
+        self.update_schur(len, s, rhs);
+        self.store(len, kept);
+        true
+    }
+
     /// Cholesky `A = L Lᵀ` of the block's damped diagonal block (rows
     /// `start..start + len`); false when not positive definite.
     fn factor(&mut self, system: &Damped<'_>, start: usize, len: usize) -> bool {
@@ -223,7 +259,7 @@ impl<const G: usize> BlockFactor<G> {
                 l[i][j] = v / l[j][j];
             }
             let v = dot_from(system.diagonal(start + i), &l[i][..i], &l[i][..i]);
-            if !(v > 0.0 && v.is_finite()) {
+            if !is_pivot(v) {
                 return false;
             }
             l[i][i] = v.sqrt();
@@ -303,7 +339,7 @@ fn eliminate_single<const G: usize>(
     kept: &mut [f64],
 ) -> bool {
     let d = system.diagonal(start);
-    if !(d > 0.0 && d.is_finite()) {
+    if !is_pivot(d) {
         return false;
     }
     let l = d.sqrt();
@@ -337,6 +373,12 @@ fn eliminate_single<const G: usize>(
     true
 }
 
+/// A usable Cholesky pivot: positive and finite (false for NaN). The same
+/// test as `v > 0.0 && v.is_finite()`, in two comparisons.
+pub(crate) fn is_pivot(v: f64) -> bool {
+    v > 0.0 && v < f64::INFINITY
+}
+
 /// `a − Σ_k x_k y_k`, subtracting in order of `k`.
 fn dot_from(a: f64, x: &[f64], y: &[f64]) -> f64 {
     x.iter().zip(y).fold(a, |v, (p, q)| v - p * q)
@@ -351,7 +393,7 @@ fn solve_global<const G: usize>(s: &mut [[f64; G]; G], rhs: &[f64; G]) -> Option
             s[i][j] = v / s[j][j];
         }
         let v = dot_from(s[i][i], &s[i][..i], &s[i][..i]);
-        if !(v > 0.0 && v.is_finite()) {
+        if !is_pivot(v) {
             return None;
         }
         s[i][i] = v.sqrt();
