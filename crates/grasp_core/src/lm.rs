@@ -339,7 +339,7 @@ mod tests {
         use nalgebra::{Isometry3, Vector3};
         let hand = Hand::dlr_hand2();
         let q = hand.mid_configuration();
-        let poses = hand.link_poses(&q).unwrap_or_default();
+        let poses = hand.link_poses(&q).unwrap_or_else(|e| panic!("{e}"));
         let (mut points, mut normals) = (Vec::new(), Vec::new());
         for f in hand.fingers() {
             // Off the answer: every contact row starts non-zero.

@@ -9,7 +9,9 @@
 //! collision avoidance a verified start that collides is repaired with the
 //! avoidance rows on (`collision::avoid`), shallowest collision first: at once
 //! when it is within [`SHALLOW_DEPTH`], else once [`DEFERRED_REPAIRS`] deeper
-//! ones wait; after [`MAX_REPAIRS`] the least colliding answer is returned.
+//! ones wait; a repair ends early once its cost levels off
+//! ([`REPAIR_STALL_DECREASE`]); after [`MAX_REPAIRS`] the least colliding
+//! answer is returned.
 
 use std::time::Instant;
 
@@ -80,12 +82,14 @@ const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 const REPAIR_ITERATIONS: usize = 25;
 /// A repair ends early once [`REPAIR_STALL_STEPS`] accepted steps in a row
 /// each lower its cost by at most this fraction: it has settled where the
-/// contacts and the avoidance rows balance, still colliding. Logged on every
-/// repair of 32 thumb-index pinches per YCB object (`benchmarks/collisions.py`;
-/// mug, sponge, marker: 174, 96, 18 repairs, of which 19, 25, 7 succeeded),
-/// this rule ends no successful repair early, and saves 35 %, 22 % and 42 % of
-/// the iterations of the failing ones (1 % and one step would cut one mug and
-/// two sponge successes; 3 % and two steps, three sponge ones).
+/// contacts and the avoidance rows balance, still colliding. Replayed on the
+/// logged costs of every repair of 32 thumb-index pinches per YCB object
+/// (`benchmarks/collisions.py`; mug, sponge, marker: 174, 96, 18 repairs, of
+/// which 19, 25, 7 succeeded), this rule ends no successful repair early and
+/// saves 35 %, 22 % and 42 % of the failing ones' iterations (1 % and one step
+/// would cut one mug and two sponge successes; 3 % and two steps, three sponge
+/// ones). Run, it kept every collision-free count there and on 64 other sets
+/// per object (seeds 7 and 3); the mug's median fell from 12.3 to 6.7–7.3 ms.
 const REPAIR_STALL_DECREASE: f64 = 0.01;
 /// See [`REPAIR_STALL_DECREASE`].
 const REPAIR_STALL_STEPS: usize = 2;
