@@ -19,7 +19,7 @@ use nalgebra::Isometry3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::collision::{check_collisions, CollisionReport, CollisionScene};
+use crate::collision::{check_collisions, check_until_first_hit, CollisionReport, CollisionScene};
 use crate::error::{Error, Result};
 use crate::hand::Hand;
 use crate::initial::{lerp, random_configuration, rigid_fit, unit};
@@ -537,17 +537,35 @@ fn repair(
     let mut lambda = REPAIR_LAMBDA;
     let mut accepted: Option<(Verification, Isometry3<f64>, CollisionReport)> = None;
     ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
+    // The link that collided last: tested first at the next iterate.
+    let mut first = from
+        .collisions
+        .as_ref()
+        .and_then(|r| r.hits.iter().max_by(|a, b| a.depth.total_cmp(&b.depth)))
+        .map_or(0, |h| h.link);
     let mut check = |s: &State| {
         let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
         if !v.feasible() {
             return false;
         }
-        match check_collisions(ctx.hand, scene, &s.wrist, &v.dofs, &ctx.problem.contacts) {
+        let found = check_until_first_hit(
+            ctx.hand,
+            scene,
+            &s.wrist,
+            &v.dofs,
+            &ctx.problem.contacts,
+            first,
+        );
+        match found {
             Ok(report) if report.collision_free() => {
                 accepted = Some((v, s.wrist, report));
                 true
             }
-            _ => false,
+            Ok(report) => {
+                first = report.hits.first().map_or(first, |h| h.link);
+                false
+            }
+            Err(_) => false,
         }
     };
     let budget = Budget {

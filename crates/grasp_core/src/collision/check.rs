@@ -8,6 +8,10 @@
 //! Shape poses and boxes are computed once per check. The shortcuts only skip
 //! exact queries on pairs they prove no deeper than the tolerance, which could
 //! not be reported: the hits and their depths are those of the exact queries.
+//! A search that only asks whether a configuration is collision-free (a
+//! repair's acceptance test) stops at the first hit, testing first the link
+//! that collided last ([`check_until_first_hit`]): its answer to that question
+//! is the full check's.
 
 use nalgebra::{Isometry3, Vector3};
 
@@ -88,6 +92,38 @@ pub fn check_collisions(
     q: &[f64],
     contacts: &[Contact],
 ) -> Result<CollisionReport> {
+    scan(hand, scene, x_wh, q, contacts, None)
+}
+
+/// [`check_collisions`] up to its first hit, link `first` tested before the
+/// others: the same report when nothing collides, else one hit (not
+/// necessarily the deepest). For a search that only asks whether a
+/// configuration is collision-free, and whose last colliding link is likely
+/// to collide again.
+///
+/// # Errors
+/// As [`check_collisions`].
+pub(crate) fn check_until_first_hit(
+    hand: &Hand,
+    scene: &CollisionScene,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+    contacts: &[Contact],
+    first: usize,
+) -> Result<CollisionReport> {
+    scan(hand, scene, x_wh, q, contacts, Some(first))
+}
+
+/// Every link against the obstacles and its later pair partners, in link
+/// order; with `first_hit`, that link first and only up to the first hit.
+fn scan(
+    hand: &Hand,
+    scene: &CollisionScene,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+    contacts: &[Contact],
+    first_hit: Option<usize>,
+) -> Result<CollisionReport> {
     let x_wl: Vec<Isometry3<f64>> = hand.link_poses(q)?.iter().map(|x| x_wh * x).collect();
     let model = &scene.model;
     let settings = &scene.settings;
@@ -100,14 +136,17 @@ pub fn check_collisions(
     // World poses and boxes of every shape, for the obstacles and the links.
     let frames = shape_frames(model, &x_wl);
     let (_, shape_boxes) = &frames;
-    let no_pairs = &[][..];
     let link_pairs = if settings.self_collision {
         &scene.link_pairs[..]
     } else {
-        no_pairs
+        &[][..]
     };
-    let mut pairs = link_pairs.iter().peekable();
-    for link in 0..hand.links().len() {
+    let n = hand.links().len();
+    let order = first_hit
+        .filter(|&f| f < n)
+        .into_iter()
+        .chain((0..n).filter(|&l| Some(l) != first_hit));
+    for link in order {
         let shapes = model.link_shapes(link);
         if shapes.is_empty() {
             continue;
@@ -131,6 +170,9 @@ pub fn check_collisions(
                     if deepest.is_none_or(|(d, _)| depth > d) {
                         deepest = Some((depth, point));
                     }
+                    if first_hit.is_some() {
+                        break;
+                    }
                 }
             }
             if let Some((depth, point)) = deepest {
@@ -140,10 +182,14 @@ pub fn check_collisions(
                     depth,
                     point,
                 });
+                if first_hit.is_some() {
+                    return Ok(CollisionReport { hits });
+                }
             }
         }
-        // The pairs are sorted: those of `link` come next.
-        while let Some(&(_, other)) = pairs.next_if(|&&(a, _)| a == link) {
+        // The pairs are sorted: those of `link` are one run.
+        let from = link_pairs.partition_point(|&(a, _)| a < link);
+        for &(_, other) in link_pairs[from..].iter().take_while(|&&(a, _)| a == link) {
             if let Some((depth, point)) =
                 link_pair_depth(model, link, other, &frames, settings.tolerance)
             {
@@ -153,6 +199,9 @@ pub fn check_collisions(
                     depth,
                     point,
                 });
+                if first_hit.is_some() {
+                    return Ok(CollisionReport { hits });
+                }
             }
         }
     }
@@ -232,5 +281,65 @@ mod tests {
             colliding += usize::from(!expected.is_empty());
         }
         assert!(colliding > 20, "{colliding} configurations collide");
+    }
+
+    /// Up to its first hit, from any first link, the check agrees with the
+    /// full one: collision-free exactly when it is, else one of its hits (the
+    /// same link and other, no deeper), on the first link when that collides.
+    #[test]
+    fn the_first_hit_is_one_of_the_full_checks_hits() {
+        use crate::collision::{test_shapes::closed_box, ObjectMesh, Obstacle};
+        use nalgebra::Vector3;
+        let hand = Hand::dlr_hand2();
+        let model = Arc::new(HandCollision::new(&hand).expect("a model"));
+        let (v, t) = closed_box(Vector3::new(0.03, 0.03, 0.03));
+        let block = Obstacle {
+            mesh: Arc::new(ObjectMesh::new("block", &v, &t).expect("a mesh")),
+            pose: Isometry3::translation(0.06, 0.0, 0.26),
+        };
+        let scene = CollisionScene::new(&hand, model, vec![block], CollisionSettings::default())
+            .expect("a scene");
+        let n = hand.links().len();
+        let mut rng = ChaCha8Rng::seed_from_u64(29);
+        let mid = hand.mid_configuration();
+        let (mut free, mut colliding) = (0, 0);
+        for _ in 0..200 {
+            // Within 40 % of mid range, where links seldom touch each other.
+            let q: Vec<f64> = hand
+                .dofs()
+                .iter()
+                .zip(&mid)
+                .map(|(d, m)| m + 0.4 * (rng.random_range(d.lower..=d.upper) - m))
+                .collect();
+            let x = Isometry3::identity();
+            let full = check_collisions(&hand, &scene, &x, &q, &[]).expect("a check");
+            if full.collision_free() {
+                free += 1;
+            } else {
+                colliding += 1;
+            }
+            for first in [0, 5, 10, n - 1] {
+                let found =
+                    check_until_first_hit(&hand, &scene, &x, &q, &[], first).expect("a check");
+                assert_eq!(found.collision_free(), full.collision_free(), "q = {q:?}");
+                let Some(hit) = found.hits.first() else {
+                    continue;
+                };
+                assert_eq!(found.hits.len(), 1);
+                let same = full
+                    .hits
+                    .iter()
+                    .find(|h| h.link == hit.link && h.other == hit.other)
+                    .unwrap_or_else(|| panic!("{hit:?} is not in {:?}", full.hits));
+                assert!(hit.depth <= same.depth, "{hit:?} deeper than {same:?}");
+                if full.hits.iter().any(|h| h.link == first) {
+                    assert_eq!(hit.link, first, "q = {q:?}");
+                }
+            }
+        }
+        assert!(
+            free > 20 && colliding > 20,
+            "{free} free, {colliding} colliding"
+        );
     }
 }

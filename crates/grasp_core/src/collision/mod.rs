@@ -40,6 +40,7 @@ mod probes;
 mod query;
 mod scene;
 
+pub(crate) use check::check_until_first_hit;
 pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
 pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
 pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
