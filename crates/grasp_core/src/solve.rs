@@ -517,7 +517,8 @@ fn collision_depth(
 }
 
 /// LM with the avoidance rows on, from a verified but colliding `x`, for at
-/// most [`REPAIR_ITERATIONS`]; the first configuration that verifies and is
+/// most [`REPAIR_ITERATIONS`], ended early once its cost levels off
+/// ([`REPAIR_STALL_DECREASE`]); the first configuration that verifies and is
 /// collision-free ends it.
 fn repair(
     ctx: &Context<'_>,
@@ -537,7 +538,8 @@ fn repair(
     let mut lambda = REPAIR_LAMBDA;
     let mut accepted: Option<(Verification, Isometry3<f64>, CollisionReport)> = None;
     ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
-    // The link that collided last: tested first at the next iterate.
+    // The link that collided last (at first, the start's deepest hit): tested
+    // first at the next iterate.
     let mut first = from
         .collisions
         .as_ref()
