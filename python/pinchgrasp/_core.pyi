@@ -599,8 +599,9 @@ def solve(
         Joints held at these values (rad or m).
     rest : mapping, optional
         Posture (rad or m) of the joints that move no contact's finger (unused
-        fingers); the others stay at mid range, or with ``avoid_collisions`` at
-        zero clamped into their limits (straight fingers, out of the way).
+        fingers); the joints not named stay at mid range. Without ``rest``,
+        ``avoid_collisions`` holds all of them at zero clamped into their
+        limits (straight fingers, out of the way).
 
     obstacles : sequence of Mesh or (Mesh, (4, 4) X_WO), optional
         Object meshes (object frame) placed in the world (identity if no pose
