@@ -52,6 +52,7 @@ class Config:
     mem_total: int
     mem_batch: int
     counts: tuple[int, ...] = (2, 4)
+    batch_repeats: int = 5
     hands: tuple[str, ...] = ("dlr2", "allegro", "leap", "ability")
 
 
@@ -141,18 +142,35 @@ def run_pg_loop(hc: HandCase, problems: Sequence[Problem]) -> tuple[Record, list
     return rec, sols
 
 
-def run_pg_batch(
-    hc: HandCase, problems: Sequence[Problem], threads: int | None
-) -> tuple[Record, Any]:
-    """``pg.solve_batch`` over all problems of a case; time per problem = wall / B."""
+def time_batches(
+    hc: HandCase, problems: Sequence[Problem], repeats: int
+) -> dict[str, tuple[Any, float]]:
+    """``pg.solve_batch`` over all problems of a case, one thread and all threads in turn.
+
+    Each runs ``repeats`` times, alternating, and keeps its fastest wall time (s), as
+    ``timeit`` does: other load on the machine only ever adds time, and on two cores it
+    falls on the all-threads run more than on the other. Returns, per method of
+    ``BATCH_METHODS``, its result and that wall time.
+    """
     P = np.stack([p.points for p in problems])
     N = np.stack([p.normals for p in problems])
     fingers, grasp = problems[0].fingers, problems[0].grasp
-    res, dt = common.timed(
-        pg.solve_batch, hc.hand, P, N, fingers=fingers, grasp=grasp, seed=0, threads=threads
-    )
-    rec = Record(claimed=[], wall=dt, note="time = batch wall / B")
-    rec.times = [dt / len(problems)] * len(problems)
+    best: dict[str, tuple[Any, float]] = {}
+    for _ in range(repeats):
+        for method, threads in zip(BATCH_METHODS, (1, None)):
+            res, dt = common.timed(
+                pg.solve_batch, hc.hand, P, N, fingers=fingers, grasp=grasp, seed=0,
+                threads=threads,
+            )  # fmt: skip
+            if method not in best or dt < best[method][1]:
+                best[method] = (res, dt)
+    return best
+
+
+def batch_record(hc: HandCase, problems: Sequence[Problem], res: Any, wall: float) -> Record:
+    """Return the record of a ``solve_batch`` result; time per problem = wall / B."""
+    rec = Record(claimed=[], wall=wall, note="time = batch wall / B")
+    rec.times = [wall / len(problems)] * len(problems)
     names = res.joint_names
     feas = res.feasible
     for i, pr in enumerate(problems):
@@ -162,7 +180,7 @@ def run_pg_batch(
         judge(rec, hc, pr, res.wrists[i], joints)
         if feas[i] and not rec.ok[-1]:
             rec.failures.append(f"FEASIBLE BUT REJECTED seed {pr.seed}: {res[i].reason}")
-    return rec, res
+    return rec
 
 
 def run_peer(module: Any, hc: HandCase, problems: Sequence[Problem], restarts: int) -> Record:
@@ -227,7 +245,8 @@ def markdown(results: dict[str, dict[str, dict[str, Any]]], meta: dict[str, Any]
         f"{meta['mode']} run, {meta['machine']}; pinchgrasp {meta['pinchgrasp']}; "
         f"drake: {meta['drake']}.",
         "Every answer is checked by `common.verify` (success = verified). Batch times are the "
-        "batch wall time / B (so their median = p90 = mean). ratio = median / pinchgrasp loop "
+        f"fastest of {meta['config']['batch_repeats']} batch wall times (one thread and all "
+        "threads in turn) / B (so their median = p90 = mean). ratio = median / pinchgrasp loop "
         "median (same case); compare batch rows with the loop's mean. "
         "claimed-but-rejected: pinchgrasp said feasible, the verifier said no.",
         "",
@@ -246,6 +265,20 @@ def markdown(results: dict[str, dict[str, dict[str, Any]]], meta: dict[str, Any]
                 f"{s['per_s']:.3g} | "
                 f"{ratio:.3g} | {'—' if bad is None else bad} |"
             )
+    scaling = [
+        (label, per["pg_batch1"]["per_s"], per["pg_batchN"]["per_s"])
+        for label, per in results.items()
+        if "pg_batch1" in per and "pg_batchN" in per
+    ]
+    if scaling:
+        lines += [
+            "",
+            "Threads: `solve_batch` problems per second, one thread and all threads.",
+            "",
+            "| case | one thread | all threads | all ÷ one |",
+            "|---|---|---|---|",
+        ]
+        lines += [f"| {label} | {one:.3g} | {n:.3g} | {n / one:.2f} |" for label, one, n in scaling]
     mem = meta.get("memory")
     if mem:
         lines += [
@@ -364,8 +397,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         problems = common.make_problems(hc, case, cfg.n_pg)
         recs: dict[str, Record] = {}
         recs["pg_loop"], sols = run_pg_loop(hc, problems)
-        recs["pg_batch1"], res1 = run_pg_batch(hc, problems, threads=1)
-        recs["pg_batchN"], _ = run_pg_batch(hc, problems, threads=None)
+        batches = time_batches(hc, problems, cfg.batch_repeats)
+        for method, (res, wall) in batches.items():
+            recs[method] = batch_record(hc, problems, res, wall)
+        res1 = batches["pg_batch1"][0]
         mismatch = sum(
             bool(s.feasible) != bool(f) or not np.allclose(s.wrist, w, atol=1e-12)
             for s, f, w in zip(sols, res1.feasible, res1.wrists)

@@ -122,6 +122,50 @@ def test_ctrl_c_stops_a_long_batch_promptly(tmp_path: Path) -> None:
     assert waited < 3.0, f"took {waited:.2f} s to stop"
 
 
+def _slow_batch(hand: pg.Hand, count: int) -> dict[str, Any]:
+    """Arguments of a batch of ``count`` unreachable sets, each spending every restart."""
+    p = pg.generate_problem(hand, ["thumb", "index"], seed=0, reachable=False)
+    return {
+        "points": np.repeat(p["points"][None], count, axis=0),
+        "normals": np.repeat(p["normals"][None], count, axis=0),
+        "fingers": p["fingers"],
+        "options": pg.SolveOptions(precheck_reach=False),
+    }
+
+
+def test_progress_is_reported_while_a_batch_runs(dlr: pg.Hand) -> None:
+    calls: list[tuple[int, int]] = []
+    args = _slow_batch(dlr, 300)
+    start = time.perf_counter()
+    result = pg.solve_batch(
+        dlr, **args, threads=1, progress=lambda done, total: calls.append((done, total))
+    )
+    took = time.perf_counter() - start
+    assert len(result) == 300
+    assert calls[-1] == (300, 300)
+    assert all(total == 300 for _, total in calls)
+    done = [d for d, _ in calls]
+    assert done == sorted(done)
+    if took > 0.3:  # reports come every 0.1 s: some before the end
+        assert len(calls) >= 3 and done[0] < 300, (took, calls)
+
+
+def test_an_exception_in_progress_stops_the_batch(dlr: pg.Hand) -> None:
+    class Stop(Exception):
+        pass
+
+    seen: list[int] = []
+
+    def stop(done: int, total: int) -> None:
+        seen.append(done)
+        raise Stop(f"{done} of {total}")
+
+    # About 1 s of work on one thread; the first report comes after 0.1 s.
+    with pytest.raises(Stop):
+        pg.solve_batch(dlr, **_slow_batch(dlr, 500), threads=1, progress=stop)
+    assert len(seen) == 1 and seen[0] < 500, seen
+
+
 # Wrist constraints and joint holds: an object placed at several poses (one translated
 # contact set per problem), each with its own wrist box around its known wrist.
 PLACEMENTS = np.array([[0.0, 0.0, 0.0], [0.06, 0.0, 0.0], [0.0, -0.05, 0.04], [-0.04, 0.03, -0.06]])

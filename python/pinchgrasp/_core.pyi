@@ -770,8 +770,9 @@ def solve_batch(
         Posture (rad or m) of the joints that move no contact's finger, in every
         problem; the others stay at mid range.
     progress : callable, optional
-        Called as ``progress(done, total)`` after each chunk of problems.
-
+        Called as ``progress(done, total)`` about every 0.1 s while the batch
+        runs, and once as ``progress(total, total)`` at its end; an exception
+        it raises stops the batch and is raised.
     obstacles : sequence of Mesh or (Mesh, (4, 4) X_WO), optional
         Object meshes (object frame) placed in the world (identity if no pose
         is given). The answer is checked against them and, with
@@ -795,7 +796,8 @@ def solve_batch(
     -------
     BatchResult
         A bad problem reports its error in its own slot; the batch goes on.
-        Ctrl-C stops the batch within one chunk (KeyboardInterrupt). Problem i
+        On Ctrl-C no further problem starts (within 0.1 s), and
+        KeyboardInterrupt is raised once those running have ended. Problem i
         gives exactly the Solution of ``solve`` with the same constraints and
         seed ``seed + i``.
 

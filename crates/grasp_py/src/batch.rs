@@ -1,9 +1,11 @@
 //! `solve_batch`: many problems on all cores, from [`grasp_core::batch`].
 //!
-//! The batch runs in chunks with the GIL released; between chunks the
-//! interpreter is asked for pending signals (so Ctrl-C stops a batch within a
-//! chunk's time) and the progress callback is called.
+//! The batch runs in one piece with the GIL released (no thread waits at a
+//! chunk's end for the others' last problems); the calling thread looks in on
+//! the interpreter every 0.1 s for pending signals (a Ctrl-C stops problems
+//! being started) and calls the progress callback.
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use grasp_core::batch::{solve_batch as core_batch, BatchOptions, BatchProblem};
@@ -19,12 +21,9 @@ use crate::conv::{count, isometries, non_negative, rows3, OneOrEach};
 use crate::errors::{option_error, shape_error, PyGraspError};
 use crate::hand::PyHand;
 use crate::options::PySolveOptions;
-use crate::run::run;
+use crate::run::run_polled;
 use crate::solution::{JointNames, PySolution};
 use crate::solve::GraspArg;
-
-/// Problems per chunk between two signal checks.
-const CHUNK: usize = 512;
 
 /// `fingers`: one list for every problem, or one list per problem.
 #[derive(Debug, Clone, FromPyObject)]
@@ -393,26 +392,21 @@ pub(crate) fn solve_batch(
         ),
         None => None,
     };
-    let mut results = Vec::with_capacity(b);
-    for start in (0..b).step_by(CHUNK) {
-        let chunk = &problems[start..(start + CHUNK).min(b)];
-        let batch = BatchOptions {
-            seed: seed.wrapping_add(start as u64),
-            ..shared
-        };
-        let (core, pool) = (&*core, pool.as_ref());
-        let out = run(py, move || {
-            let go = || core_batch(core, chunk, &options, &batch);
-            match pool {
-                Some(p) => p.install(go),
-                None => go(),
-            }
-        })?;
-        results.extend(out);
-        py.check_signals()?;
-        if let Some(cb) = &progress {
-            cb.call1((results.len(), b))?;
-        }
+    let (cancel, done) = (AtomicBool::new(false), AtomicUsize::new(0));
+    let batch = BatchOptions {
+        seed,
+        cancel: Some(&cancel),
+        done: Some(&done),
+        ..shared
+    };
+    let (hand_ref, problems) = (&*core, &problems);
+    let work = move || core_batch(hand_ref, problems, &options, &batch);
+    let results = run_polled(py, pool.as_ref(), &cancel, work, || match &progress {
+        Some(cb) => cb.call1((done.load(Ordering::Relaxed).min(b), b)).map(drop),
+        None => Ok(()),
+    })?;
+    if let Some(cb) = &progress {
+        cb.call1((b, b))?;
     }
     Ok(PyBatchResult {
         hand: core,
