@@ -175,6 +175,27 @@ pub fn solve_batch(
     options: &SolveOptions,
     batch: &BatchOptions<'_>,
 ) -> Result<Vec<Result<Solution>>> {
+    let mut out = Vec::new();
+    solve_batch_into(hand, problems, options, batch, &mut out)?;
+    Ok(out)
+}
+
+/// [`solve_batch`] into `out`: cleared first, then result `i` belongs to
+/// problem `i`. Its buffer is reused when it holds `problems.len()` results:
+/// a caller that reserves it on its own thread keeps that allocation (of a
+/// few hundred bytes per problem) out of the worker threads' heaps, where a
+/// buffer freed later by another thread can stay resident.
+///
+/// # Errors
+/// As for [`solve_batch`]; `out` is then left empty.
+pub fn solve_batch_into(
+    hand: &Hand,
+    problems: &[BatchProblem],
+    options: &SolveOptions,
+    batch: &BatchOptions<'_>,
+    out: &mut Vec<Result<Solution>>,
+) -> Result<()> {
+    out.clear();
     options.validate()?;
     batch.validate(hand)?;
     let one = |(i, p): (usize, &BatchProblem)| -> Result<Solution> {
@@ -195,9 +216,15 @@ pub fn solve_batch(
         }
         out
     };
-    let run = || problems.par_iter().enumerate().map(one).collect::<Vec<_>>();
+    let mut run = || {
+        problems
+            .par_iter()
+            .enumerate()
+            .map(one)
+            .collect_into_vec(out);
+    };
     match batch.threads {
-        None => Ok(run()),
+        None => run(),
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
@@ -206,7 +233,8 @@ pub fn solve_batch(
                     option: "threads",
                     message: e.to_string(),
                 })?;
-            Ok(pool.install(run))
+            pool.install(run);
         }
     }
+    Ok(())
 }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use grasp_core::batch::{solve_batch, BatchOptions, BatchProblem};
+use grasp_core::batch::{solve_batch, solve_batch_into, BatchOptions, BatchProblem};
 use grasp_core::generate::reachable;
 use grasp_core::{solve, ApproachCone, Error, GraspType, Hand, Initial, SolveOptions, WristBox};
 use nalgebra::{Isometry3, Translation3, Vector3};
@@ -175,4 +175,28 @@ fn bad_shared_constraints_are_the_outer_error() {
             ..
         })
     ));
+}
+
+#[test]
+fn batch_into_reuses_the_callers_buffer_and_matches_the_batch() {
+    let hand = Hand::dlr_hand2();
+    let (problems, _, _) = placed(&hand, &OFFSETS);
+    let options = SolveOptions::default();
+    let batch = BatchOptions {
+        threads: Some(2),
+        ..BatchOptions::default()
+    };
+    let expected = solve_batch(&hand, &problems, &options, &batch).unwrap();
+    // A stale result in the buffer is cleared, and the reserved buffer is the one filled.
+    let mut out = Vec::with_capacity(problems.len());
+    out.push(Err(Error::Cancelled));
+    let buffer = out.as_ptr();
+    solve_batch_into(&hand, &problems, &options, &batch, &mut out).unwrap();
+    assert_eq!(out.as_ptr(), buffer);
+    assert_eq!(out.len(), problems.len());
+    for (a, b) in out.iter().zip(&expected) {
+        let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
+        assert_eq!(a.wrist, b.wrist);
+        assert_eq!(a.dofs, b.dofs);
+    }
 }

@@ -8,7 +8,7 @@
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use grasp_core::batch::{solve_batch as core_batch, BatchOptions, BatchProblem};
+use grasp_core::batch::{solve_batch_into as core_batch_into, BatchOptions, BatchProblem};
 use grasp_core::{Error, GraspType, SolveOptions};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike3};
@@ -399,9 +399,12 @@ pub(crate) fn solve_batch(
         done: Some(&done),
         ..shared
     };
-    let (hand_ref, problems) = (&*core, &problems);
-    let work = move || core_batch(hand_ref, problems, &options, &batch);
-    let results = run_polled(py, pool.as_ref(), &cancel, work, || match &progress {
+    // Reserved on this thread, not by the worker that happens to run the job
+    // (see `solve_batch_into`).
+    let mut results = Vec::with_capacity(b);
+    let (hand_ref, problems, out) = (&*core, &problems, &mut results);
+    let work = move || core_batch_into(hand_ref, problems, &options, &batch, out);
+    run_polled(py, pool.as_ref(), &cancel, work, || match &progress {
         Some(cb) => cb.call1((done.load(Ordering::Relaxed).min(b), b)).map(drop),
         None => Ok(()),
     })?;
