@@ -614,8 +614,9 @@ def solve(
         distance-grid spacing (0.5 mm and up, about 1.7 mm for a 12 cm mug) to
         an obstacle, in the same Levenberg-Marquardt problem. A verified answer
         that still collides is repaired with them (the shallowest collisions
-        first, at most 10 repairs); the least colliding answer is returned only
-        when no collision-free one is found. Without ``initial``, the first
+        first, none deeper than 12 mm, at most 10 repairs or 32 colliding
+        starts); the least colliding answer is returned only when no
+        collision-free one is found. Without ``initial``, the first
         start is then an open hand (it collides less than the mid-range one),
         and without ``rest`` the unused fingers are held at zero clamped into
         their limits (the URDF's reference pose: straight fingers) rather than
@@ -780,8 +781,8 @@ def solve_batch(
     avoid_collisions : bool
         As in ``solve``, in every problem: push the hand out of the obstacles
         (and, with ``self_collision``, its links apart) during the solve, repair
-        verified answers that still collide (shallowest first, at most 10
-        repairs), and return the least colliding answer only when no
+        verified answers that still collide (shallowest first, none deeper
+        than 12 mm, at most 10 repairs or 32 colliding starts), and return the least colliding answer only when no
         collision-free one is found; unused fingers straight unless ``rest``
         is given.
     self_collision : bool

@@ -9,9 +9,10 @@
 //! collision avoidance a verified start that collides is repaired with the
 //! avoidance rows on (`collision::avoid`), shallowest collision first: at once
 //! when it is within [`SHALLOW_DEPTH`], else once [`DEFERRED_REPAIRS`] deeper
-//! ones wait; a repair ends early once its cost levels off
-//! ([`REPAIR_STALL_DECREASE`]); after [`MAX_REPAIRS`] the least colliding
-//! answer is returned.
+//! ones wait; a start deeper than [`DEEPEST_REPAIR`] is never repaired; a
+//! repair ends early once its cost levels off ([`REPAIR_STALL_DECREASE`]);
+//! after [`MAX_REPAIRS`] repairs, or [`MAX_COLLIDING_STARTS`] colliding
+//! starts, the least colliding answer is returned.
 
 use std::time::Instant;
 
@@ -97,6 +98,22 @@ const REPAIR_STALL_STEPS: usize = 2;
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
 /// this bounds the cost of problems that have no collision-free answer).
 const MAX_REPAIRS: usize = 10;
+/// A colliding start deeper than this (m) is not repaired (it still counts
+/// among the waiting ones of [`DEFERRED_REPAIRS`]). On 32 thumb-index pinches
+/// of the YCB mug, 96 of 174 repairs started deeper than 12 mm and none of them
+/// succeeded, against 19 of the other 78; they took 62 % of the repairs'
+/// iterations. Skipped (with [`MAX_COLLIDING_STARTS`] at 32), the freed
+/// repairs go to shallower later starts: collision-free answers (marker, mug,
+/// sponge) went from 31, 19, 27 to 31, 22, 28 on those sets and from 60, 32, 52
+/// to 60, 33, 52 and 61, 36, 57 to 61, 37, 58 on 64 other sets each (seeds 7
+/// and 3), while the mug's mean time per solve fell by 18-36 % and the
+/// sponge's by 16-26 %.
+const DEEPEST_REPAIR: f64 = 12e-3;
+/// Verified but colliding starts per solve; once reached, the least colliding
+/// answer is returned. Without it a solve whose starts all come out deeper than
+/// [`DEEPEST_REPAIR`] would spend every restart; with 16 or 24 instead of 32,
+/// 1-3 collision-free answers were lost on the 64-set mug and sponge runs above.
+const MAX_COLLIDING_STARTS: usize = 32;
 /// A colliding start no deeper than this (m) is repaired at once; deeper ones
 /// wait until [`DEFERRED_REPAIRS`] of them do, and go shallowest first. On 32
 /// thumb-index pinches of the YCB mug, 4 of 7 repairs from below 4 mm gave a
@@ -249,6 +266,8 @@ pub fn solve(
     // Verified but colliding starts not repaired yet: depth (m), end state, answer.
     let mut waiting: Vec<(f64, State, Candidate)> = Vec::new();
     let mut repairs = 0;
+    // Verified starts that collided (avoidance on).
+    let mut colliding_starts = 0;
     let mut iterations = 0;
     // With an objective: the refined answers so far, the best kept with its objective value.
     let objective = !options.objective.is_none();
@@ -322,6 +341,7 @@ pub fn solve(
             if depth <= 0.0 {
                 Some(found)
             } else {
+                colliding_starts += 1;
                 if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
                     colliding = Some((found.clone(), depth));
                 }
@@ -342,7 +362,9 @@ pub fn solve(
                     else {
                         break;
                     };
-                    if !(flush || waiting[at].0 <= SHALLOW_DEPTH) {
+                    // The shallowest waiting is too deep: so are the others.
+                    if !(flush || waiting[at].0 <= SHALLOW_DEPTH) || waiting[at].0 > DEEPEST_REPAIR
+                    {
                         break;
                     }
                     let (_, mut xs, from) = waiting.swap_remove(at);
@@ -380,9 +402,11 @@ pub fn solve(
         let out_of_time = options
             .time_budget
             .is_some_and(|budget| started.elapsed() >= budget);
-        // With avoidance, once every repair is spent on colliding answers,
-        // further starts would only be checked: the least colliding is returned.
-        let repaired_out = avoid.is_some() && repairs >= MAX_REPAIRS && colliding.is_some();
+        // With avoidance, once every repair is spent on colliding answers (or
+        // enough starts collided), the least colliding is returned.
+        let repaired_out = avoid.is_some()
+            && colliding.is_some()
+            && (repairs >= MAX_REPAIRS || colliding_starts >= MAX_COLLIDING_STARTS);
         let last = out_of_time || start == options.max_restarts || repaired_out;
         // On the last start: the best refined answer so far, else a verified
         // answer that collides; either beats one that does not verify.

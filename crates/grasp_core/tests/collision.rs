@@ -247,6 +247,37 @@ fn unused_fingers_are_straight_when_avoiding_collisions() {
     }
 }
 
+#[test]
+fn starts_colliding_deeply_are_not_repaired_and_end_the_solve() {
+    // A reachable pinch inside a 30 cm box: every verified start has the hand
+    // deep in it (far beyond the 12 mm below which starts are repaired).
+    let hand = Hand::dlr_hand2();
+    let grasps = [GraspType::Pinch, GraspType::Pinch];
+    let g =
+        generate::reachable(&hand, &[0, 1], &grasps, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+    let centre = (Vector3::from(g.points[0]) + Vector3::from(g.points[1])) / 2.0;
+    let engulfing = Obstacle {
+        mesh: Arc::new(box_mesh("engulfing", Vector3::repeat(0.15))),
+        pose: Isometry3::translation(centre.x, centre.y, centre.z),
+    };
+    let names: Vec<&str> = g.fingers.iter().map(|&f| hand.finger_names()[f]).collect();
+    let problem = GraspProblem::new(&hand, &g.points, &g.normals, &names, &grasps)
+        .unwrap()
+        .with_collision_scene(scene(&hand, vec![engulfing], true));
+    let options = SolveOptions {
+        max_restarts: 200,
+        ..SolveOptions::default()
+    };
+    let sol = solve(&hand, &problem, &options, &Initial::default(), 0).unwrap();
+    assert!(sol.feasible, "{}", sol.reason(&hand, &options));
+    let report = sol.collisions.as_ref().unwrap();
+    assert!(report.max_depth() > 0.012, "{}", report.max_depth());
+    // It ends once 32 verified starts collided (not after all 201), and no
+    // repair ended it sooner: each of those starts was too deep to repair.
+    let starts = sol.restarts + 1;
+    assert!((32..=64).contains(&starts), "{starts} starts");
+}
+
 /// Counts, over seeds, verified answers that are also collision-free, with and
 /// without avoidance, for a precision contact on a large plate.
 fn plate_rates(avoid: bool, count: u64) -> (usize, usize) {
