@@ -10,7 +10,9 @@
 //! avoidance rows on (`collision::avoid`), shallowest collision first: at once
 //! when it is within [`SHALLOW_DEPTH`], else once [`DEFERRED_REPAIRS`] deeper
 //! ones wait; a start deeper than [`DEEPEST_REPAIR`] is never repaired; a
-//! repair ends early once its cost levels off ([`REPAIR_STALL_DECREASE`]);
+//! repair ends early once its cost levels off ([`REPAIR_STALL_DECREASE`]),
+//! and one that ends collision-free but off its contacts goes on with the
+//! contact weight raised ([`STIFF_REPAIR_ITERATIONS`]);
 //! after [`MAX_REPAIRS`] repairs, or [`MAX_COLLIDING_STARTS`] colliding
 //! starts, the least colliding answer is returned.
 
@@ -94,6 +96,15 @@ const REPAIR_ITERATIONS: usize = 25;
 const REPAIR_STALL_DECREASE: f64 = 0.01;
 /// See [`REPAIR_STALL_DECREASE`].
 const REPAIR_STALL_STEPS: usize = 2;
+/// LM iterations of a repair's second stage, with the contact weight raised by
+/// `penalty_growth`: it runs when the first ends collision-free but off its
+/// contacts (position errors of 1-4 mm, where the avoidance rows and the
+/// contacts balanced). On 32 thumb-index pinches per YCB object
+/// (`benchmarks/collisions.py`) collision-free answers (mug, sponge) went from
+/// 22, 28 to 23, 30, and on 64 other sets each from 33, 52 to 33, 59 (seed 7)
+/// and from 37, 58 to 39, 62 (seed 3); 5 or 20 here, or a growth of 3 or 100
+/// instead of 10, gave the same to within one answer a run.
+const STIFF_REPAIR_ITERATIONS: usize = 10;
 /// Repairs per solve; once spent, the solve returns the least colliding
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
 /// this bounds the cost of problems that have no collision-free answer).
@@ -543,7 +554,9 @@ fn collision_depth(
 /// LM with the avoidance rows on, from a verified but colliding `x`, for at
 /// most [`REPAIR_ITERATIONS`], ended early once its cost levels off
 /// ([`REPAIR_STALL_DECREASE`]); the first configuration that verifies and is
-/// collision-free ends it.
+/// collision-free ends it. A repair that ends collision-free but off its
+/// contacts goes on for at most [`STIFF_REPAIR_ITERATIONS`] with the contact
+/// weight raised by `penalty_growth` (the next stage of the continuation).
 fn repair(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,
@@ -552,7 +565,7 @@ fn repair(
     scene: &CollisionScene,
 ) -> (Option<Candidate>, usize) {
     let options = ctx.options;
-    let weights = Weights {
+    let mut weights = Weights {
         equality: from.penalty.max(REPAIR_PENALTY_FLOOR),
         sharpness: from.sharpness.max(options.sharpness_initial),
         objective: Objective::default(),
@@ -560,46 +573,27 @@ fn repair(
         variable_bounds: true,
     };
     let mut lambda = REPAIR_LAMBDA;
-    let mut accepted: Option<(Verification, Isometry3<f64>, CollisionReport)> = None;
+    let mut test = RepairTest::new(from);
     ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
-    // The link that collided last (at first, the start's deepest hit): tested
-    // first at the next iterate.
-    let mut first = from
-        .collisions
-        .as_ref()
-        .and_then(|r| r.hits.iter().max_by(|a, b| a.depth.total_cmp(&b.depth)))
-        .map_or(0, |h| h.link);
-    let mut check = |s: &State| {
-        let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
-        if !v.feasible() {
-            return false;
-        }
-        let found = check_until_first_hit(
-            ctx.hand,
-            scene,
-            &s.wrist,
-            &v.dofs,
-            &ctx.problem.contacts,
-            first,
-        );
-        match found {
-            Ok(report) if report.collision_free() => {
-                accepted = Some((v, s.wrist, report));
-                true
-            }
-            Ok(report) => {
-                first = report.hits.first().map_or(first, |h| h.link);
-                false
-            }
-            Err(_) => false,
-        }
-    };
+    let stall = Some((REPAIR_STALL_DECREASE, REPAIR_STALL_STEPS));
     let budget = Budget {
         iterations: options.stage_iterations.min(REPAIR_ITERATIONS),
-        stall: Some((REPAIR_STALL_DECREASE, REPAIR_STALL_STEPS)),
+        stall,
     };
-    let (_, used) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut check);
-    let candidate = accepted.map(|(verification, wrist, report)| {
+    let mut accepts = |s: &State| test.accepts(ctx, scene, s);
+    let (_, mut used) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut accepts);
+    if test.accepted.is_none() && test.pushed_off_contacts(ctx, scene, x) {
+        weights.equality *= options.penalty_growth;
+        ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
+        let budget = Budget {
+            iterations: options.stage_iterations.min(STIFF_REPAIR_ITERATIONS),
+            stall,
+        };
+        let mut accepts = |s: &State| test.accepts(ctx, scene, s);
+        let (_, more) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut accepts);
+        used += more;
+    }
+    let candidate = test.accepted.map(|(verification, wrist, report)| {
         let violation = verification.violation(options);
         Candidate {
             verification,
@@ -611,6 +605,84 @@ fn repair(
         }
     });
     (candidate, used)
+}
+
+/// The acceptance test of a repair's iterates: verified, then collision-free
+/// by a check that stops at the first hit, testing first the link that
+/// collided last (at first, the start's deepest hit).
+struct RepairTest {
+    /// The link tested first.
+    first: usize,
+    /// The accepted configuration: its verification, wrist and (empty) report.
+    accepted: Option<(Verification, Isometry3<f64>, CollisionReport)>,
+}
+
+impl RepairTest {
+    fn new(from: &Candidate) -> Self {
+        let first = from
+            .collisions
+            .as_ref()
+            .and_then(|r| r.hits.iter().max_by(|a, b| a.depth.total_cmp(&b.depth)))
+            .map_or(0, |h| h.link);
+        Self {
+            first,
+            accepted: None,
+        }
+    }
+
+    /// Whether `s` verifies and is collision-free (then kept in `accepted`).
+    fn accepts(&mut self, ctx: &Context<'_>, scene: &CollisionScene, s: &State) -> bool {
+        let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, ctx.options);
+        if !v.feasible() {
+            return false;
+        }
+        match self.first_hit(ctx, scene, s, &v.dofs) {
+            Some(report) if report.collision_free() => {
+                self.accepted = Some((v, s.wrist, report));
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether `s` does not verify yet collides nowhere: the avoidance rows
+    /// have pushed the hand off its contacts.
+    fn pushed_off_contacts(
+        &mut self,
+        ctx: &Context<'_>,
+        scene: &CollisionScene,
+        s: &State,
+    ) -> bool {
+        let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, ctx.options);
+        !v.feasible()
+            && self
+                .first_hit(ctx, scene, s, &v.dofs)
+                .is_some_and(|r| r.collision_free())
+    }
+
+    /// The check of `s` (DOF values `dofs`) up to its first hit, whose link is
+    /// then tested first next time; `None` if the check fails.
+    fn first_hit(
+        &mut self,
+        ctx: &Context<'_>,
+        scene: &CollisionScene,
+        s: &State,
+        dofs: &[f64],
+    ) -> Option<CollisionReport> {
+        let report = check_until_first_hit(
+            ctx.hand,
+            scene,
+            &s.wrist,
+            dofs,
+            &ctx.problem.contacts,
+            self.first,
+        )
+        .ok()?;
+        if let Some(h) = report.hits.first() {
+            self.first = h.link;
+        }
+        Some(report)
+    }
 }
 
 /// How a start's joints are chosen.
@@ -780,4 +852,100 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
         },
         used,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use nalgebra::Vector3;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::collision::{CollisionSettings, HandCollision, ObjectMesh, Obstacle};
+    use crate::GraspType;
+
+    /// A generated thumb-index pinch with one box obstacle of half size `half`
+    /// at the contacts' midpoint moved by `offset` (m), avoidance on; and the
+    /// configuration it was read off.
+    fn pinch_with_box(hand: &Hand, half: f64, offset: Vector3<f64>) -> (GraspProblem, State) {
+        let fingers = [
+            hand.finger_index("thumb").unwrap(),
+            hand.finger_index("index").unwrap(),
+        ];
+        let grasp = [GraspType::Pinch; 2];
+        let g =
+            crate::generate::reachable(hand, &fingers, &grasp, &mut ChaCha8Rng::seed_from_u64(3))
+                .unwrap();
+        let (v, t) = crate::collision::test_shapes::closed_box(Vector3::repeat(half));
+        let centre = (Vector3::from(g.points[0]) + Vector3::from(g.points[1])) / 2.0 + offset;
+        let obstacle = Obstacle {
+            mesh: Arc::new(ObjectMesh::new("box", &v, &t).unwrap()),
+            pose: Isometry3::translation(centre.x, centre.y, centre.z),
+        };
+        // The object only: the random fingers it was read off may touch each other.
+        let settings = CollisionSettings {
+            avoid: true,
+            self_collision: false,
+            ..CollisionSettings::default()
+        };
+        let model = Arc::new(HandCollision::new(hand).unwrap());
+        let scene = CollisionScene::new(hand, model, vec![obstacle], settings).unwrap();
+        let problem = GraspProblem::new(hand, &g.points, &g.normals, &["thumb", "index"], &grasp)
+            .unwrap()
+            .with_collision_scene(Arc::new(scene));
+        let slides = vec![0.0; 2];
+        (
+            problem,
+            State {
+                wrist: g.wrist,
+                q: g.dofs,
+                slides,
+            },
+        )
+    }
+
+    #[test]
+    fn a_repair_goes_on_stiffer_only_when_pushed_off_its_contacts_collision_free() {
+        let hand = Hand::dlr_hand2();
+        let options = SolveOptions::default();
+        // The wrist 5 mm off: the contacts no longer verify.
+        let shift = |x: &State| State {
+            wrist: Isometry3::translation(0.005, 0.0, 0.0) * x.wrist,
+            ..x.clone()
+        };
+        for (half, offset, collides) in [
+            (0.01, Vector3::new(5.0, 0.0, 0.0), false), // far away
+            (0.15, Vector3::zeros(), true),             // around the hand
+        ] {
+            let (problem, on) = pinch_with_box(&hand, half, offset);
+            let layout = Layout::new(&hand, &problem);
+            let ctx = Context {
+                deadline: None,
+                hand: &hand,
+                problem: &problem,
+                options: &options,
+                layout: &layout,
+            };
+            let scene = problem.collision.as_deref().unwrap();
+            let mut test = RepairTest {
+                first: 0,
+                accepted: None,
+            };
+            // On the contacts: no second stage, whether or not it collides.
+            assert!(!test.pushed_off_contacts(&ctx, scene, &on));
+            assert_eq!(test.accepts(&ctx, scene, &on), !collides);
+            assert_eq!(test.accepted.is_some(), !collides);
+            // Off them: a second stage exactly when nothing collides.
+            let off = shift(&on);
+            assert_eq!(test.pushed_off_contacts(&ctx, scene, &off), !collides);
+            let mut fresh = RepairTest {
+                first: 0,
+                accepted: None,
+            };
+            assert!(!fresh.accepts(&ctx, scene, &off));
+            assert!(fresh.accepted.is_none());
+        }
+    }
 }
