@@ -1,9 +1,8 @@
 //! `solve_batch`: many problems on all cores, from [`grasp_core::batch`].
 //!
-//! The batch runs in one piece with the GIL released (no thread waits at a
-//! chunk's end for the others' last problems); the calling thread looks in on
-//! the interpreter every 0.1 s for pending signals (a Ctrl-C stops problems
-//! being started) and calls the progress callback.
+//! The batch runs in one piece with the GIL released; the calling thread
+//! looks in on the interpreter every 0.1 s for pending signals (a Ctrl-C stops
+//! problems being started) and calls the progress callback.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;

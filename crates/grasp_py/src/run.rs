@@ -38,8 +38,9 @@ where
 /// A signal, or an error raised by `tick`, sets `cancel` (which `f` is to
 /// watch: problems not yet started are then skipped), waits for `f` to return
 /// and raises that error. Unlike work cut into chunks with a signal check
-/// between them, `f` runs as one piece: no thread waits at a chunk's end for
-/// the others' last problems.
+/// between them, `f` runs as one piece: how soon a Ctrl-C takes effect does
+/// not depend on how long a chunk of problems takes (512 avoiding solves on
+/// the YCB mug, about 10 ms each, took seconds).
 ///
 /// # Errors
 /// As for [`run`], or the signal's or `tick`'s exception.
