@@ -783,9 +783,9 @@ def solve_batch(
         As in ``solve``, in every problem: push the hand out of the obstacles
         (and, with ``self_collision``, its links apart) during the solve, repair
         verified answers that still collide (shallowest first, none deeper
-        than 12 mm, at most 10 repairs or 32 colliding starts), and return the least colliding answer only when no
-        collision-free one is found; unused fingers straight unless ``rest``
-        is given.
+        than 12 mm, at most 10 repairs or 32 colliding starts), and return
+        the least colliding answer only when no collision-free one is found;
+        unused fingers straight unless ``rest`` is given.
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float

@@ -95,6 +95,25 @@ pub(crate) struct Context<'a> {
     pub(crate) layout: &'a Layout,
 }
 
+#[cfg(test)]
+impl<'a> Context<'a> {
+    /// A context without a deadline, for tests.
+    pub(crate) fn untimed(
+        hand: &'a Hand,
+        problem: &'a GraspProblem,
+        options: &'a SolveOptions,
+        layout: &'a Layout,
+    ) -> Self {
+        Self {
+            deadline: None,
+            hand,
+            problem,
+            options,
+            layout,
+        }
+    }
+}
+
 /// How long a stage may run.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Budget {
@@ -359,13 +378,7 @@ mod tests {
             q,
             slides,
         };
-        let ctx = Context {
-            deadline: None,
-            hand: &hand,
-            problem: &problem,
-            options: &options,
-            layout: &layout,
-        };
+        let ctx = Context::untimed(&hand, &problem, &options, &layout);
         let mut ws = LmWorkspace::new(&hand, &layout, &x);
         let weights = Weights {
             equality: 1.0,

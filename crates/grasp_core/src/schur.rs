@@ -460,13 +460,8 @@ mod tests {
             collision: 0.0,
             variable_bounds: true,
         };
-        let ctx = Context {
-            deadline: None,
-            hand,
-            problem: &problem,
-            options: &SolveOptions::default(),
-            layout: &layout,
-        };
+        let options = SolveOptions::default();
+        let ctx = Context::untimed(hand, &problem, &options, &layout);
         Evaluator::new(hand).evaluate(&ctx, &state, weights, &mut eq);
         let n = layout.n_vars;
         for lambda in [1e-6, 1e-2, 10.0] {

@@ -921,13 +921,7 @@ mod tests {
         ] {
             let (problem, on) = pinch_with_box(&hand, half, offset);
             let layout = Layout::new(&hand, &problem);
-            let ctx = Context {
-                deadline: None,
-                hand: &hand,
-                problem: &problem,
-                options: &options,
-                layout: &layout,
-            };
+            let ctx = Context::untimed(&hand, &problem, &options, &layout);
             let scene = problem.collision.as_deref().unwrap();
             let mut test = RepairTest {
                 first: 0,

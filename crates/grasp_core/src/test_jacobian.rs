@@ -113,13 +113,7 @@ fn check_gradient(hand: &Hand, problem: &GraspProblem, state: &State, weights: W
     let options = SolveOptions::default();
     let layout = Layout::new(hand, problem);
     let mut ev = Evaluator::new(hand);
-    let ctx = Context {
-        deadline: None,
-        hand,
-        problem,
-        options: &options,
-        layout: &layout,
-    };
+    let ctx = Context::untimed(hand, problem, &options, &layout);
     let mut at = NormalEquations::new(layout.n_vars);
     ev.evaluate(&ctx, state, weights, &mut at);
     let mut scratch = NormalEquations::new(layout.n_vars);
