@@ -160,7 +160,7 @@ def test_an_exception_in_progress_stops_the_batch(dlr: pg.Hand) -> None:
         seen.append(done)
         raise Stop(f"{done} of {total}")
 
-    # About 1 s of work on one thread; the first report comes after 0.1 s.
+    # 1-2 s of work on one thread; the first report comes after 0.1 s.
     with pytest.raises(Stop):
         pg.solve_batch(dlr, **_slow_batch(dlr, 500), threads=1, progress=stop)
     assert len(seen) == 1 and seen[0] < 500, seen

@@ -616,12 +616,12 @@ def solve(
         that still collides is repaired with them (the shallowest collisions
         first, none deeper than 12 mm, at most 10 repairs or 32 colliding
         starts; a repair pushed off its contacts goes on with them weighted
-        ten times more); the least colliding answer is returned only when no
-        collision-free one is found. Without ``initial``, the first
-        start is then an open hand (it collides less than the mid-range one),
-        and without ``rest`` the unused fingers are held at zero clamped into
-        their limits (the URDF's reference pose: straight fingers) rather than
-        at mid range.
+        ``penalty_growth`` times more); the least colliding answer is
+        returned only when no collision-free one is found. Without
+        ``initial``, the first start is then an open hand (it collides less
+        than the mid-range one), and without ``rest`` the unused fingers are
+        held at zero clamped into their limits (the URDF's reference pose:
+        straight fingers) rather than at mid range.
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float

@@ -181,10 +181,11 @@ pub fn solve_batch(
 }
 
 /// [`solve_batch`] into `out`: cleared first, then result `i` belongs to
-/// problem `i`. Its buffer is reused when it holds `problems.len()` results:
-/// a caller that reserves it on its own thread keeps that allocation (of a
-/// few hundred bytes per problem) out of the worker threads' heaps, where a
-/// buffer freed later by another thread can stay resident.
+/// problem `i`. Its buffer is reused when its capacity holds
+/// `problems.len()` results: a caller that reserves it on its own thread
+/// keeps that allocation (of a few hundred bytes per problem) out of the
+/// worker threads' heaps, where a buffer freed later by another thread can
+/// stay resident.
 ///
 /// # Errors
 /// As for [`solve_batch`]; `out` is then left empty.
@@ -202,7 +203,7 @@ pub fn solve_batch_into(
         if batch.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Err(Error::Cancelled);
         }
-        let out = batch.problem(hand, p).and_then(|problem| {
+        let answer = batch.problem(hand, p).and_then(|problem| {
             solve(
                 hand,
                 &problem,
@@ -214,7 +215,7 @@ pub fn solve_batch_into(
         if let Some(done) = batch.done {
             done.fetch_add(1, Ordering::Relaxed);
         }
-        out
+        answer
     };
     let mut run = || {
         problems
