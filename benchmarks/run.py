@@ -14,8 +14,9 @@ import json
 import os
 import platform
 import sys
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -144,27 +145,60 @@ def run_pg_loop(hc: HandCase, problems: Sequence[Problem]) -> tuple[Record, list
 
 def time_batches(
     hc: HandCase, problems: Sequence[Problem], repeats: int
-) -> dict[str, tuple[Any, float]]:
+) -> tuple[dict[str, tuple[Any, float]], float]:
     """``pg.solve_batch`` over all problems of a case, one thread and all threads in turn.
 
     Each runs ``repeats`` times, alternating, and keeps its fastest wall time (s), as
     ``timeit`` does: other load on the machine only ever adds time, and on two cores it
     falls on the all-threads run more than on the other. Returns, per method of
-    ``BATCH_METHODS``, its result and that wall time.
+    ``BATCH_METHODS``, its result and that wall time; and, timed in the same turns, the
+    fastest wall time (s) of the reference for the thread scaling: the whole batch solved
+    twice at once by two independent one-thread calls (``pair_wall``).
     """
     P = np.stack([p.points for p in problems])
     N = np.stack([p.normals for p in problems])
     fingers, grasp = problems[0].fingers, problems[0].grasp
+
+    def batch(lo: int, hi: int, threads: int | None) -> Any:
+        return pg.solve_batch(
+            hc.hand, P[lo:hi], N[lo:hi], fingers=fingers, grasp=grasp, seed=lo, threads=threads
+        )
+
     best: dict[str, tuple[Any, float]] = {}
+    pair = float("inf")
+    b = len(problems)
     for _ in range(repeats):
         for method, threads in zip(BATCH_METHODS, (1, None)):
-            res, dt = common.timed(
-                pg.solve_batch, hc.hand, P, N, fingers=fingers, grasp=grasp, seed=0,
-                threads=threads,
-            )  # fmt: skip
+            res, dt = common.timed(batch, 0, b, threads)
             if method not in best or dt < best[method][1]:
                 best[method] = (res, dt)
-    return best
+        pair = min(pair, pair_wall(batch, b))
+    return best, pair
+
+
+def pair_wall(batch: Callable[[int, int, int | None], Any], b: int) -> float:
+    """Wall time (s) of two ``batch(0, b, 1)`` calls run at once, each on its own thread.
+
+    The two calls share nothing but the machine (``solve_batch`` releases the GIL, and each
+    ``threads=1`` call has its own pool) and do the same work, so ``2 * one-thread wall /
+    this`` is what two cores give this very work with nothing shared and no imbalance: the
+    ceiling of the all-threads ratio on this machine at this moment (on a shared VM it is
+    often below 2).
+    """
+    start = threading.Barrier(3)
+
+    def run() -> None:
+        start.wait()
+        batch(0, b, 1)
+
+    workers = [threading.Thread(target=run) for _ in range(2)]
+    for w in workers:
+        w.start()
+    start.wait()
+    t0 = time.perf_counter()
+    for w in workers:
+        w.join()
+    return time.perf_counter() - t0
 
 
 def batch_record(hc: HandCase, problems: Sequence[Problem], res: Any, wall: float) -> Record:
@@ -265,20 +299,26 @@ def markdown(results: dict[str, dict[str, dict[str, Any]]], meta: dict[str, Any]
                 f"{s['per_s']:.3g} | "
                 f"{ratio:.3g} | {'—' if bad is None else bad} |"
             )
-    scaling = [
-        (label, per["pg_batch1"]["per_s"], per["pg_batchN"]["per_s"])
-        for label, per in results.items()
-        if "pg_batch1" in per and "pg_batchN" in per
-    ]
+    scaling = meta.get("scaling", {})
     if scaling:
         lines += [
             "",
-            "Threads: `solve_batch` problems per second, one thread and all threads.",
+            "Threads: `solve_batch` wall times of the whole batch (fastest of "
+            f"{meta['config']['batch_repeats']}), one thread and all threads, and the "
+            "reference for their ratio: the same batch solved twice at the same time by two "
+            "independent one-thread calls (nothing shared, equal work: what two cores give "
+            "this work at that moment). all ÷ one = one thread / all threads; ceiling = 2 × "
+            "one thread / two at once, the most all ÷ one can be on this machine.",
             "",
-            "| case | one thread | all threads | all ÷ one |",
-            "|---|---|---|---|",
+            "| case | one thread | all threads | two at once | all ÷ one | ceiling |",
+            "|---|---|---|---|---|---|",
         ]
-        lines += [f"| {label} | {one:.3g} | {n:.3g} | {n / one:.2f} |" for label, one, n in scaling]
+        lines += [
+            f"| {label} | {fmt_time(w['one_s'])} | {fmt_time(w['all_s'])} | "
+            f"{fmt_time(w['pair_s'])} | {w['one_s'] / w['all_s']:.2f} | "
+            f"{2 * w['one_s'] / w['pair_s']:.2f} |"
+            for label, w in scaling.items()
+        ]
     mem = meta.get("memory")
     if mem:
         lines += [
@@ -391,13 +431,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             + (drake_ik.DRAKE_IMPORT_ERROR if not drake_ik.HAVE_DRAKE else "--no-drake")
         )
     raw: dict[str, Any] = {}
+    # Per case: the fastest one-thread, all-threads and two-at-once batch walls (s).
+    scaling: dict[str, dict[str, float]] = {}
     results: dict[str, dict[str, dict[str, Any]]] = {}
     for case in cases:
         hc = hands[case.hand]
         problems = common.make_problems(hc, case, cfg.n_pg)
         recs: dict[str, Record] = {}
         recs["pg_loop"], sols = run_pg_loop(hc, problems)
-        batches = time_batches(hc, problems, cfg.batch_repeats)
+        batches, pair = time_batches(hc, problems, cfg.batch_repeats)
+        scaling[case.label] = {
+            "one_s": batches["pg_batch1"][1],
+            "all_s": batches["pg_batchN"][1],
+            "pair_s": pair,
+        }
         for method, (res, wall) in batches.items():
             recs[method] = batch_record(hc, problems, res, wall)
         res1 = batches["pg_batch1"][0]
@@ -440,6 +487,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "pinchgrasp": pg.__version__,
         "drake": _drake_version() if use_drake else "not used",
         "memory": memory,
+        "scaling": scaling,
         "notes": notes,
         "config": cfg.__dict__,
         "total_wall_s": time.perf_counter() - t_start,
