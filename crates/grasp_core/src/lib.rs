@@ -45,6 +45,7 @@ pub mod sidecar;
 pub mod solution;
 mod solve;
 pub mod transform;
+mod turn_away;
 pub mod urdf;
 pub mod verify;
 pub mod wrist_limits;

@@ -35,6 +35,7 @@ use crate::reach::certify_unreachable;
 use crate::refine::refine;
 use crate::residuals::{Layout, State, Weights};
 use crate::solution::{Solution, Termination};
+use crate::turn_away::turn_away;
 use crate::verify::{verify, Verification};
 
 /// Weight of the pad and normal directions against the contact points in the
@@ -314,14 +315,19 @@ pub fn solve(
                 &mut explore,
             )
         } else {
-            start_state(
-                hand,
-                problem,
-                initial,
-                StartKind::of(start, avoid.is_some() && !given),
-                layout,
-                &mut rng,
-            )
+            let kind = StartKind::of(start, avoid.is_some() && !given);
+            let mut x = start_state(hand, problem, initial, kind, layout, &mut rng);
+            // An avoiding start of the solver's own wrist turns away from the
+            // obstacles (`turn_away`); the caller's wrist, or one a wrist box
+            // or approach cone constrains, is left as it is.
+            let own_wrist = !(kind == StartKind::Given && initial.wrist.is_some())
+                && problem.fixed_wrist.is_none()
+                && problem.wrist_box.is_none()
+                && problem.approach.is_none();
+            if let (Some(scene), true) = (avoid, own_wrist) {
+                x.wrist = turn_away(hand, problem, scene, &x.q, &x.wrist);
+            }
+            x
         };
         let ws =
             workspace.get_or_insert_with(|| LmWorkspace::renew(spare.take(), hand, layout, &x));
