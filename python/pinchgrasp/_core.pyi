@@ -621,7 +621,11 @@ def solve(
         ``initial``, the first start is then an open hand (it collides less
         than the mid-range one), and without ``rest`` the unused fingers are
         held at zero clamped into their limits (the URDF's reference pose:
-        straight fingers) rather than at mid range.
+        straight fingers) rather than at mid range. With two contacts, a
+        start of the solver's own wrist (no ``initial`` wrist, ``fixed_wrist``,
+        ``wrist_box`` or ``approach``) is first turned about the line through
+        them to the best of 8 turns: the one whose deepest link origin is
+        least deep in the obstacles.
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float
@@ -785,7 +789,8 @@ def solve_batch(
         verified answers that still collide (shallowest first, none deeper
         than 12 mm, at most 10 repairs or 32 colliding starts), and return
         the least colliding answer only when no collision-free one is found;
-        unused fingers straight unless ``rest`` is given.
+        unused fingers straight unless ``rest`` is given; two-contact starts
+        turned about the contact line away from the obstacles.
     self_collision : bool
         Also test non-adjacent links against each other.
     collision_tolerance : float

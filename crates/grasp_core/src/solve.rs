@@ -3,7 +3,9 @@
 //! starts: the caller's (or the mid-range hand rigidly fitted to the
 //! contacts), then an open hand fitted the same way, then seeded random ones
 //! (with collision avoidance and no start from the caller, the open hand goes
-//! first: it collides less, see [`StartKind::of`]).
+//! first: it collides less, see [`StartKind::of`]; with two contacts each
+//! start of the solver's own wrist is turned about the contact line away
+//! from the obstacles, see [`crate::turn_away`]).
 //! With a secondary objective each verified start is refined
 //! ([`crate::refine`]) and `objective_starts` of them are compared. With
 //! collision avoidance a verified start that collides is repaired with the
