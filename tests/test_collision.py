@@ -227,8 +227,8 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
     free = lambda r: sum(1 for s in r if s is not None and s.feasible and s.collision_free)  # noqa: E731
     verified = lambda r: sum(1 for s in r if s is not None and s.feasible)  # noqa: E731
     assert verified(avoid) >= verified(plain) - 2
-    # Collision-free answers of these 8 sets, measured: plain 0 (mug, marker)
-    # and 1 (sponge); with avoidance 3, 8 and 7.
+    # Collision-free answers of these 8 sets, measured: plain 0 (all three);
+    # with avoidance 5 (mug), 8 (marker) and 8 (sponge).
     assert free(avoid) >= free(plain) + 2, (obj, free(plain), free(avoid))
     # The same answers, bit for bit, on one thread.
     one = pg.solve_batch(
