@@ -297,10 +297,14 @@ pub fn solve(
     // so calls from different seeds or starts agree whenever one of those is
     // the best. The first of them is the solver's own heuristic (start 0
     // without the caller's guess) when the caller gave one.
+    // No fixed wrist, wrist box or approach cone: the solver places the wrist.
+    let free_wrist =
+        problem.fixed_wrist.is_none() && problem.wrist_box.is_none() && problem.approach.is_none();
     let mut explore = ChaCha8Rng::seed_from_u64(EXPLORE_SEED);
     explore.set_stream(RESTART_STREAM);
     for start in 0..=options.max_restarts {
-        let mut x = if objective && optima > 0 {
+        // The start's kind, and whether its wrist is the caller's.
+        let (mut x, callers_wrist) = if objective && optima > 0 {
             let heuristic = given && optima == 1 && !tried_heuristic;
             tried_heuristic |= heuristic;
             let kind = if heuristic {
@@ -308,29 +312,26 @@ pub fn solve(
             } else {
                 StartKind::Random
             };
-            start_state(
+            let x = start_state(
                 hand,
                 problem,
                 &Initial::default(),
                 kind,
                 layout,
                 &mut explore,
-            )
+            );
+            (x, false)
         } else {
             let kind = StartKind::of(start, avoid.is_some() && !given);
-            let mut x = start_state(hand, problem, initial, kind, layout, &mut rng);
-            // An avoiding start of the solver's own wrist turns away from the
-            // obstacles (`turn_away`); the caller's wrist, or one a wrist box
-            // or approach cone constrains, is left as it is.
-            let own_wrist = !(kind == StartKind::Given && initial.wrist.is_some())
-                && problem.fixed_wrist.is_none()
-                && problem.wrist_box.is_none()
-                && problem.approach.is_none();
-            if let (Some(scene), true) = (avoid, own_wrist) {
-                x.wrist = turn_away(hand, problem, scene, &x.q, &x.wrist);
-            }
-            x
+            let x = start_state(hand, problem, initial, kind, layout, &mut rng);
+            (x, kind == StartKind::Given && initial.wrist.is_some())
         };
+        // An avoiding start of the solver's own wrist turns away from the
+        // obstacles (`turn_away`); the caller's wrist, or one a wrist box or
+        // approach cone constrains, is left as it is.
+        if let (Some(scene), true) = (avoid, !callers_wrist && free_wrist) {
+            x.wrist = turn_away(hand, problem, scene, &x.q, &x.wrist);
+        }
         let ws =
             workspace.get_or_insert_with(|| LmWorkspace::renew(spare.take(), hand, layout, &x));
         let (mut found, used) = run_start(&ctx, ws, &mut x);
