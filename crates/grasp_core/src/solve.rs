@@ -865,54 +865,24 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
 
 #[cfg(test)]
 mod tests {
-    use std::sync::Arc;
-
     use nalgebra::Vector3;
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
 
     use super::*;
-    use crate::collision::{CollisionSettings, HandCollision, ObjectMesh, Obstacle};
-    use crate::GraspType;
+    use crate::collision::test_shapes::thumb_index_pinch_with_box;
 
     /// A generated thumb-index pinch with one box obstacle of half size `half`
     /// at the contacts' midpoint moved by `offset` (m), avoidance on; and the
     /// configuration it was read off.
     fn pinch_with_box(hand: &Hand, half: f64, offset: Vector3<f64>) -> (GraspProblem, State) {
-        let fingers = [
-            hand.finger_index("thumb").unwrap(),
-            hand.finger_index("index").unwrap(),
-        ];
-        let grasp = [GraspType::Pinch; 2];
-        let g =
-            crate::generate::reachable(hand, &fingers, &grasp, &mut ChaCha8Rng::seed_from_u64(3))
-                .unwrap();
-        let (v, t) = crate::collision::test_shapes::closed_box(Vector3::repeat(half));
-        let centre = (Vector3::from(g.points[0]) + Vector3::from(g.points[1])) / 2.0 + offset;
-        let obstacle = Obstacle {
-            mesh: Arc::new(ObjectMesh::new("box", &v, &t).unwrap()),
-            pose: Isometry3::translation(centre.x, centre.y, centre.z),
+        let (problem, g) = thumb_index_pinch_with_box(hand, 3, half, |g| {
+            (Vector3::from(g.points[0]) + Vector3::from(g.points[1])) / 2.0 + offset
+        });
+        let state = State {
+            wrist: g.wrist,
+            q: g.dofs,
+            slides: vec![0.0; 2],
         };
-        // The object only: the random fingers it was read off may touch each other.
-        let settings = CollisionSettings {
-            avoid: true,
-            self_collision: false,
-            ..CollisionSettings::default()
-        };
-        let model = Arc::new(HandCollision::new(hand).unwrap());
-        let scene = CollisionScene::new(hand, model, vec![obstacle], settings).unwrap();
-        let problem = GraspProblem::new(hand, &g.points, &g.normals, &["thumb", "index"], &grasp)
-            .unwrap()
-            .with_collision_scene(Arc::new(scene));
-        let slides = vec![0.0; 2];
-        (
-            problem,
-            State {
-                wrist: g.wrist,
-                q: g.dofs,
-                slides,
-            },
-        )
+        (problem, state)
     }
 
     #[test]

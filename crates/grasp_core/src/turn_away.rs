@@ -105,54 +105,27 @@ pub(crate) fn turn_away(
 
 #[cfg(test)]
 mod tests {
-    use std::sync::Arc;
-
     use nalgebra::Vector3;
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
 
     use super::*;
-    use crate::collision::{CollisionSettings, HandCollision, ObjectMesh, Obstacle};
-    use crate::GraspType;
+    use crate::collision::test_shapes::thumb_index_pinch_with_box;
 
-    /// A reachable thumb-index pinch of the DLR Hand II, the configuration it
-    /// was read off, and a box of half size 3 cm centred 6 cm from the
-    /// contacts' midpoint towards the palm, where that configuration's palm is.
-    fn pinch_with_box_at_palm(
-        hand: &Hand,
-    ) -> (GraspProblem, Isometry3<f64>, Vec<f64>, Arc<CollisionScene>) {
-        let fingers = [
-            hand.finger_index("thumb").unwrap(),
-            hand.finger_index("index").unwrap(),
-        ];
-        let grasp = [GraspType::Pinch; 2];
-        let g =
-            crate::generate::reachable(hand, &fingers, &grasp, &mut ChaCha8Rng::seed_from_u64(5))
-                .unwrap();
-        let mid = (Vector3::from(g.points[0]) + Vector3::from(g.points[1])) / 2.0;
-        let palm = g.wrist.translation.vector;
-        let centre = mid + (palm - mid).normalize() * 0.06;
-        let (v, t) = crate::collision::test_shapes::closed_box(Vector3::repeat(0.03));
-        let obstacle = Obstacle {
-            mesh: Arc::new(ObjectMesh::new("box", &v, &t).unwrap()),
-            pose: Isometry3::translation(centre.x, centre.y, centre.z),
-        };
-        let settings = CollisionSettings {
-            avoid: true,
-            self_collision: false,
-            ..CollisionSettings::default()
-        };
-        let model = Arc::new(HandCollision::new(hand).unwrap());
-        let scene = Arc::new(CollisionScene::new(hand, model, vec![obstacle], settings).unwrap());
-        let names = ["thumb", "index"];
-        let problem = GraspProblem::new(hand, &g.points, &g.normals, &names, &grasp).unwrap();
-        (problem, g.wrist, g.dofs, scene)
+    /// A reachable thumb-index pinch of the DLR Hand II, the wrist and DOF
+    /// values it was read off, and a box of half size 3 cm centred 6 cm from
+    /// the contacts' midpoint towards that wrist, where its palm is.
+    fn pinch_with_box_at_palm(hand: &Hand) -> (GraspProblem, Isometry3<f64>, Vec<f64>) {
+        let (problem, g) = thumb_index_pinch_with_box(hand, 5, 0.03, |g| {
+            let mid = (Vector3::from(g.points[0]) + Vector3::from(g.points[1])) / 2.0;
+            mid + (g.wrist.translation.vector - mid).normalize() * 0.06
+        });
+        (problem, g.wrist, g.dofs)
     }
 
     #[test]
     fn a_start_with_its_palm_in_the_object_is_turned_out_about_the_contact_line() {
         let hand = Hand::dlr_hand2();
-        let (problem, wrist, q, scene) = pinch_with_box_at_palm(&hand);
+        let (problem, wrist, q) = pinch_with_box_at_palm(&hand);
+        let scene = problem.collision.clone().unwrap();
         let score = |w: &Isometry3<f64>| {
             hand.link_poses(&q)
                 .unwrap()
@@ -185,7 +158,8 @@ mod tests {
     #[test]
     fn a_start_without_exactly_two_distinct_contacts_is_kept() {
         let hand = Hand::dlr_hand2();
-        let (problem, wrist, q, scene) = pinch_with_box_at_palm(&hand);
+        let (problem, wrist, q) = pinch_with_box_at_palm(&hand);
+        let scene = problem.collision.clone().unwrap();
         // It is turned with its two contacts (the test above) ...
         assert_ne!(turn_away(&hand, &problem, &scene, &q, &wrist), wrist);
         // ... but not with one (no line to turn about), three, or two at one point.

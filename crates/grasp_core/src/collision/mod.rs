@@ -50,9 +50,54 @@ pub use scene::{CollisionScene, CollisionSettings, Obstacle};
 
 #[cfg(test)]
 pub(crate) mod test_shapes {
-    //! Shapes for the collision module's tests.
+    //! Shapes and scenes for the collision tests.
 
-    use nalgebra::Vector3;
+    use std::sync::Arc;
+
+    use nalgebra::{Isometry3, Vector3};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::{CollisionScene, CollisionSettings, HandCollision, ObjectMesh, Obstacle};
+    use crate::generate::{reachable, GeneratedProblem};
+    use crate::problem::{GraspProblem, GraspType};
+    use crate::Hand;
+
+    /// A reachable thumb-index pinch of `hand` drawn from `seed`, with one box
+    /// of half size `half` (m) centred at `centre(&generated)` (world frame)
+    /// in an avoiding scene that checks the object only (the random fingers a
+    /// problem is read off may touch each other): the problem, with the
+    /// scene, and what it was generated from.
+    pub(crate) fn thumb_index_pinch_with_box(
+        hand: &Hand,
+        seed: u64,
+        half: f64,
+        centre: impl Fn(&GeneratedProblem) -> Vector3<f64>,
+    ) -> (GraspProblem, GeneratedProblem) {
+        let fingers = [
+            hand.finger_index("thumb").unwrap(),
+            hand.finger_index("index").unwrap(),
+        ];
+        let grasp = [GraspType::Pinch; 2];
+        let g = reachable(hand, &fingers, &grasp, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
+        let (v, t) = closed_box(Vector3::repeat(half));
+        let c = centre(&g);
+        let obstacle = Obstacle {
+            mesh: Arc::new(ObjectMesh::new("box", &v, &t).unwrap()),
+            pose: Isometry3::translation(c.x, c.y, c.z),
+        };
+        let settings = CollisionSettings {
+            avoid: true,
+            self_collision: false,
+            ..CollisionSettings::default()
+        };
+        let model = Arc::new(HandCollision::new(hand).unwrap());
+        let scene = CollisionScene::new(hand, model, vec![obstacle], settings).unwrap();
+        let problem = GraspProblem::new(hand, &g.points, &g.normals, &["thumb", "index"], &grasp)
+            .unwrap()
+            .with_collision_scene(Arc::new(scene));
+        (problem, g)
+    }
 
     /// A closed box of half sizes `half` (m) centred at the origin: its corners
     /// and 12 triangles wound counter-clockwise seen from outside.
