@@ -291,19 +291,19 @@ pub fn solve(
     // With the joint-margin objective: the smallest margin of the first verified answer.
     let mut margin_floor: Option<f64> = None;
     let given = initial.dofs.is_some() || initial.wrist.is_some();
+    // No fixed wrist, wrist box or approach cone: the solver places the wrist.
+    let free_wrist =
+        problem.fixed_wrist.is_none() && problem.wrist_box.is_none() && problem.approach.is_none();
     // Once an objective solve has its first refined answer, its further starts
     // (`objective_starts`) come from a stream that depends on neither `seed`
     // nor `initial`: every call compares its own optimum with the same others,
     // so calls from different seeds or starts agree whenever one of those is
     // the best. The first of them is the solver's own heuristic (start 0
     // without the caller's guess) when the caller gave one.
-    // No fixed wrist, wrist box or approach cone: the solver places the wrist.
-    let free_wrist =
-        problem.fixed_wrist.is_none() && problem.wrist_box.is_none() && problem.approach.is_none();
     let mut explore = ChaCha8Rng::seed_from_u64(EXPLORE_SEED);
     explore.set_stream(RESTART_STREAM);
     for start in 0..=options.max_restarts {
-        // The start's kind, and whether its wrist is the caller's.
+        // The start, and whether its wrist is the caller's.
         let (mut x, callers_wrist) = if objective && optima > 0 {
             let heuristic = given && optima == 1 && !tried_heuristic;
             tried_heuristic |= heuristic;
