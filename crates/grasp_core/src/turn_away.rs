@@ -30,12 +30,13 @@
 //! | 64, seed 3 | 61 → 62 | 39 → 50 | 62 → 63 |
 //!
 //! and the mug's median time on the 32 sets fell from 3.2–3.4 to 1.8 ms (two
-//! runs each). Tried and not kept: 6, 10, 12, 16 or 24 turns (within two
-//! answers of 8 on every row); the centroid of the link origins as the score
-//! (mug 21 of 32); the sum of the depths clamped at 2 cm (within two answers);
-//! leaving out the contact fingers' distal links (within two answers);
-//! picking each random start as the least colliding of 4 or 8 drawn (fewer
-//! answers: mug 21–22 of 32).
+//! runs each). Tried and not kept: 6, 10, 12 or 16 turns (within two answers
+//! of 8 on every row); the centroid of the link origins as the score (mug 21
+//! of 32); the sum of the depths clamped at 2 cm, with 12, 16 or 24 turns (mug
+//! 39–40 of 64 on seed 7, within one answer elsewhere); leaving out the
+//! contact fingers' distal links (within two answers); picking each random
+//! start as the least colliding of 4 or 8 drawn, before this turn existed
+//! (mug 21–22 of 32).
 
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
