@@ -38,7 +38,7 @@
 //! start as the least colliding of 4 or 8 drawn, before this turn existed
 //! (mug 21–22 of 32).
 
-use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion};
 
 use crate::collision::CollisionScene;
 use crate::hand::Hand;
@@ -88,13 +88,12 @@ pub(crate) fn turn_away(
             })
             .fold(f64::INFINITY, f64::min)
     };
-    let mid: Vector3<f64> = (c0 + c1) / 2.0;
-    let (to_mid, from_mid) = (Translation3::from(mid), Translation3::from(-mid));
+    let mid = Point3::from((c0 + c1) / 2.0);
     let mut best = (*wrist, depth_score(wrist));
     for k in 1..SIDE_TURNS {
         let angle = std::f64::consts::TAU * k as f64 / SIDE_TURNS as f64;
-        let turn = Isometry3::from_parts(to_mid, UnitQuaternion::from_axis_angle(&axis, angle))
-            * Isometry3::from_parts(from_mid, UnitQuaternion::identity());
+        let turn =
+            Isometry3::rotation_wrt_point(UnitQuaternion::from_axis_angle(&axis, angle), mid);
         let turned = turn * wrist;
         let score = depth_score(&turned);
         if score > best.1 {
