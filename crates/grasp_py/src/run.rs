@@ -104,10 +104,7 @@ where
                 }
             }
             Err(RecvTimeoutError::Disconnected) => {
-                return Err(InternalError::new_err(
-                    "internal error in pinchgrasp (please report): the batch job ended without \
-                     an answer",
-                ))
+                return Err(internal_error("the batch job ended without an answer"))
             }
         }
     }
@@ -117,11 +114,15 @@ where
 fn outcome<T>(caught: std::thread::Result<grasp_core::Result<T>>) -> PyResult<T> {
     match caught {
         Ok(result) => result.map_err(|e| PyGraspError(e).into()),
-        Err(payload) => Err(InternalError::new_err(format!(
-            "internal error in pinchgrasp (please report): {}",
-            panic_detail(payload.as_ref())
-        ))),
+        Err(payload) => Err(internal_error(&panic_detail(payload.as_ref()))),
     }
+}
+
+/// [`InternalError`] with `detail` after the one prefix all such errors share.
+fn internal_error(detail: &str) -> PyErr {
+    InternalError::new_err(format!(
+        "internal error in pinchgrasp (please report): {detail}"
+    ))
 }
 
 /// The message of a panic payload.
