@@ -124,6 +124,7 @@ pub(crate) struct Budget {
     pub(crate) stall: Option<(f64, usize)>,
 }
 
+#[cfg(test)]
 impl Budget {
     /// At most `iterations`, no early end but convergence.
     pub(crate) fn iterations(iterations: usize) -> Self {

@@ -36,7 +36,9 @@ pub struct SolveOptions {
     /// A start is abandoned when, after its first stage, a contact is further
     /// than this many `position_tolerance`s away. Default 5; `inf` never abandons.
     pub abandon_error: f64,
-    /// LM iterations in one penalty stage before the penalties grow. Default 40.
+    /// LM iterations in one penalty stage before the penalties grow, at most
+    /// (a stage also ends once its cost levels off: two accepted steps in a row
+    /// each lowering it by under 1 %). Default 40.
     pub stage_iterations: usize,
     /// Penalty stages per start. Default 8.
     pub max_stages: usize,

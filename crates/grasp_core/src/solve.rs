@@ -1,5 +1,6 @@
 //! The solve: penalty continuation (`pᵉ, pᵇ → ∞`, paper section 3.3) around
-//! Levenberg-Marquardt, stopping as soon as a configuration verifies. The
+//! Levenberg-Marquardt, stopping as soon as a configuration verifies; a stage
+//! whose cost levels off hands over to the next ([`STALL_DECREASE`]). The
 //! starts: the caller's (or the mid-range hand rigidly fitted to the
 //! contacts), then an open hand fitted the same way, then seeded random ones
 //! (with collision avoidance and no start from the caller, the open hand goes
@@ -12,8 +13,8 @@
 //! avoidance rows on (`collision::avoid`), shallowest collision first: at once
 //! when it is within [`SHALLOW_DEPTH`], else once [`DEFERRED_REPAIRS`] deeper
 //! ones wait; a start deeper than [`DEEPEST_REPAIR`] is never repaired; a
-//! repair ends early once its cost levels off ([`REPAIR_STALL_DECREASE`]),
-//! and one that ends collision-free but off its contacts goes on with the
+//! repair ends early once its cost levels off (as every stage does), and one
+//! that ends collision-free but off its contacts goes on with the
 //! contact weight raised ([`STIFF_REPAIR_ITERATIONS`]);
 //! after [`MAX_REPAIRS`] repairs, or [`MAX_COLLIDING_STARTS`] colliding
 //! starts, the least colliding answer is returned.
@@ -86,19 +87,33 @@ const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 /// sponge fell from 54 to 53 (53 at 20 and 30 too), and the mug's median time
 /// fell from 63 to 31 ms.
 const REPAIR_ITERATIONS: usize = 25;
-/// A repair ends early once [`REPAIR_STALL_STEPS`] accepted steps in a row
-/// each lower its cost by at most this fraction: it has settled where the
-/// contacts and the avoidance rows balance, still colliding. Replayed on the
-/// logged costs of every repair of 32 thumb-index pinches per YCB object
-/// (`benchmarks/collisions.py`; mug, sponge, marker: 174, 96, 18 repairs, of
-/// which 19, 25, 7 succeeded), this rule ends no successful repair early and
-/// saves 35 %, 22 % and 42 % of the failing ones' iterations (1 % and one step
-/// would cut one mug and two sponge successes; 3 % and two steps, three sponge
-/// ones). Run, it kept every collision-free count there and on 64 other sets
-/// per object (seeds 7 and 3); the mug's median fell from 12.3 to 6.7–7.3 ms.
-const REPAIR_STALL_DECREASE: f64 = 0.01;
-/// See [`REPAIR_STALL_DECREASE`].
-const REPAIR_STALL_STEPS: usize = 2;
+/// A stage ends early once [`STALL_STEPS`] accepted steps in a row each
+/// lower its cost by at most this fraction: it has levelled off, and the next
+/// stage (or start) is the better use of the iterations.
+///
+/// In a repair, it has settled where the contacts and the avoidance rows
+/// balance, still colliding. Replayed on the logged costs of every repair of
+/// 32 thumb-index pinches per YCB object (`benchmarks/collisions.py`; mug,
+/// sponge, marker: 174, 96, 18 repairs, of which 19, 25, 7 succeeded), this
+/// rule ends no successful repair early and saves 35 %, 22 % and 42 % of the
+/// failing ones' iterations (1 % and one step would cut one mug and two
+/// sponge successes; 3 % and two steps, three sponge ones). Run, it kept every
+/// collision-free count there and on 64 other sets per object (seeds 7 and 3);
+/// the mug's median fell from 12.3 to 6.7–7.3 ms.
+///
+/// In the penalty continuation, a stage that levels off short of verifying
+/// (typically a contact held just outside its tolerance by the bound terms
+/// at this penalty) goes on to the next, stiffer stage. On the benchmark
+/// problems (`benchmarks/run.py`: DLR Hand II, Allegro, LEAP, Ability;
+/// pinch and precision; 2 and 4 fingers; 1000 each) the mean LM iterations
+/// per solve, summed over the 16 cases, fell from 189.0 to 161.7 (DLR four-
+/// finger pinch 37.5 → 29.1, 90th percentile 75 → 52), every answer still
+/// verified (16 000); on 1000 other problems per case, 192.6 → 163.4, with
+/// 15 998 verified instead of 15 999. 3 % (two steps) lost 4 answers, 0.3 %
+/// saved less (165.4); one step instead of two saved a little more (158.5).
+const STALL_DECREASE: f64 = 0.01;
+/// See [`STALL_DECREASE`].
+const STALL_STEPS: usize = 2;
 /// LM iterations of a repair's second stage, with the contact weight raised by
 /// `penalty_growth`: it runs when the first ends collision-free but off its
 /// contacts (position errors of 1-4 mm, where the avoidance rows and the
@@ -562,7 +577,7 @@ fn collision_depth(
 
 /// LM with the avoidance rows on, from a verified but colliding `x`, for at
 /// most [`REPAIR_ITERATIONS`], ended early once its cost levels off
-/// ([`REPAIR_STALL_DECREASE`]); the first configuration that verifies and is
+/// ([`STALL_DECREASE`]); the first configuration that verifies and is
 /// collision-free ends it. A repair that ends collision-free but off its
 /// contacts goes on for at most [`STIFF_REPAIR_ITERATIONS`] with the contact
 /// weight raised by `penalty_growth` (the next stage of the continuation).
@@ -584,7 +599,7 @@ fn repair(
     let mut lambda = REPAIR_LAMBDA;
     let mut test = RepairTest::new(from);
     ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
-    let stall = Some((REPAIR_STALL_DECREASE, REPAIR_STALL_STEPS));
+    let stall = Some((STALL_DECREASE, STALL_STEPS));
     let budget = Budget {
         iterations: options.stage_iterations.min(REPAIR_ITERATIONS),
         stall,
@@ -828,7 +843,10 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
             x,
             weights,
             &mut lambda,
-            Budget::iterations(budget),
+            Budget {
+                iterations: budget,
+                stall: Some((STALL_DECREASE, STALL_STEPS)),
+            },
             &mut check,
         );
         used += iters;
