@@ -305,8 +305,8 @@ class SolveOptions:
         A start is abandoned when, after its first stage, a contact is further
         than this many position tolerances away.
     stage_iterations : int
-        LM iterations per penalty stage, at most: a stage also ends once two
-        accepted steps in a row each lower its cost by under 1 %.
+        LM iterations per penalty stage, at most: the first stage also ends
+        once two accepted steps in a row each lower its cost by under 1 %.
     max_stages : int
         Penalty stages per start.
     penalty_initial, penalty_growth : float

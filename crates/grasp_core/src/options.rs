@@ -37,8 +37,8 @@ pub struct SolveOptions {
     /// than this many `position_tolerance`s away. Default 5; `inf` never abandons.
     pub abandon_error: f64,
     /// LM iterations in one penalty stage before the penalties grow, at most
-    /// (a stage also ends once its cost levels off: two accepted steps in a row
-    /// each lowering it by under 1 %). Default 40.
+    /// (the first stage also ends once its cost levels off: two accepted steps
+    /// in a row each lowering it by under 1 %). Default 40.
     pub stage_iterations: usize,
     /// Penalty stages per start. Default 8.
     pub max_stages: usize,

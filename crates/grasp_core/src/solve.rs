@@ -1,7 +1,7 @@
 //! The solve: penalty continuation (`pᵉ, pᵇ → ∞`, paper section 3.3) around
-//! Levenberg-Marquardt, stopping as soon as a configuration verifies; a stage
-//! whose cost levels off hands over to the next ([`STALL_DECREASE`]). The
-//! starts: the caller's (or the mid-range hand rigidly fitted to the
+//! Levenberg-Marquardt, stopping as soon as a configuration verifies; a first
+//! stage whose cost levels off hands over to the next ([`STALL_DECREASE`]).
+//! The starts: the caller's (or the mid-range hand rigidly fitted to the
 //! contacts), then an open hand fitted the same way, then seeded random ones
 //! (with collision avoidance and no start from the caller, the open hand goes
 //! first: it collides less, see [`StartKind::of`]; with two contacts each
@@ -13,8 +13,8 @@
 //! avoidance rows on (`collision::avoid`), shallowest collision first: at once
 //! when it is within [`SHALLOW_DEPTH`], else once [`DEFERRED_REPAIRS`] deeper
 //! ones wait; a start deeper than [`DEEPEST_REPAIR`] is never repaired; a
-//! repair ends early once its cost levels off (as every stage does), and one
-//! that ends collision-free but off its contacts goes on with the
+//! repair ends early once its cost levels off (as a first stage does), and
+//! one that ends collision-free but off its contacts goes on with the
 //! contact weight raised ([`STIFF_REPAIR_ITERATIONS`]);
 //! after [`MAX_REPAIRS`] repairs, or [`MAX_COLLIDING_STARTS`] colliding
 //! starts, the least colliding answer is returned.
@@ -87,11 +87,12 @@ const RESTART_DIRECTION_WEIGHTS: (f64, f64) = (0.05, 0.5);
 /// sponge fell from 54 to 53 (53 at 20 and 30 too), and the mug's median time
 /// fell from 63 to 31 ms.
 const REPAIR_ITERATIONS: usize = 25;
-/// A stage ends early once [`STALL_STEPS`] accepted steps in a row each
-/// lower its cost by at most this fraction: it has levelled off, and the next
-/// stage (or start) is the better use of the iterations.
+/// A repair, and the first stage of a start, end early once [`STALL_STEPS`]
+/// accepted steps in a row each lower the cost by at most this fraction: it
+/// has levelled off, and the next stage (or start) is the better use of the
+/// iterations.
 ///
-/// In a repair, it has settled where the contacts and the avoidance rows
+/// A repair has then settled where the contacts and the avoidance rows
 /// balance, still colliding. Replayed on the logged costs of every repair of
 /// 32 thumb-index pinches per YCB object (`benchmarks/collisions.py`; mug,
 /// sponge, marker: 174, 96, 18 repairs, of which 19, 25, 7 succeeded), this
@@ -101,16 +102,20 @@ const REPAIR_ITERATIONS: usize = 25;
 /// collision-free count there and on 64 other sets per object (seeds 7 and 3);
 /// the mug's median fell from 12.3 to 6.7–7.3 ms.
 ///
-/// In the penalty continuation, a stage that levels off short of verifying
-/// (typically a contact held just outside its tolerance by the bound terms
-/// at this penalty) goes on to the next, stiffer stage. On the benchmark
-/// problems (`benchmarks/run.py`: DLR Hand II, Allegro, LEAP, Ability;
-/// pinch and precision; 2 and 4 fingers; 1000 each) the mean LM iterations
-/// per solve, summed over the 16 cases, fell from 189.0 to 161.7 (DLR four-
-/// finger pinch 37.5 → 29.1, 90th percentile 75 → 52), every answer still
-/// verified (16 000); on 1000 other problems per case, 192.6 → 163.4, with
-/// 15 998 verified instead of 15 999. 3 % (two steps) lost 4 answers, 0.3 %
-/// saved less (165.4); one step instead of two saved a little more (158.5).
+/// A first stage has then typically left a contact just outside its
+/// tolerance, held there by the bound terms at the low first penalty, and the
+/// stiffer second stage takes it in; or it has stalled far off and the start
+/// is abandoned sooner (`hopeless`). On the benchmark problems
+/// (`benchmarks/run.py`: DLR Hand II, Allegro, LEAP, Ability; pinch and
+/// precision; 2, 3 and 4 fingers; 1000 each) the mean LM iterations per
+/// solve, summed over the 24 cases, fell from 294.5 to 252.1, with 23 999 of
+/// 24 000 answers verified instead of all; on 1000 other problems per case,
+/// from 302.9 to 257.6, 23 998 verified either way. Later stages keep their
+/// full budget: each starts with the damping reset to `lambda_initial`, and
+/// its first, heavily damped steps can lower the cost by less than 1 % while
+/// it is still converging (with the rule in every stage, 7 of 1000
+/// three-finger Ability precision problems of `benchmarks/solve_targets.py`
+/// failed, none without it).
 const STALL_DECREASE: f64 = 0.01;
 /// See [`STALL_DECREASE`].
 const STALL_STEPS: usize = 2;
@@ -845,7 +850,8 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
             &mut lambda,
             Budget {
                 iterations: budget,
-                stall: Some((STALL_DECREASE, STALL_STEPS)),
+                // The first stage only (see `STALL_DECREASE`).
+                stall: (stage == 0).then_some((STALL_DECREASE, STALL_STEPS)),
             },
             &mut check,
         );
