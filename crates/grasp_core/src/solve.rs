@@ -12,10 +12,12 @@
 //! collision avoidance a verified start that collides is repaired with the
 //! avoidance rows on (`collision::avoid`), shallowest collision first: at once
 //! when it is within [`SHALLOW_DEPTH`], else once [`DEFERRED_REPAIRS`] deeper
-//! ones wait; a start deeper than [`DEEPEST_REPAIR`] is never repaired; a
-//! repair ends early once its cost levels off (as a first stage does), and
-//! one that ends collision-free but off its contacts goes on with the
-//! contact weight raised ([`STIFF_REPAIR_ITERATIONS`]);
+//! ones wait; a start deeper than [`DEEPEST_REPAIR`] is never repaired (nor
+//! checked exactly when the distance grid alone proves it so, and it is no
+//! less deep than the least colliding answer so far); a repair ends early
+//! once its cost levels off (as a first stage does), and one that ends
+//! collision-free but off its contacts goes on with the contact weight raised
+//! ([`STIFF_REPAIR_ITERATIONS`]);
 //! after [`MAX_REPAIRS`] repairs, or [`MAX_COLLIDING_STARTS`] colliding
 //! starts, the least colliding answer is returned.
 
@@ -25,7 +27,9 @@ use nalgebra::Isometry3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::collision::{check_collisions, check_until_first_hit, CollisionReport, CollisionScene};
+use crate::collision::{
+    check_collisions, check_until_first_hit, proven_object_depth, CollisionReport, CollisionScene,
+};
 use crate::error::{Error, Result};
 use crate::hand::Hand;
 use crate::initial::{lerp, random_configuration, rigid_fit, unit};
@@ -377,7 +381,24 @@ pub fn solve(
             }
             None
         } else if let Some(scene) = avoid {
-            let depth = collision_depth(hand, problem, scene, &mut found);
+            // A start the distance grid alone proves deeper than any repair
+            // takes, and no less deep than the least colliding answer so far,
+            // can be neither repaired nor returned: its exact check is skipped
+            // (the grid's depth is at most the check's, see `proven_object_depth`).
+            let proven = proven_object_depth(
+                hand,
+                scene,
+                &found.wrist,
+                &found.verification.dofs,
+                &problem.contacts,
+            )
+            .unwrap_or(0.0);
+            let beaten = colliding.as_ref().is_some_and(|(_, d)| *d <= proven);
+            let depth = if proven > DEEPEST_REPAIR && beaten {
+                proven
+            } else {
+                collision_depth(hand, problem, scene, &mut found)
+            };
             if depth <= 0.0 {
                 Some(found)
             } else {

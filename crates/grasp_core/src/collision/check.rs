@@ -95,6 +95,42 @@ pub fn check_collisions(
     scan(hand, scene, x_wh, q, contacts, None)
 }
 
+/// The deepest penetration (m) into an obstacle that the distance grid alone
+/// proves at wrist `X_WH` and DOF values `q` (0 when none beyond the
+/// tolerance): at most the [`CollisionReport::max_depth`] of the full check,
+/// at a fraction of its cost (no exact query, no self-collision pair).
+///
+/// # Errors
+/// As [`check_collisions`].
+pub(crate) fn proven_object_depth(
+    hand: &Hand,
+    scene: &CollisionScene,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+    contacts: &[Contact],
+) -> Result<f64> {
+    let x_wl: Vec<Isometry3<f64>> = hand.link_poses(q)?.iter().map(|x| x_wh * x).collect();
+    let model = &scene.model;
+    let settings = &scene.settings;
+    let mut deepest: f64 = 0.0;
+    for link in 0..hand.links().len() {
+        let exclude = contact_exclusion(hand, contacts, link, settings.contact_region);
+        for obstacle in &scene.obstacles {
+            for &s in model.link_shapes(link) {
+                deepest = deepest.max(super::query::proven_depth(
+                    &model.shapes()[s],
+                    &x_wl,
+                    &obstacle.mesh,
+                    &obstacle.pose,
+                    settings.tolerance,
+                    exclude,
+                ));
+            }
+        }
+    }
+    Ok(deepest)
+}
+
 /// [`check_collisions`] up to its first hit, link `first` tested before the
 /// others: the same report when nothing collides, else one hit (not
 /// necessarily the deepest). For a search that only asks whether a
@@ -281,6 +317,58 @@ mod tests {
             colliding += usize::from(!expected.is_empty());
         }
         assert!(colliding > 20, "{colliding} configurations collide");
+    }
+
+    /// The grid's proven depth is never more than the full check's deepest
+    /// hit, and it is positive where the check finds a deep obstacle hit.
+    #[test]
+    fn the_proven_depth_is_at_most_the_checks() {
+        use crate::collision::{test_shapes::closed_box, ObjectMesh, Obstacle};
+        use nalgebra::Vector3;
+        let hand = Hand::dlr_hand2();
+        let model = Arc::new(HandCollision::new(&hand).expect("a model"));
+        let (v, t) = closed_box(Vector3::new(0.03, 0.03, 0.03));
+        let block = Obstacle {
+            mesh: Arc::new(ObjectMesh::new("block", &v, &t).expect("a mesh")),
+            pose: Isometry3::translation(0.06, 0.0, 0.26),
+        };
+        let scene = CollisionScene::new(&hand, model, vec![block], CollisionSettings::default())
+            .expect("a scene");
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let (mut proven_deep, mut deep) = (0, 0);
+        for _ in 0..300 {
+            let q: Vec<f64> = hand
+                .dofs()
+                .iter()
+                .map(|d| rng.random_range(d.lower..=d.upper))
+                .collect();
+            let x = Isometry3::translation(
+                rng.random_range(-0.02..0.02),
+                rng.random_range(-0.02..0.02),
+                rng.random_range(-0.02..0.02),
+            );
+            let full = check_collisions(&hand, &scene, &x, &q, &[]).expect("a check");
+            let proven = proven_object_depth(&hand, &scene, &x, &q, &[]).expect("a bound");
+            let object_depth = full
+                .hits
+                .iter()
+                .filter(|h| matches!(h.other, CollisionOther::Object(_)))
+                .map(|h| h.depth)
+                .fold(0.0, f64::max);
+            assert!(
+                proven <= object_depth,
+                "proven {proven} m, check {object_depth} m, q = {q:?}"
+            );
+            if object_depth > 0.01 {
+                deep += 1;
+                proven_deep += usize::from(proven > 0.0);
+            }
+        }
+        assert!(deep > 20, "{deep} deep configurations");
+        assert!(
+            proven_deep * 2 > deep,
+            "{proven_deep} of {deep} deep ones proven"
+        );
     }
 
     /// Up to its first hit, from any first link, the check agrees with the

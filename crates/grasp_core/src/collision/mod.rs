@@ -40,8 +40,8 @@ mod probes;
 mod query;
 mod scene;
 
-pub(crate) use check::check_until_first_hit;
 pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
+pub(crate) use check::{check_until_first_hit, proven_object_depth};
 pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
 pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
 pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};

@@ -253,6 +253,41 @@ pub(crate) fn penetration_beyond(
         .map(|d| (d, (x_ws * Point3::origin()).coords))
 }
 
+/// The deepest penetration (m) of `shape` into `object` that the distance
+/// grid alone proves (its samples' `ρ − upper`, outside `exclude`), 0 when it
+/// proves none deeper than `tolerance`: what [`penetration_beyond`] reports
+/// for the shape when its samples decide, so never more than the check's depth.
+pub(crate) fn proven_depth(
+    shape: &LinkShape,
+    x_wl: &[Isometry3<f64>],
+    object: &ObjectMesh,
+    x_wo: &Isometry3<f64>,
+    tolerance: f64,
+    exclude: Exclusion,
+) -> f64 {
+    let grid = object.grid();
+    let x_ow = x_wo.inverse();
+    let x_os = x_ow * shape.world_pose(x_wl);
+    if bounding_sphere_clear(shape, &x_os, object, 0.0) {
+        return 0.0;
+    }
+    let x_ol = x_ow * x_wl[shape.link];
+    let (r_ol, t_ol) = (x_ol.rotation.to_rotation_matrix(), x_ol.translation.vector);
+    let exclude_o = exclusion_in(&x_ow, exclude);
+    let mut deepest: f64 = 0.0;
+    for &(c_l, rho) in &shape.samples {
+        let local = r_ol * c_l + t_ol;
+        if exclude_o.is_some_and(|(c, r)| (local - c).norm() < r) {
+            continue;
+        }
+        let depth = rho - grid.bounds(&local).1;
+        if depth > tolerance {
+            deepest = deepest.max(depth);
+        }
+    }
+    deepest
+}
+
 /// True when no triangle's box of `object` meets the object-frame box `aabb`.
 fn mesh_box_is_empty(object: &ObjectMesh, aabb: &Aabb) -> bool {
     object.trimesh().bvh().intersect_aabb(aabb).next().is_none()
