@@ -319,21 +319,27 @@ mod tests {
         assert!(colliding > 20, "{colliding} configurations collide");
     }
 
-    /// The grid's proven depth is never more than the full check's deepest
-    /// hit, and it is positive where the check finds a deep obstacle hit.
-    #[test]
-    fn the_proven_depth_is_at_most_the_checks() {
+    /// `hand` and a closed 6 cm cube centred at (0.06, 0, 0.26) m in the
+    /// world, with the default collision settings.
+    fn block_scene(hand: &Hand) -> CollisionScene {
         use crate::collision::{test_shapes::closed_box, ObjectMesh, Obstacle};
         use nalgebra::Vector3;
-        let hand = Hand::dlr_hand2();
-        let model = Arc::new(HandCollision::new(&hand).expect("a model"));
+        let model = Arc::new(HandCollision::new(hand).expect("a model"));
         let (v, t) = closed_box(Vector3::new(0.03, 0.03, 0.03));
         let block = Obstacle {
             mesh: Arc::new(ObjectMesh::new("block", &v, &t).expect("a mesh")),
             pose: Isometry3::translation(0.06, 0.0, 0.26),
         };
-        let scene = CollisionScene::new(&hand, model, vec![block], CollisionSettings::default())
-            .expect("a scene");
+        CollisionScene::new(hand, model, vec![block], CollisionSettings::default())
+            .expect("a scene")
+    }
+
+    /// The grid's proven depth is never more than the full check's deepest
+    /// hit, and it is positive where the check finds a deep obstacle hit.
+    #[test]
+    fn the_proven_depth_is_at_most_the_checks() {
+        let hand = Hand::dlr_hand2();
+        let scene = block_scene(&hand);
         let mut rng = ChaCha8Rng::seed_from_u64(31);
         let (mut proven_deep, mut deep) = (0, 0);
         for _ in 0..300 {
@@ -376,17 +382,8 @@ mod tests {
     /// same link and other, no deeper), on the first link when that collides.
     #[test]
     fn the_first_hit_is_one_of_the_full_checks_hits() {
-        use crate::collision::{test_shapes::closed_box, ObjectMesh, Obstacle};
-        use nalgebra::Vector3;
         let hand = Hand::dlr_hand2();
-        let model = Arc::new(HandCollision::new(&hand).expect("a model"));
-        let (v, t) = closed_box(Vector3::new(0.03, 0.03, 0.03));
-        let block = Obstacle {
-            mesh: Arc::new(ObjectMesh::new("block", &v, &t).expect("a mesh")),
-            pose: Isometry3::translation(0.06, 0.0, 0.26),
-        };
-        let scene = CollisionScene::new(&hand, model, vec![block], CollisionSettings::default())
-            .expect("a scene");
+        let scene = block_scene(&hand);
         let n = hand.links().len();
         let mut rng = ChaCha8Rng::seed_from_u64(29);
         let mid = hand.mid_configuration();
