@@ -27,7 +27,6 @@ from common import REPO, shared_dir
 import pinchgrasp as pg
 import pinchgrasp.pickling  # noqa: F401  (the hand travels to the Ray workers)
 from pinchgrasp.dataset import build_dataset, find_objects, plan_units, read_dataset
-from pinchgrasp.dataset.chunk import collisions_available
 from pinchgrasp.dataset.plan import DatasetSpec
 from pinchgrasp.mesh import Mesh
 from pinchgrasp.planning.contacts import candidate_contact_sets
@@ -131,8 +130,7 @@ def phases(objects: Path, args: argparse.Namespace) -> dict[str, float]:
         kw: dict[str, Any] = {"fingers": list(FINGERS), "seed": unit.seed, "threads": 1}
         pg.solve_batch(hand, sets.points, sets.normals, **kw)
         t3 = time.perf_counter()
-        if collisions_available():
-            pg.solve_batch(hand, sets.points, sets.normals, obstacles=[(mesh, np.eye(4))], **kw)
+        pg.solve_batch(hand, sets.points, sets.normals, obstacles=[(mesh, np.eye(4))], **kw)
         t4 = time.perf_counter()
         spent["load"] += t1 - t0
         spent["contacts"] += t2 - t1
@@ -153,7 +151,7 @@ def main() -> None:
     import ray
 
     objects = find_objects(args.objects)
-    modes = [False, True] if collisions_available() else [False]
+    modes = [False, True]
     runs: list[Run] = []
     rows: dict[bool, list[Any]] = {m: [] for m in modes}
     startup: dict[str, float] = {}
