@@ -381,23 +381,25 @@ pub fn solve(
             }
             None
         } else if let Some(scene) = avoid {
-            // A start the distance grid alone proves deeper than any repair
-            // takes, and no less deep than the least colliding answer so far,
-            // can be neither repaired nor returned: its exact check is skipped
-            // (the grid's depth is at most the check's, see `proven_object_depth`).
-            let proven = proven_object_depth(
-                hand,
-                scene,
-                &found.wrist,
-                &found.verification.dofs,
-                &problem.contacts,
-            )
-            .unwrap_or(0.0);
-            let beaten = colliding.as_ref().is_some_and(|(_, d)| *d <= proven);
-            let depth = if proven > DEEPEST_REPAIR && beaten {
-                proven
-            } else {
-                collision_depth(hand, problem, scene, &mut found)
+            // Once an answer collides, a start the distance grid alone proves
+            // deeper than any repair takes, and no less deep than the least
+            // colliding answer so far, can be neither repaired nor returned:
+            // its exact check is skipped (the grid's depth is at most the
+            // check's, see `proven_object_depth`).
+            let proven = colliding.as_ref().and_then(|(_, least)| {
+                let p = proven_object_depth(
+                    hand,
+                    scene,
+                    &found.wrist,
+                    &found.verification.dofs,
+                    &problem.contacts,
+                )
+                .ok()?;
+                (p > DEEPEST_REPAIR && p >= *least).then_some(p)
+            });
+            let depth = match proven {
+                Some(p) => p,
+                None => collision_depth(hand, problem, scene, &mut found),
             };
             if depth <= 0.0 {
                 Some(found)
