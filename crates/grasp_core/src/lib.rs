@@ -51,6 +51,9 @@ pub mod verify;
 pub mod wrist_limits;
 
 #[cfg(test)]
+#[allow(unsafe_code)] // a `GlobalAlloc` that forwards to `System`, for the tests only
+mod test_alloc;
+#[cfg(test)]
 mod test_jacobian;
 
 pub use builtin::{DLR_HAND2_SIDECAR, DLR_HAND2_URDF};
@@ -64,5 +67,5 @@ pub use problem::{Contact, GraspProblem, GraspType};
 pub use reach::Unreachability;
 pub use solution::{ContactReport, LimitViolation, Solution, Termination};
 pub use solve::{solve, Initial, MAX_VARIABLES};
-pub use verify::{verify, Verification};
+pub use verify::{verify, verify_into, Verification};
 pub use wrist_limits::{ApproachCone, WristBox};

@@ -49,7 +49,7 @@ use crate::objectives::{criteria, Objective};
 use crate::problem::GraspType;
 use crate::residuals::{EqualityRows, NormalEquations, State, Weights};
 use crate::solve::Candidate;
-use crate::verify::verify;
+use crate::verify::{verify_into, Verification};
 
 /// Weight `ρ` of the linearised constraints in the step (tolerance units).
 const QP_PENALTY: f64 = 1e6;
@@ -189,8 +189,10 @@ pub(crate) fn refine(
     };
     s.boxes.clamp(x);
     let mut used = project(ctx, ws, &mut s, x, projection);
-    let start = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options);
-    let mut merit = if start.feasible() {
+    // Every verification of the refinement is made into this one.
+    let mut scratch = Verification::for_problem(ctx.hand, ctx.problem);
+    verify_into(&mut scratch, ctx.hand, ctx.problem, &x.wrist, &x.q, options);
+    let mut merit = if scratch.feasible() {
         ws.evaluator.evaluate(ctx, x, lagrangian, &mut ws.candidate);
         used += 1;
         ws.candidate.cost
@@ -221,7 +223,8 @@ pub(crate) fn refine(
             x.retract(&ws.step, ctx.layout, &mut trial);
             s.boxes.clamp(&mut trial);
             used += project(ctx, ws, &mut s, &mut trial, projection);
-            let v = verify(ctx.hand, ctx.problem, &trial.wrist, &trial.q, options);
+            let v = &mut scratch;
+            verify_into(v, ctx.hand, ctx.problem, &trial.wrist, &trial.q, options);
             // The answer is the clamped configuration: judge that one.
             trial.q.clone_from(&v.dofs);
             ws.evaluator
@@ -233,8 +236,20 @@ pub(crate) fn refine(
                 merit = value;
                 std::mem::swap(x, &mut trial);
                 let violation = v.violation(options);
+                // The verification moves into the answer, the one it replaces
+                // becomes the scratch (no allocation inside the loop).
+                let verification = match best.take() {
+                    Some(Candidate {
+                        verification: mut old,
+                        ..
+                    }) => {
+                        std::mem::swap(&mut old, v);
+                        old
+                    }
+                    None => std::mem::replace(v, Verification::for_problem(ctx.hand, ctx.problem)),
+                };
                 best = Some(Candidate {
-                    verification: v,
+                    verification,
                     wrist: x.wrist,
                     penalty: QP_PENALTY,
                     sharpness: base.sharpness,

@@ -43,7 +43,7 @@ use crate::refine::refine;
 use crate::residuals::{Layout, State, Weights};
 use crate::solution::{Solution, Termination};
 use crate::turn_away::turn_away;
-use crate::verify::{verify, Verification};
+use crate::verify::{verify, verify_into, Verification};
 
 /// Weight of the pad and normal directions against the contact points in the
 /// rigid fit of the first start (in units of the squared hand scale). Chosen on
@@ -625,7 +625,7 @@ fn repair(
         variable_bounds: true,
     };
     let mut lambda = REPAIR_LAMBDA;
-    let mut test = RepairTest::new(from);
+    let mut test = RepairTest::new(ctx, from);
     ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
     let stall = Some((STALL_DECREASE, STALL_STEPS));
     let budget = Budget {
@@ -667,10 +667,13 @@ struct RepairTest {
     first: usize,
     /// The accepted configuration: its verification, wrist and (empty) report.
     accepted: Option<(Verification, Isometry3<f64>, CollisionReport)>,
+    /// Every verification of the repair is made into this one; an accepted
+    /// one is moved out.
+    scratch: Verification,
 }
 
 impl RepairTest {
-    fn new(from: &Candidate) -> Self {
+    fn new(ctx: &Context<'_>, from: &Candidate) -> Self {
         let first = from
             .collisions
             .as_ref()
@@ -679,18 +682,20 @@ impl RepairTest {
         Self {
             first,
             accepted: None,
+            scratch: Verification::for_problem(ctx.hand, ctx.problem),
         }
     }
 
     /// Whether `s` verifies and is collision-free (then kept in `accepted`).
     fn accepts(&mut self, ctx: &Context<'_>, scene: &CollisionScene, s: &State) -> bool {
-        let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, ctx.options);
+        let v = &mut self.scratch;
+        verify_into(v, ctx.hand, ctx.problem, &s.wrist, &s.q, ctx.options);
         if !v.feasible() {
             return false;
         }
-        match self.first_hit(ctx, scene, s, &v.dofs) {
+        match first_hit(&mut self.first, ctx, scene, s, &v.dofs) {
             Some(report) if report.collision_free() => {
-                self.accepted = Some((v, s.wrist, report));
+                self.accepted = Some((std::mem::take(v), s.wrist, report));
                 true
             }
             _ => false,
@@ -705,36 +710,37 @@ impl RepairTest {
         scene: &CollisionScene,
         s: &State,
     ) -> bool {
-        let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, ctx.options);
+        let v = &mut self.scratch;
+        verify_into(v, ctx.hand, ctx.problem, &s.wrist, &s.q, ctx.options);
         !v.feasible()
-            && self
-                .first_hit(ctx, scene, s, &v.dofs)
+            && first_hit(&mut self.first, ctx, scene, s, &v.dofs)
                 .is_some_and(|r| r.collision_free())
     }
+}
 
-    /// The check of `s` (DOF values `dofs`) up to its first hit, whose link is
-    /// then tested first next time; `None` if the check fails.
-    fn first_hit(
-        &mut self,
-        ctx: &Context<'_>,
-        scene: &CollisionScene,
-        s: &State,
-        dofs: &[f64],
-    ) -> Option<CollisionReport> {
-        let report = check_until_first_hit(
-            ctx.hand,
-            scene,
-            &s.wrist,
-            dofs,
-            &ctx.problem.contacts,
-            self.first,
-        )
-        .ok()?;
-        if let Some(h) = report.hits.first() {
-            self.first = h.link;
-        }
-        Some(report)
+/// The check of `s` (DOF values `dofs`) up to its first hit, testing link
+/// `first` first; the hit's link is tested first next time. `None` if the
+/// check fails.
+fn first_hit(
+    first: &mut usize,
+    ctx: &Context<'_>,
+    scene: &CollisionScene,
+    s: &State,
+    dofs: &[f64],
+) -> Option<CollisionReport> {
+    let report = check_until_first_hit(
+        ctx.hand,
+        scene,
+        &s.wrist,
+        dofs,
+        &ctx.problem.contacts,
+        *first,
+    )
+    .ok()?;
+    if let Some(h) = report.hits.first() {
+        *first = h.link;
     }
+    Some(report)
 }
 
 /// How a start's joints are chosen.
@@ -827,10 +833,11 @@ fn start_state(
 /// `abandon_error` tolerances away rarely verifies (on generated DLR Hand II
 /// pinch sets: 6 of 299 successful starts were past 5 mm then, against 197 of
 /// 204 failed ones); a fresh start is the better bet.
-fn hopeless(ctx: &Context<'_>, x: &State) -> bool {
+/// `scratch` takes the verification (and keeps its room).
+fn hopeless(ctx: &Context<'_>, x: &State, scratch: &mut Verification) -> bool {
     let limit = ctx.options.abandon_error * ctx.options.position_tolerance;
-    let v = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, ctx.options);
-    v.contacts.iter().any(|c| c.position_error > limit)
+    verify_into(scratch, ctx.hand, ctx.problem, &x.wrist, &x.q, ctx.options);
+    scratch.contacts.iter().any(|c| c.position_error > limit)
 }
 
 /// Penalty continuation from `x`; returns the best verification of this start.
@@ -846,11 +853,14 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
     let mut lambda = options.lambda_initial;
     let mut used = 0;
     let mut accepted: Option<(Verification, Isometry3<f64>)> = None;
+    // Every verification of this start is made into this one (no allocation
+    // inside the LM loop); an accepted one is moved out.
+    let mut scratch = Verification::for_problem(ctx.hand, ctx.problem);
     ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
     // The start itself may already hold (a tracked grasp refined online).
-    let v = verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options);
-    if v.feasible() {
-        accepted = Some((v, x.wrist));
+    verify_into(&mut scratch, ctx.hand, ctx.problem, &x.wrist, &x.q, options);
+    if scratch.feasible() {
+        accepted = Some((std::mem::take(&mut scratch), x.wrist));
     }
     for stage in 0..options.max_stages {
         if accepted.is_some() || used >= options.max_iterations {
@@ -858,10 +868,10 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
         }
         let budget = options.stage_iterations.min(options.max_iterations - used);
         let mut check = |s: &State| {
-            let v = verify(ctx.hand, ctx.problem, &s.wrist, &s.q, options);
-            let ok = v.feasible();
+            verify_into(&mut scratch, ctx.hand, ctx.problem, &s.wrist, &s.q, options);
+            let ok = scratch.feasible();
             if ok {
-                accepted = Some((v, s.wrist));
+                accepted = Some((std::mem::take(&mut scratch), s.wrist));
             }
             ok
         };
@@ -882,7 +892,7 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
         if end == StageEnd::Accepted {
             break;
         }
-        if stage == 0 && hopeless(ctx, x) {
+        if stage == 0 && hopeless(ctx, x, &mut scratch) {
             break;
         }
         weights.equality *= options.penalty_growth;
@@ -891,10 +901,8 @@ fn run_start(ctx: &Context<'_>, ws: &mut LmWorkspace, x: &mut State) -> (Candida
         ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
     }
     let (verification, wrist) = accepted.unwrap_or_else(|| {
-        (
-            verify(ctx.hand, ctx.problem, &x.wrist, &x.q, options),
-            x.wrist,
-        )
+        verify_into(&mut scratch, ctx.hand, ctx.problem, &x.wrist, &x.q, options);
+        (scratch, x.wrist)
     });
     let violation = verification.violation(options);
     (
@@ -916,6 +924,7 @@ mod tests {
 
     use super::*;
     use crate::collision::test_shapes::thumb_index_pinch_with_box;
+    use crate::problem::GraspType;
 
     /// A generated thumb-index pinch with one box obstacle of half size `half`
     /// at the contacts' midpoint moved by `offset` (m), avoidance on; and the
@@ -930,6 +939,69 @@ mod tests {
             slides: vec![0.0; 2],
         };
         (problem, state)
+    }
+
+    /// A start's penalty continuation allocates its verification's room once
+    /// and nothing inside the LM loop, however many iterations and
+    /// verifications it takes (generated DLR Hand II problems, pinch and
+    /// precision, mid-range and random starts).
+    #[test]
+    fn a_start_allocates_nothing_inside_the_lm_loop() {
+        use crate::test_alloc::allocations;
+        let hand = Hand::dlr_hand2();
+        let options = SolveOptions::default();
+        let names = ["thumb", "index", "middle", "ring"];
+        let fingers: Vec<usize> = names
+            .iter()
+            .map(|f| hand.finger_index(f).expect("finger"))
+            .collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (mut long, mut verified, mut starts) = (0, 0, 0);
+        for grasp in [GraspType::Pinch, GraspType::Precision] {
+            for _ in 0..15 {
+                let g = crate::generate::reachable(&hand, &fingers, &[grasp; 4], &mut rng)
+                    .expect("a grasp");
+                let problem = GraspProblem::new(&hand, &g.points, &g.normals, &names, &[grasp; 4])
+                    .expect("problem");
+                let layout = Layout::new(&hand, &problem);
+                let ctx = Context::untimed(&hand, &problem, &options, &layout);
+                // One workspace for the problem's starts, as in a solve; the
+                // first start sizes its buffers that grow on first use.
+                let mut ws = None;
+                for (i, kind) in [StartKind::Random, StartKind::Given, StartKind::Random]
+                    .into_iter()
+                    .enumerate()
+                {
+                    let mut x = start_state(
+                        &hand,
+                        &problem,
+                        &Initial::default(),
+                        kind,
+                        &layout,
+                        &mut rng,
+                    );
+                    let ws = ws.get_or_insert_with(|| LmWorkspace::renew(None, &hand, &layout, &x));
+                    let before = allocations();
+                    let (found, used) = run_start(&ctx, ws, &mut x);
+                    let made = allocations() - before;
+                    if i == 0 {
+                        continue;
+                    }
+                    // The scratch verification's three vectors.
+                    assert!(
+                        made <= 3,
+                        "{made} allocations in a start of {used} iterations"
+                    );
+                    starts += 1;
+                    long += usize::from(used >= 15);
+                    verified += usize::from(found.verification.feasible());
+                }
+            }
+        }
+        assert!(
+            long >= 5 && verified >= starts / 2,
+            "{long} long, {verified} verified of {starts}"
+        );
     }
 
     #[test]
@@ -952,6 +1024,7 @@ mod tests {
             let mut test = RepairTest {
                 first: 0,
                 accepted: None,
+                scratch: Verification::default(),
             };
             // On the contacts: no second stage, whether or not it collides.
             assert!(!test.pushed_off_contacts(&ctx, scene, &on));
@@ -963,6 +1036,7 @@ mod tests {
             let mut fresh = RepairTest {
                 first: 0,
                 accepted: None,
+                scratch: Verification::default(),
             };
             assert!(!fresh.accepts(&ctx, scene, &off));
             assert!(fresh.accepted.is_none());

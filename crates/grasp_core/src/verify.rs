@@ -22,7 +22,7 @@ use crate::problem::{GraspProblem, GraspType};
 use crate::solution::{ContactReport, LimitViolation};
 
 /// The verification of one configuration.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Verification {
     /// DOF values after clamping (rad or m).
     pub dofs: Vec<f64>,
@@ -104,77 +104,103 @@ pub fn verify(
     q: &[f64],
     options: &SolveOptions,
 ) -> Verification {
-    let dofs: Vec<f64> = q
-        .iter()
-        .zip(&hand.dofs)
-        .map(|(&v, d)| v.clamp(d.lower, d.upper))
-        .collect();
-    let limit_violations = hand
-        .joints
-        .iter()
-        .enumerate()
-        .filter(|(_, j)| j.is_mimic && j.coupling.is_some())
-        .filter_map(|(i, j)| {
-            let value = j.value(&dofs);
-            let outside =
-                value < j.lower - MIMIC_LIMIT_SLACK || value > j.upper + MIMIC_LIMIT_SLACK;
-            outside.then_some(LimitViolation {
-                joint: i,
-                value,
-                lower: j.lower,
-                upper: j.upper,
-            })
-        })
-        .collect();
-    let contacts = problem
-        .contacts
-        .iter()
-        .map(|contact| {
-            let finger = &hand.fingers[contact.finger];
-            let pose = distal_pose(hand, finger, x_wh, &dofs);
-            let start = pose * nalgebra::Point3::from(finger.spec.segment_start);
-            let axis = pose.rotation * finger.geometry.axis.into_inner();
-            let pad = pose.rotation * finger.geometry.pad.into_inner();
-            let n = contact.normal.into_inner();
-            let axis_dot = axis.dot(&n);
-            let pad_dot = pad.dot(&n);
-            let (error, slide, orientation_ok) = match contact.grasp {
-                GraspType::Pinch => {
-                    let slide = (contact.target - start.coords)
-                        .dot(&axis)
-                        .clamp(0.0, finger.geometry.length);
-                    let error = (start.coords + axis * slide - contact.target).norm();
-                    (
-                        error,
-                        Some(slide),
-                        axis_dot.abs() <= options.orientation_tolerance,
-                    )
-                }
-                GraspType::Precision => {
-                    let end = pose * nalgebra::Point3::from(finger.spec.segment_end);
-                    let error = (end.coords - contact.target).norm();
-                    (error, None, axis_dot <= options.precision_max_axis_dot)
-                }
-            };
-            ContactReport {
-                finger: contact.finger,
-                grasp: contact.grasp,
-                position_error: error,
-                axis_dot,
-                pad_dot,
-                slide,
-                position_ok: error <= options.position_tolerance,
-                orientation_ok,
-                // The pad side is a pinch condition only.
-                pad_ok: contact.grasp == GraspType::Precision || pad_dot < options.pad_max_dot,
-            }
-        })
-        .collect();
-    Verification {
-        dofs,
-        contacts,
-        limit_violations,
-        wrist_box_violation: problem.wrist_box.map_or(0.0, |b| b.violation(x_wh)),
-        approach_violation: problem.approach.map_or(0.0, |c| c.violation(x_wh)),
+    let mut v = Verification::for_problem(hand, problem);
+    verify_into(&mut v, hand, problem, x_wh, q, options);
+    v
+}
+
+impl Verification {
+    /// An empty verification with room for `problem` on `hand`: [`verify_into`]
+    /// refills it without allocating.
+    #[must_use]
+    pub fn for_problem(hand: &Hand, problem: &GraspProblem) -> Self {
+        Self {
+            dofs: Vec::with_capacity(hand.dofs.len()),
+            contacts: Vec::with_capacity(problem.contacts.len()),
+            limit_violations: Vec::with_capacity(hand.joints.len()),
+            wrist_box_violation: 0.0,
+            approach_violation: 0.0,
+        }
     }
+}
+
+/// [`verify`] into `out`, whose vectors are cleared and refilled: with the
+/// room of [`Verification::for_problem`] nothing is allocated (the LM loop
+/// verifies its near-feasible steps this way).
+pub fn verify_into(
+    out: &mut Verification,
+    hand: &Hand,
+    problem: &GraspProblem,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+    options: &SolveOptions,
+) {
+    out.dofs.clear();
+    out.dofs.extend(
+        q.iter()
+            .zip(&hand.dofs)
+            .map(|(&v, d)| v.clamp(d.lower, d.upper)),
+    );
+    let dofs = &out.dofs;
+    out.limit_violations.clear();
+    out.limit_violations.extend(
+        hand.joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.is_mimic && j.coupling.is_some())
+            .filter_map(|(i, j)| {
+                let value = j.value(dofs);
+                let outside =
+                    value < j.lower - MIMIC_LIMIT_SLACK || value > j.upper + MIMIC_LIMIT_SLACK;
+                outside.then_some(LimitViolation {
+                    joint: i,
+                    value,
+                    lower: j.lower,
+                    upper: j.upper,
+                })
+            }),
+    );
+    out.contacts.clear();
+    out.contacts.extend(problem.contacts.iter().map(|contact| {
+        let finger = &hand.fingers[contact.finger];
+        let pose = distal_pose(hand, finger, x_wh, dofs);
+        let start = pose * nalgebra::Point3::from(finger.spec.segment_start);
+        let axis = pose.rotation * finger.geometry.axis.into_inner();
+        let pad = pose.rotation * finger.geometry.pad.into_inner();
+        let n = contact.normal.into_inner();
+        let axis_dot = axis.dot(&n);
+        let pad_dot = pad.dot(&n);
+        let (error, slide, orientation_ok) = match contact.grasp {
+            GraspType::Pinch => {
+                let slide = (contact.target - start.coords)
+                    .dot(&axis)
+                    .clamp(0.0, finger.geometry.length);
+                let error = (start.coords + axis * slide - contact.target).norm();
+                (
+                    error,
+                    Some(slide),
+                    axis_dot.abs() <= options.orientation_tolerance,
+                )
+            }
+            GraspType::Precision => {
+                let end = pose * nalgebra::Point3::from(finger.spec.segment_end);
+                let error = (end.coords - contact.target).norm();
+                (error, None, axis_dot <= options.precision_max_axis_dot)
+            }
+        };
+        ContactReport {
+            finger: contact.finger,
+            grasp: contact.grasp,
+            position_error: error,
+            axis_dot,
+            pad_dot,
+            slide,
+            position_ok: error <= options.position_tolerance,
+            orientation_ok,
+            // The pad side is a pinch condition only.
+            pad_ok: contact.grasp == GraspType::Precision || pad_dot < options.pad_max_dot,
+        }
+    }));
+    out.wrist_box_violation = problem.wrist_box.map_or(0.0, |b| b.violation(x_wh));
+    out.approach_violation = problem.approach.map_or(0.0, |c| c.violation(x_wh));
 }
