@@ -3,10 +3,11 @@
 //!
 //! A Python loop or a batch solves many problems of one hand with the same
 //! fingers and grasp types: their [`Layout`] is the same (it depends on the
-//! hand, the finger and grasp type of each contact and whether the wrist is
-//! free, and here on nothing else: problems with held joints, a rest posture
-//! or collision avoidance are not pooled; obstacles that are only checked
-//! after the solve take no part in the layout), and their [`LmWorkspace`] has
+//! hand, the finger and grasp type of each contact, whether the wrist is
+//! free and, with collision avoidance, the hand's collision model and whether
+//! self-collisions are avoided, and here on nothing else: problems with held
+//! joints or a rest posture are not pooled; obstacles take no part in the
+//! layout), and their [`LmWorkspace`] has
 //! the same shapes. Building both costs about a tenth of a short solve
 //! (allocations mostly), so the last few are kept per thread and handed to the
 //! next solve of the same structure: the layout as it is (it is never
@@ -14,7 +15,9 @@
 //! one holds. Results are bit-identical to building them anew.
 
 use std::cell::RefCell;
+use std::sync::Arc;
 
+use crate::collision::HandCollision;
 use crate::hand::Hand;
 use crate::lm::LmWorkspace;
 use crate::problem::{GraspProblem, GraspType};
@@ -26,19 +29,39 @@ const CAPACITY: usize = 4;
 const MAX_POOLED_VARIABLES: usize = 64;
 
 /// What a layout is built from: the hand, each contact's finger and grasp
-/// type, and whether the wrist is free.
-#[derive(Debug, Clone, PartialEq)]
+/// type, whether the wrist is free, and with collision avoidance the
+/// collision model (kept alive here, so that its address is never another
+/// model's) and whether self-collisions are avoided.
+#[derive(Debug, Clone)]
 struct Key {
     hand: u64,
     contacts: Vec<(usize, GraspType)>,
     wrist_free: bool,
+    avoidance: Option<(Arc<HandCollision>, bool)>,
+}
+
+/// The collision model and self-collision setting of `problem`'s avoidance, if it avoids.
+fn avoidance(problem: &GraspProblem) -> Option<(&Arc<HandCollision>, bool)> {
+    problem
+        .collision
+        .as_deref()
+        .filter(|scene| scene.settings().avoid)
+        .map(|scene| (&scene.model, scene.settings().self_collision))
 }
 
 impl Key {
-    /// True when `problem` (without held joints, rest posture or collision
-    /// avoidance) on `hand` has this structure.
+    /// True when `problem` (without held joints or rest posture) on `hand`
+    /// has this structure.
     fn matches(&self, hand: &Hand, problem: &GraspProblem) -> bool {
+        let same_avoidance = match (&self.avoidance, avoidance(problem)) {
+            (None, None) => true,
+            (Some((model, own)), Some((other, theirs))) => {
+                Arc::ptr_eq(model, other) && *own == theirs
+            }
+            _ => false,
+        };
         self.hand == hand.id.0
+            && same_avoidance
             && self.wrist_free == problem.fixed_wrist.is_none()
             && self.contacts.len() == problem.contacts.len()
             && self
@@ -75,11 +98,7 @@ pub(crate) struct Pooled {
 impl Pooled {
     /// The layout of `problem` on `hand`: a kept one of the same structure, or a new one.
     pub(crate) fn take(hand: &Hand, problem: &GraspProblem) -> Self {
-        let avoids = problem
-            .collision
-            .as_deref()
-            .is_some_and(|scene| scene.settings().avoid);
-        let plain = problem.held.is_empty() && problem.rest.is_none() && !avoids;
+        let plain = problem.held.is_empty() && problem.rest.is_none();
         if !plain {
             return Self {
                 key: None,
@@ -109,6 +128,7 @@ impl Pooled {
                 .map(|c| (c.finger, c.grasp))
                 .collect(),
             wrist_free: problem.fixed_wrist.is_none(),
+            avoidance: avoidance(problem).map(|(model, own)| (Arc::clone(model), own)),
         });
         Self {
             key,
@@ -191,7 +211,8 @@ mod tests {
             },
             ..SolveOptions::default()
         };
-        // An obstacle only checked after the solve (pooled like no obstacle).
+        // An obstacle only checked after the solve (pooled like no obstacle),
+        // and the same avoided (pooled by the collision model).
         let model = Arc::new(HandCollision::new(&hand).unwrap());
         let (v, t) = crate::collision::test_shapes::closed_box(Vector3::repeat(0.02));
         let mesh = Arc::new(ObjectMesh::new("box", &v, &t).unwrap());
@@ -219,9 +240,21 @@ mod tests {
                     CollisionSettings::default(),
                 )
                 .unwrap();
+                let avoiding = CollisionScene::new(
+                    &hand,
+                    Arc::clone(&model),
+                    scene.obstacles().to_vec(),
+                    CollisionSettings {
+                        avoid: true,
+                        ..CollisionSettings::default()
+                    },
+                )
+                .unwrap();
                 let checked = problem.clone().with_collision_scene(Arc::new(scene));
+                let avoided = problem.clone().with_collision_scene(Arc::new(avoiding));
                 cases.push((problem, options));
                 cases.push((checked, options));
+                cases.push((avoided, options));
             }
         }
         // Each on a thread of its own: new buffers.
