@@ -35,14 +35,16 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::TriMesh;
 
 use super::convert::to_vector;
-use super::grid::DistanceGrid;
+use super::grid::{Cells, DistanceGrid};
 
 /// The signed field of one mesh on its grid's lattice (see the module docs).
 #[derive(Debug, Clone)]
 pub(crate) struct SignedField {
     origin: Vector3<f64>,
-    spacing: f64,
+    /// `1 / h` for the lattice spacing `h` (1/m).
+    inv_spacing: f64,
     dims: [usize; 3],
+    cells: Cells,
     /// Signed value per node (m, negative inside).
     values: Vec<f32>,
 }
@@ -103,8 +105,9 @@ impl SignedField {
             .collect();
         Self {
             origin,
-            spacing: h,
+            inv_spacing: 1.0 / h,
             dims,
+            cells: Cells::new(dims),
             values,
         }
     }
@@ -123,21 +126,13 @@ impl SignedField {
         p_o: &Vector3<f64>,
         limit: f64,
     ) -> Option<(f64, Vector3<f64>)> {
-        let inv = 1.0 / self.spacing;
+        let inv = self.inv_spacing;
         let rel = (p_o - self.origin) * inv;
-        let mut cell = [0usize; 3];
-        let mut t = [0.0; 3];
-        for a in 0..3 {
-            let top = (self.dims[a] - 1) as f64;
-            if !(rel[a] >= 0.0 && rel[a] <= top) {
-                return None;
-            }
-            // Non-negative here: truncation is the floor.
-            cell[a] = (rel[a] as usize).min(self.dims[a] - 2);
-            t[a] = rel[a] - cell[a] as f64;
-        }
+        let cell = self.cells.locate(&rel)?;
+        let t = [0, 1, 2].map(|a| rel[a] - f64::from(cell[a]));
+        let [ci, cj, ck] = cell.map(|c| c as usize);
         let (nx, nxy) = (self.dims[0], self.dims[0] * self.dims[1]);
-        let base = cell[0] + nx * cell[1] + nxy * cell[2];
+        let base = ci + nx * cj + nxy * ck;
         let v = |di: usize, dj: usize, dk: usize| {
             f64::from(self.values[base + di + nx * dj + nxy * dk])
         };

@@ -67,6 +67,7 @@ pub(crate) struct DistanceGrid {
     origin: Vector3<f64>,
     spacing: f64,
     dims: [usize; 3],
+    cells: Cells,
     /// Unsigned distance per node: exact below `spacing`, else a lower bound.
     dist: Vec<f64>,
     /// Side per node: [`OUTSIDE`], [`INSIDE`] or [`UNKNOWN`].
@@ -99,6 +100,7 @@ impl DistanceGrid {
             origin,
             spacing,
             dims,
+            cells: Cells::new(dims),
             dist: Vec::new(),
             side: Vec::new(),
             box_min,
@@ -295,27 +297,21 @@ impl DistanceGrid {
     pub(crate) fn bounds(&self, p_o: &Vector3<f64>) -> (f64, f64) {
         let h = self.spacing;
         let rel = (p_o - self.origin) / h;
-        let [nx, ny, nz] = self.dims;
-        let inside = |r: f64, n: usize| r >= 0.0 && r <= (n - 1) as f64;
-        if !(inside(rel.x, nx) && inside(rel.y, ny) && inside(rel.z, nz)) {
+        let [nx, ny, _] = self.dims;
+        let Some(cell) = self.cells.locate(&rel) else {
             // Off the lattice: outside the object's box, at least this far.
             let below = (self.box_min - p_o).sup(&Vector3::zeros());
             let above = (p_o - self.box_max).sup(&Vector3::zeros());
             return ((below + above).norm() - ROUNDING, f64::INFINITY);
-        }
-        // `rel ≥ 0`: truncation is the floor (without a libm call).
-        let cell = [
-            (rel.x as usize).min(nx - 2),
-            (rel.y as usize).min(ny - 2),
-            (rel.z as usize).min(nz - 2),
-        ];
+        };
         // Squared offsets (lattice units) from the cell's low and high corner
         // along each axis: `δ = h |rel − node|`.
         let squares = [0, 1, 2].map(|a| {
-            let f = rel[a] - cell[a] as f64;
+            let f = rel[a] - f64::from(cell[a]);
             [f * f, (1.0 - f) * (1.0 - f)]
         });
-        let base = self.index(cell[0], cell[1], cell[2]);
+        let [ci, cj, ck] = cell.map(|c| c as usize);
+        let base = self.index(ci, cj, ck);
         let (sy, sz) = (nx, nx * ny);
         let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
         for corner in 0..8 {
@@ -351,15 +347,10 @@ impl DistanceGrid {
     pub(crate) fn lower_exceeds(&self, p_o: &Vector3<f64>, threshold: f64) -> bool {
         let h = self.spacing;
         let rel = (p_o - self.origin) / h;
-        let mut cell = [0usize; 3];
-        for a in 0..3 {
-            let top = (self.dims[a] - 1) as f64;
-            if !(rel[a] >= 0.0 && rel[a] <= top) {
-                return self.bounds(p_o).0 > threshold;
-            }
-            // `rel[a] ≥ 0`: truncation is the floor (without a libm call).
-            cell[a] = (rel[a] as usize).min(self.dims[a] - 2);
-        }
+        let Some(cell) = self.cells.locate(&rel) else {
+            return self.bounds(p_o).0 > threshold;
+        };
+        let cell = cell.map(|c| c as usize);
         let need = threshold + ROUNDING;
         for corner in 0..8 {
             let (i, j, k) = (
@@ -377,6 +368,43 @@ impl DistanceGrid {
             }
         }
         false
+    }
+}
+
+/// Which cell of a lattice holds a point: per axis, the largest lattice
+/// coordinate (`dims − 1`) and the index of the last cell (`dims − 2`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cells {
+    top: [f64; 3],
+    last: [i32; 3],
+}
+
+impl Cells {
+    /// The cells of a lattice of `dims` nodes per axis (each at least 2 and
+    /// below 2³¹; [`MAX_GRID_NODES`] keeps them far below).
+    pub(crate) fn new(dims: [usize; 3]) -> Self {
+        Self {
+            top: dims.map(|n| (n - 1) as f64),
+            // Saturating: no lattice comes near (at most MAX_GRID_NODES nodes).
+            last: dims.map(|n| i32::try_from(n - 2).unwrap_or(i32::MAX)),
+        }
+    }
+
+    /// The low corner of the cell holding `rel` (lattice units from the
+    /// origin); `None` off the lattice or for NaN. A point on the far face is
+    /// in the last cell.
+    #[inline]
+    pub(crate) fn locate(&self, rel: &Vector3<f64>) -> Option<[i32; 3]> {
+        let mut cell = [0; 3];
+        for a in 0..3 {
+            if !(rel[a] >= 0.0 && rel[a] <= self.top[a]) {
+                return None;
+            }
+            // In `[0, top]`, far below 2³¹: truncation is the floor (no libm
+            // call, and no unsigned conversion).
+            cell[a] = (rel[a] as i32).min(self.last[a]);
+        }
+        Some(cell)
     }
 }
 
@@ -500,6 +528,25 @@ fn transform_line(f: &[f64], out: &mut [f64], hull: &mut [usize], bounds: &mut [
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_point_is_located_in_the_cell_below_it_and_the_far_face_in_the_last() {
+        let cells = Cells::new([4, 3, 7]);
+        let cases = [
+            ([0.0, 0.0, 0.0], Some([0, 0, 0])),
+            ([0.5, 1.999, 5.25], Some([0, 1, 5])),
+            ([1.0, 1.0, 1.0], Some([1, 1, 1])),
+            ([3.0, 2.0, 6.0], Some([2, 1, 5])), // the far corner: the last cell
+            ([2.9999, 0.1, 6.0], Some([2, 0, 5])),
+            ([-1e-12, 0.0, 0.0], None),
+            ([0.0, 2.0 + 1e-12, 0.0], None),
+            ([0.0, 0.0, f64::NAN], None),
+            ([f64::INFINITY, 0.0, 0.0], None),
+        ];
+        for (rel, want) in cases {
+            assert_eq!(cells.locate(&Vector3::from(rel)), want, "{rel:?}");
+        }
+    }
 
     #[test]
     fn distance_transform_matches_brute_force() {
