@@ -537,24 +537,23 @@ fn finish(
     restarts: usize,
 ) -> Solution {
     let feasible = c.verification.feasible();
-    let criteria = criteria(hand, problem, &c.wrist, &c.verification);
+    // The solver's verifications keep room for reuse (`Verification::for_problem`);
+    // an answer keeps only what it holds (mostly no limit violation: no allocation).
+    let mut verification = c.verification;
+    verification.dofs.shrink_to_fit();
+    verification.contacts.shrink_to_fit();
+    verification.limit_violations.shrink_to_fit();
+    let criteria = criteria(hand, problem, &c.wrist, &verification);
     // Sized once (the filtered iterator's length is not known up front).
     let mut joints = Vec::with_capacity(hand.joints.len());
     joints.extend(
         hand.movable_joints()
-            .map(|j| hand.joint_value(j, &c.verification.dofs)),
+            .map(|j| hand.joint_value(j, &verification.dofs)),
     );
     let collisions = match c.collisions {
         Some(report) => Some(report),
         None => problem.collision.as_deref().and_then(|scene| {
-            check_collisions(
-                hand,
-                scene,
-                &c.wrist,
-                &c.verification.dofs,
-                &problem.contacts,
-            )
-            .ok()
+            check_collisions(hand, scene, &c.wrist, &verification.dofs, &problem.contacts).ok()
         }),
     };
     Solution {
@@ -567,11 +566,11 @@ fn finish(
         },
         wrist: c.wrist,
         joints,
-        dofs: c.verification.dofs,
-        contacts: c.verification.contacts,
-        limit_violations: c.verification.limit_violations,
-        wrist_box_violation: c.verification.wrist_box_violation,
-        approach_violation: c.verification.approach_violation,
+        dofs: verification.dofs,
+        contacts: verification.contacts,
+        limit_violations: verification.limit_violations,
+        wrist_box_violation: verification.wrist_box_violation,
+        approach_violation: verification.approach_violation,
         iterations,
         restarts,
         penalty: c.penalty,
@@ -1002,6 +1001,39 @@ mod tests {
             long >= 5 && verified >= starts / 2,
             "{long} long, {verified} verified of {starts}"
         );
+    }
+
+    /// An answer keeps no spare room from the solver's reused verifications
+    /// (datasets hold answers by the million): its vectors are as long as
+    /// their capacity, and no limit violation allocates nothing.
+    #[test]
+    fn an_answer_holds_no_spare_capacity() {
+        let hand = Hand::dlr_hand2();
+        let names = ["thumb", "index", "middle"];
+        let fingers: Vec<usize> = names
+            .iter()
+            .map(|f| hand.finger_index(f).expect("finger"))
+            .collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for grasp in [GraspType::Pinch, GraspType::Precision] {
+            let g = crate::generate::reachable(&hand, &fingers, &[grasp; 3], &mut rng)
+                .expect("a grasp");
+            let problem = GraspProblem::new(&hand, &g.points, &g.normals, &names, &[grasp; 3])
+                .expect("problem");
+            let sol = solve(
+                &hand,
+                &problem,
+                &SolveOptions::default(),
+                &Initial::default(),
+                1,
+            )
+            .expect("solve");
+            assert!(sol.feasible);
+            assert!(sol.limit_violations.is_empty());
+            assert_eq!(sol.limit_violations.capacity(), 0);
+            assert_eq!(sol.contacts.capacity(), sol.contacts.len());
+            assert_eq!(sol.dofs.capacity(), sol.dofs.len());
+        }
     }
 
     #[test]
