@@ -20,6 +20,8 @@ Examples
 True
 """
 
+# First: on a CPU the extension is not built for, an ImportError, not a crash.
+from pinchgrasp import _cpu  # noqa: F401  (checks the CPU when imported)
 from pinchgrasp._core import (
     BatchResult,
     CancelledError,
