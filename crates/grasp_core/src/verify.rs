@@ -104,7 +104,8 @@ pub fn verify(
     q: &[f64],
     options: &SolveOptions,
 ) -> Verification {
-    let mut v = Verification::for_problem(hand, problem);
+    // Vectors of their contents' length (an answer keeps no spare room).
+    let mut v = Verification::default();
     verify_into(&mut v, hand, problem, x_wh, q, options);
     v
 }
