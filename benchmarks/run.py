@@ -61,8 +61,10 @@ QUICK = Config(
     n_pg=300, n_scipy=3, n_drake=20, scipy_restarts=1, drake_restarts=20,
     mem_total=30_000, mem_batch=5_000,
 )  # fmt: skip
+# SciPy on 30 problems a case (it takes 0.04-3 s each): the median of 10 is a small sample
+# (Ability four-finger precision: 86 ms over 60 problems, 70-78 ms over their first 10).
 FULL = Config(
-    n_pg=1000, n_scipy=10, n_drake=50, scipy_restarts=2, drake_restarts=20,
+    n_pg=1000, n_scipy=30, n_drake=50, scipy_restarts=2, drake_restarts=20,
     mem_total=200_000, mem_batch=10_000,
 )  # fmt: skip
 
