@@ -12,7 +12,7 @@
 //! of a box and a triangle), for which the smallest `w` is the depth: for
 //! boxes the bound skips exactly the pairs no deeper than `τ`.
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Matrix, Pose, Vector};
 use parry3d_f64::query::contact::contact_support_map_support_map;
@@ -178,41 +178,16 @@ pub(crate) fn penetration_beyond(
     exclude: Exclusion,
 ) -> Option<(f64, Vector3<f64>)> {
     let grid = object.grid();
-    let x_ow = x_wo.inverse();
-    let x_link = x_wl[shape.link];
-    let x_ws = shape.world_pose(x_wl);
-    let x_os = x_ow * x_ws;
-    if bounding_sphere_clear(shape, &x_os, object, 0.0) {
+    let at = Placed::new(shape, x_wl, x_wo, exclude);
+    if bounding_sphere_clear(shape, &at.x_os, object, 0.0) {
         return None;
     }
-    // Sample centres straight from the link frame to the object frame, the
-    // exclusion ball in the object frame (distances are the same).
-    let x_ol = x_ow * x_link;
-    let (r_ol, t_ol) = (x_ol.rotation.to_rotation_matrix(), x_ol.translation.vector);
-    let exclude_o = exclusion_in(&x_ow, exclude);
-    let excluded = |local: &Vector3<f64>| exclude_o.is_some_and(|(c, r)| (local - c).norm() < r);
-    // Samples the grid alone proves deeper than the tolerance: decided. The
-    // first 64 samples the grid leaves open are marked for the exact step.
-    let mut deepest: Option<(f64, Vector3<f64>)> = None;
-    let mut undecided = false;
-    let mut open: u64 = 0;
-    for (i, &(c_l, rho)) in shape.samples.iter().enumerate() {
-        let local = r_ol * c_l + t_ol;
-        if excluded(&local) {
-            continue;
-        }
-        let (lower, upper) = grid.bounds(&local);
-        let depth = rho - upper;
-        if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
-            deepest = Some((depth, (x_link * Point3::from(c_l)).coords));
-        }
-        if rho - lower > tolerance {
-            undecided = true;
-            if i < 64 {
-                open |= 1 << i;
-            }
-        }
-    }
+    // Samples the grid alone proves deeper than the tolerance: decided.
+    let GridSamples {
+        mut deepest,
+        undecided,
+        open,
+    } = at.grid_samples(shape, object, tolerance);
     if deepest.is_some() {
         return deepest;
     }
@@ -222,14 +197,14 @@ pub(crate) fn penetration_beyond(
         if i < 64 && open & (1 << i) == 0 {
             continue;
         }
-        let local = r_ol * c_l + t_ol;
-        if i >= 64 && (excluded(&local) || rho - grid.bounds(&local).0 <= tolerance) {
+        let local = at.r_ol * c_l + at.t_ol;
+        if i >= 64 && (at.excluded(&local) || rho - grid.bounds(&local).0 <= tolerance) {
             continue;
         }
         if let Some((sd, _)) = exact_sample(object, to_vector(&local), rho) {
             let depth = rho - sd;
             if depth > tolerance && deepest.is_none_or(|(d, _)| depth > d) {
-                deepest = Some((depth, (x_link * Point3::from(c_l)).coords));
+                deepest = Some((depth, (at.x_link * Point3::from(c_l)).coords));
             }
         }
     }
@@ -239,24 +214,103 @@ pub(crate) fn penetration_beyond(
     // No triangle in the shape's box (the shape is in a hole of the object's
     // box, or in the object without crossing its surface, which the samples
     // decide): no triangle is penetrated, without the cell search.
-    if mesh_box_is_empty(object, &shape_aabb(&*shape.shape, &to_pose(&x_os))) {
+    if mesh_box_is_empty(object, &shape_aabb(&*shape.shape, &to_pose(&at.x_os))) {
         return None;
     }
     let search = near_surface_box(
         &shape.shape.compute_local_aabb(),
-        &x_os,
+        &at.x_os,
         object,
         0.0,
-        exclude_o,
+        at.exclude_o,
     )?;
-    exact_depth_beyond(shape, &x_ws, object, x_wo, tolerance, exclude, &search)
-        .map(|d| (d, (x_ws * Point3::origin()).coords))
+    exact_depth_beyond(shape, &at.x_ws, object, x_wo, tolerance, exclude, &search)
+        .map(|d| (d, (at.x_ws * Point3::origin()).coords))
+}
+
+/// A hand shape placed against an object: its link's and its own world
+/// poses, its pose in the object frame, the link-to-object rotation and
+/// translation of its sample centres, and the exclusion ball in the object
+/// frame (distances are the same in both frames).
+struct Placed {
+    x_link: Isometry3<f64>,
+    x_ws: Isometry3<f64>,
+    x_os: Isometry3<f64>,
+    r_ol: Rotation3<f64>,
+    t_ol: Vector3<f64>,
+    exclude_o: Exclusion,
+}
+
+/// What the distance grid decides of a shape's samples outside the
+/// exclusion: the deepest it proves beyond the tolerance (`ρ − upper`, with
+/// a world witness point), and those it leaves open (`ρ − lower` above the
+/// tolerance): whether any is, and a bit for each of the first 64.
+struct GridSamples {
+    deepest: Option<(f64, Vector3<f64>)>,
+    undecided: bool,
+    open: u64,
+}
+
+impl Placed {
+    fn new(
+        shape: &LinkShape,
+        x_wl: &[Isometry3<f64>],
+        x_wo: &Isometry3<f64>,
+        exclude: Exclusion,
+    ) -> Self {
+        let x_ow = x_wo.inverse();
+        let x_link = x_wl[shape.link];
+        let x_ws = shape.world_pose(x_wl);
+        let x_ol = x_ow * x_link;
+        Self {
+            x_link,
+            x_ws,
+            x_os: x_ow * x_ws,
+            r_ol: x_ol.rotation.to_rotation_matrix(),
+            t_ol: x_ol.translation.vector,
+            exclude_o: exclusion_in(&x_ow, exclude),
+        }
+    }
+
+    /// True when the object-frame point `local` is inside the exclusion ball.
+    fn excluded(&self, local: &Vector3<f64>) -> bool {
+        self.exclude_o.is_some_and(|(c, r)| (local - c).norm() < r)
+    }
+
+    /// The grid's verdict on the samples of `shape` (placed here) in `object`.
+    fn grid_samples(&self, shape: &LinkShape, object: &ObjectMesh, tolerance: f64) -> GridSamples {
+        let grid = object.grid();
+        let mut found = GridSamples {
+            deepest: None,
+            undecided: false,
+            open: 0,
+        };
+        for (i, &(c_l, rho)) in shape.samples.iter().enumerate() {
+            let local = self.r_ol * c_l + self.t_ol;
+            if self.excluded(&local) {
+                continue;
+            }
+            let (lower, upper) = grid.bounds(&local);
+            let depth = rho - upper;
+            if depth > tolerance && found.deepest.is_none_or(|(d, _)| depth > d) {
+                found.deepest = Some((depth, (self.x_link * Point3::from(c_l)).coords));
+            }
+            if rho - lower > tolerance {
+                found.undecided = true;
+                if i < 64 {
+                    found.open |= 1 << i;
+                }
+            }
+        }
+        found
+    }
 }
 
 /// The deepest penetration (m) of `shape` into `object` that the distance
 /// grid alone proves (its samples' `ρ − upper`, outside `exclude`), 0 when it
-/// proves none deeper than `tolerance`: what [`penetration_beyond`] reports
-/// for the shape when its samples decide, so never more than the check's depth.
+/// proves none deeper than `tolerance`: the grid step of [`penetration_beyond`]
+/// (the same [`Placed::grid_samples`]), which reports it when its samples
+/// decide, so never more than the check's depth.
 pub(crate) fn proven_depth(
     shape: &LinkShape,
     x_wl: &[Isometry3<f64>],
@@ -265,27 +319,13 @@ pub(crate) fn proven_depth(
     tolerance: f64,
     exclude: Exclusion,
 ) -> f64 {
-    let grid = object.grid();
-    let x_ow = x_wo.inverse();
-    let x_os = x_ow * shape.world_pose(x_wl);
-    if bounding_sphere_clear(shape, &x_os, object, 0.0) {
+    let at = Placed::new(shape, x_wl, x_wo, exclude);
+    if bounding_sphere_clear(shape, &at.x_os, object, 0.0) {
         return 0.0;
     }
-    let x_ol = x_ow * x_wl[shape.link];
-    let (r_ol, t_ol) = (x_ol.rotation.to_rotation_matrix(), x_ol.translation.vector);
-    let exclude_o = exclusion_in(&x_ow, exclude);
-    let mut deepest: f64 = 0.0;
-    for &(c_l, rho) in &shape.samples {
-        let local = r_ol * c_l + t_ol;
-        if exclude_o.is_some_and(|(c, r)| (local - c).norm() < r) {
-            continue;
-        }
-        let depth = rho - grid.bounds(&local).1;
-        if depth > tolerance {
-            deepest = deepest.max(depth);
-        }
-    }
-    deepest
+    at.grid_samples(shape, object, tolerance)
+        .deepest
+        .map_or(0.0, |(depth, _)| depth)
 }
 
 /// True when no triangle's box of `object` meets the object-frame box `aabb`.
