@@ -50,6 +50,7 @@
 //! avoidance and only checked.
 
 use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::query::PointQuery;
 
 use super::convert::{from_vector, to_vector};
 
@@ -377,6 +378,7 @@ pub(crate) fn add_avoidance_rows(
         for &sb in model.link_shapes(pair.b) {
             let shape_b = &model.shapes()[sb];
             let x_wsb = xb * shape_b.parry_origin;
+            let box_b = &shape_b.local_box;
             let (centre_b, radius_b) = shape_b.ball;
             let centre_b = (xb * Point3::from(centre_b)).coords;
             for &sa in model.link_shapes(pair.a) {
@@ -395,8 +397,12 @@ pub(crate) fn add_avoidance_rows(
                     // margin from b can be within it; nor, inside the cluster,
                     // a probe nearer its centre than the centre's distance
                     // beyond the margin (`clear`, from the distance's
-                    // 1-Lipschitz bound).
+                    // 1-Lipschitz bound). b's box, which holds b, tells the
+                    // first for many clusters without projecting on b.
                     let c_b = x_wsb.inverse_transform_point(&Point3::from(c_w)).coords;
+                    if box_b.distance_to_local_point(to_vector(&c_b), true) > radius + margin {
+                        continue;
+                    }
                     let at_centre = shape_b.project_local_point(to_vector(&c_b), false);
                     let clear = if at_centre.is_inside {
                         0.0
@@ -413,6 +419,10 @@ pub(crate) fn add_avoidance_rows(
                         }
                         let p = (xa * Point3::from(*probe)).coords;
                         let local = x_wsb.inverse_transform_point(&Point3::from(p)).coords;
+                        // At least the margin from b's box: outside b, as far.
+                        if box_b.distance_to_local_point(to_vector(&local), true) >= margin {
+                            continue;
+                        }
                         let proj = shape_b.project_local_point(to_vector(&local), false);
                         let offset = local - from_vector(proj.point);
                         let d = offset.norm();

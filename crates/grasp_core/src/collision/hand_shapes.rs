@@ -21,6 +21,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::gjk::VoronoiSimplex;
 use parry3d_f64::query::point::local_point_projection_on_support_map;
@@ -104,6 +105,9 @@ pub struct LinkShape {
     pub(crate) ball: (Vector3<f64>, f64),
     /// A large hull's support map by hill climbing (see `hull_support.rs`).
     pub(crate) hull_support: Option<HullSupport>,
+    /// The parry shape's box in its own frame (m), kept: a hull's is a scan
+    /// of every vertex.
+    pub(crate) local_box: Aabb,
 }
 
 /// The hill-climbing support map `hull` when given, else `shape`'s own
@@ -215,6 +219,7 @@ impl HandCollision {
                         probes: shape_probes(&kind, &c.origin),
                         ball: LinkShape::ball_of(&shape, &(c.origin * turn)),
                         hull_support: LinkShape::hull_support_of(&kind),
+                        local_box: shape.compute_local_aabb(),
                         kind,
                         fallback: false,
                         shape,
@@ -463,6 +468,7 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
             probes: shape_probes(&kind, &Isometry3::identity()),
             ball: LinkShape::ball_of(&shape, &Isometry3::identity()),
             hull_support: None,
+            local_box: shape.compute_local_aabb(),
             kind,
             fallback: true,
             shape,
@@ -492,6 +498,7 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
             probes: shape_probes(&ShapeKind::Sphere { radius }, &Isometry3::identity()),
             ball: (Vector3::zeros(), radius),
             hull_support: None,
+            local_box: Aabb::new(Vector::splat(-radius), Vector::splat(radius)),
             kind: ShapeKind::Sphere { radius },
             fallback: true,
             shape: SharedShape::new(Ball::new(radius)),

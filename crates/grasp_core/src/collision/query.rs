@@ -214,16 +214,10 @@ pub(crate) fn penetration_beyond(
     // No triangle in the shape's box (the shape is in a hole of the object's
     // box, or in the object without crossing its surface, which the samples
     // decide): no triangle is penetrated, without the cell search.
-    if mesh_box_is_empty(object, &shape_aabb(&*shape.shape, &to_pose(&at.x_os))) {
+    if mesh_box_is_empty(object, &link_shape_aabb(shape, &to_pose(&at.x_os))) {
         return None;
     }
-    let search = near_surface_box(
-        &shape.shape.compute_local_aabb(),
-        &at.x_os,
-        object,
-        0.0,
-        at.exclude_o,
-    )?;
+    let search = near_surface_box(&shape.local_box, &at.x_os, object, 0.0, at.exclude_o)?;
     exact_depth_beyond(shape, &at.x_ws, object, x_wo, tolerance, exclude, &search)
         .map(|d| (d, (at.x_ws * Point3::origin()).coords))
 }
@@ -355,7 +349,7 @@ pub(crate) fn exact_depth_beyond(
     let x_os = x_wo.inverse() * x_ws;
     let pose_os = to_pose(&x_os);
     let mesh = object.trimesh();
-    let local_box = shape.compute_local_aabb();
+    let local_box = link_shape.local_box;
     let excluded_centre = exclude.map(|(c, r)| {
         let local = x_wo.inverse_transform_point(&Point3::from(c)).coords;
         (to_vector(&local), r)
@@ -595,6 +589,29 @@ pub(crate) fn shape_aabb(shape: &dyn Shape, pose: &Pose) -> Aabb {
     }
 }
 
+/// The box of the link shape `shape` at `pose` ([`shape_aabb`]), for a large
+/// hull from its hill-climbing support map: along each world axis `e`, the
+/// support points along `±R_WSᵀ e` are the hull's extreme vertices, where
+/// parry transforms and compares every vertex.
+pub(crate) fn link_shape_aabb(shape: &LinkShape, pose: &Pose) -> Aabb {
+    match &shape.hull_support {
+        Some(hull) => hull_aabb(hull, pose),
+        None => shape_aabb(&*shape.shape, pose),
+    }
+}
+
+/// The box of the hull of `hull` at `pose`, from its extreme vertices.
+fn hull_aabb(hull: &HullSupport, pose: &Pose) -> Aabb {
+    let rotation = Matrix::from_quat(pose.rotation);
+    let (mut mins, mut maxs) = (Vector::ZERO, Vector::ZERO);
+    for axis in 0..3 {
+        let along = rotation.row(axis);
+        mins[axis] = (pose * hull.local_support_point(-along))[axis];
+        maxs[axis] = (pose * hull.local_support_point(along))[axis];
+    }
+    Aabb::new(mins, maxs)
+}
+
 /// World poses and boxes of every shape of `model` at link poses `X_WL`.
 pub(crate) fn shape_frames(
     model: &HandCollision,
@@ -605,7 +622,7 @@ pub(crate) fn shape_frames(
         .iter()
         .map(|s| {
             let pose = to_pose(&s.world_pose(x_wl));
-            let aabb = shape_aabb(&*s.shape, &pose);
+            let aabb = link_shape_aabb(s, &pose);
             (pose, aabb)
         })
         .unzip()
@@ -972,6 +989,36 @@ mod tests {
             assert!(
                 skipped > 500 && deeper > 500,
                 "shape {si}: {skipped} skipped, {deeper} deeper"
+            );
+        }
+    }
+
+    /// A large hull's box from its extreme vertices is parry's (which
+    /// transforms every vertex) at random poses.
+    #[test]
+    fn a_hulls_box_from_its_extreme_vertices_is_parrys() {
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let cloud: Vec<Vector> = spiral_points(600, Vector3::new(0.02, 0.012, 0.008))
+            .iter()
+            .map(to_vector)
+            .collect();
+        let hull = ConvexPolyhedron::from_convex_hull(&cloud).expect("a hull");
+        let (points, faces) = hull.to_trimesh();
+        let vertices: Vec<Vector3<f64>> = points.iter().map(|p| from_vector(*p)).collect();
+        let climbing = HullSupport::new(&vertices, &faces).expect("a large hull");
+        for _ in 0..200 {
+            let axis = Vector::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let shift = Vector::new(rng.random_range(-0.1..0.1), 0.03, -0.02);
+            let pose = Pose::from_parts(shift, Rot3::from_scaled_axis(axis * 2.0));
+            let (ours, parrys) = (hull_aabb(&climbing, &pose), hull.aabb(&pose));
+            assert!(
+                (ours.mins - parrys.mins).abs().max_element() < 1e-15
+                    && (ours.maxs - parrys.maxs).abs().max_element() < 1e-15,
+                "{ours:?} against parry's {parrys:?}"
             );
         }
     }
