@@ -21,7 +21,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
-use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::bounding_volume::{Aabb, BoundingSphere};
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::gjk::VoronoiSimplex;
 use parry3d_f64::query::point::local_point_projection_on_support_map;
@@ -105,9 +105,10 @@ pub struct LinkShape {
     pub(crate) ball: (Vector3<f64>, f64),
     /// A large hull's support map by hill climbing (see `hull_support.rs`).
     pub(crate) hull_support: Option<HullSupport>,
-    /// The parry shape's box in its own frame (m), kept: a hull's is a scan
-    /// of every vertex.
+    /// The parry shape's box and bounding sphere in its own frame (m), kept:
+    /// a hull's are scans of every vertex.
     pub(crate) local_box: Aabb,
+    pub(crate) local_sphere: BoundingSphere,
 }
 
 /// The hill-climbing support map `hull` when given, else `shape`'s own
@@ -220,6 +221,7 @@ impl HandCollision {
                         ball: LinkShape::ball_of(&shape, &(c.origin * turn)),
                         hull_support: LinkShape::hull_support_of(&kind),
                         local_box: shape.compute_local_aabb(),
+                        local_sphere: shape.compute_local_bounding_sphere(),
                         kind,
                         fallback: false,
                         shape,
@@ -469,6 +471,7 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
             ball: LinkShape::ball_of(&shape, &Isometry3::identity()),
             hull_support: None,
             local_box: shape.compute_local_aabb(),
+            local_sphere: shape.compute_local_bounding_sphere(),
             kind,
             fallback: true,
             shape,
@@ -499,6 +502,7 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
             ball: (Vector3::zeros(), radius),
             hull_support: None,
             local_box: Aabb::new(Vector::splat(-radius), Vector::splat(radius)),
+            local_sphere: BoundingSphere::new(Vector::ZERO, radius),
             kind: ShapeKind::Sphere { radius },
             fallback: true,
             shape: SharedShape::new(Ball::new(radius)),

@@ -51,7 +51,7 @@ fn bounding_sphere_clear(
     object: &ObjectMesh,
     margin: f64,
 ) -> bool {
-    let sphere = shape.shape.compute_local_bounding_sphere();
+    let sphere = &shape.local_sphere;
     let centre_o = (x_os * Point3::from(from_vector(sphere.center()))).coords;
     object
         .grid()
