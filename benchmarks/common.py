@@ -114,7 +114,8 @@ def load_hands(names: Sequence[str] | None = None) -> dict[str, HandCase]:
     Parameters
     ----------
     names : sequence of str, optional
-        Subset of ``("dlr2", "allegro", "leap", "ability")``; all if None.
+        Subset of ``("dlr2", "allegro", "leap", "ability", "shadow")``; if None, the
+        four of the peer benchmark (all but the Shadow hand).
 
     Returns
     -------
@@ -127,6 +128,7 @@ def load_hands(names: Sequence[str] | None = None) -> dict[str, HandCase]:
         "allegro": hands_dir / "allegro_hand/urdf/allegro_hand_right.urdf",
         "leap": hands_dir / "leap_hand/urdf/leap_hand_right.urdf",
         "ability": hands_dir / "ability_hand/urdf/ability_hand_right_large.urdf",
+        "shadow": hands_dir / "shadow_hand/urdf/shadow_hand_right.urdf",
     }
     names = list(names) if names is not None else ["dlr2", "allegro", "leap", "ability"]
     out: dict[str, HandCase] = {}
