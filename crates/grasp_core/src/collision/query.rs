@@ -710,13 +710,9 @@ mod tests {
         ]
     }
 
-    /// With a large hull's hill-climbing support map, the contact query finds
-    /// parry's depths (its vertex scan) against boxes, cylinders, balls,
-    /// capsules, another hull and triangles, at random poses where they meet
-    /// (to 0.1 µm), and no contact where parry finds none.
-    #[test]
-    fn hull_contacts_by_climbing_match_parrys() {
-        let mut rng = ChaCha8Rng::seed_from_u64(29);
+    /// The hull of 600 points on the ellipsoid of semi-axes 2, 1.2 and 0.8 cm, as parry's
+    /// shape and as the hill-climbing support map of its vertices.
+    fn large_hull() -> (ConvexPolyhedron, HullSupport) {
         let cloud: Vec<Vector> = spiral_points(600, Vector3::new(0.02, 0.012, 0.008))
             .iter()
             .map(to_vector)
@@ -725,6 +721,17 @@ mod tests {
         let (points, faces) = hull.to_trimesh();
         let vertices: Vec<Vector3<f64>> = points.iter().map(|p| from_vector(*p)).collect();
         let climbing = HullSupport::new(&vertices, &faces).expect("a large hull");
+        (hull, climbing)
+    }
+
+    /// With a large hull's hill-climbing support map, the contact query finds
+    /// parry's depths (its vertex scan) against boxes, cylinders, balls,
+    /// capsules, another hull and triangles, at random poses where they meet
+    /// (to 0.1 µm), and no contact where parry finds none.
+    #[test]
+    fn hull_contacts_by_climbing_match_parrys() {
+        let mut rng = ChaCha8Rng::seed_from_u64(29);
+        let (hull, climbing) = large_hull();
         let mut others = shapes();
         others.push(Box::new(hull.clone()));
         others.push(Box::new(Triangle::new(
@@ -998,14 +1005,7 @@ mod tests {
     #[test]
     fn a_hulls_box_from_its_extreme_vertices_is_parrys() {
         let mut rng = ChaCha8Rng::seed_from_u64(31);
-        let cloud: Vec<Vector> = spiral_points(600, Vector3::new(0.02, 0.012, 0.008))
-            .iter()
-            .map(to_vector)
-            .collect();
-        let hull = ConvexPolyhedron::from_convex_hull(&cloud).expect("a hull");
-        let (points, faces) = hull.to_trimesh();
-        let vertices: Vec<Vector3<f64>> = points.iter().map(|p| from_vector(*p)).collect();
-        let climbing = HullSupport::new(&vertices, &faces).expect("a large hull");
+        let (hull, climbing) = large_hull();
         for _ in 0..200 {
             let axis = Vector::new(
                 rng.random_range(-1.0..1.0),
