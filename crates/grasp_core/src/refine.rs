@@ -237,7 +237,8 @@ pub(crate) fn refine(
                 std::mem::swap(x, &mut trial);
                 let violation = v.violation(options);
                 // The verification moves into the answer, the one it replaces
-                // becomes the scratch (no allocation inside the loop).
+                // becomes the scratch (the first answer replaces none: its
+                // scratch is the loop's one allocation).
                 let verification = match best.take() {
                     Some(Candidate {
                         verification: mut old,

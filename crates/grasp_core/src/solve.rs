@@ -538,11 +538,9 @@ fn finish(
 ) -> Solution {
     let feasible = c.verification.feasible();
     // The solver's verifications keep room for reuse (`Verification::for_problem`);
-    // an answer keeps only what it holds (mostly no limit violation: no allocation).
+    // an answer keeps only what it holds.
     let mut verification = c.verification;
-    verification.dofs.shrink_to_fit();
-    verification.contacts.shrink_to_fit();
-    verification.limit_violations.shrink_to_fit();
+    verification.shrink_to_fit();
     let criteria = criteria(hand, problem, &c.wrist, &verification);
     // Sized once (the filtered iterator's length is not known up front).
     let mut joints = Vec::with_capacity(hand.joints.len());
@@ -1033,6 +1031,12 @@ mod tests {
             assert_eq!(sol.limit_violations.capacity(), 0);
             assert_eq!(sol.contacts.capacity(), sol.contacts.len());
             assert_eq!(sol.dofs.capacity(), sol.dofs.len());
+            // The public verification of a configuration is as tight.
+            let options = SolveOptions::default();
+            let v = verify(&hand, &problem, &sol.wrist, &sol.dofs, &options);
+            assert_eq!(v.limit_violations.capacity(), v.limit_violations.len());
+            assert_eq!(v.contacts.capacity(), v.contacts.len());
+            assert_eq!(v.dofs.capacity(), v.dofs.len());
         }
     }
 

@@ -104,9 +104,9 @@ pub fn verify(
     q: &[f64],
     options: &SolveOptions,
 ) -> Verification {
-    // Vectors of their contents' length (an answer keeps no spare room).
     let mut v = Verification::default();
     verify_into(&mut v, hand, problem, x_wh, q, options);
+    v.shrink_to_fit();
     v
 }
 
@@ -122,6 +122,14 @@ impl Verification {
             wrist_box_violation: 0.0,
             approach_violation: 0.0,
         }
+    }
+
+    /// Drops the vectors' spare room (an answer keeps only what it holds; no
+    /// limit violation then holds no allocation).
+    pub fn shrink_to_fit(&mut self) {
+        self.dofs.shrink_to_fit();
+        self.contacts.shrink_to_fit();
+        self.limit_violations.shrink_to_fit();
     }
 }
 
