@@ -632,8 +632,9 @@ def solve(
     collision_tolerance : float
         Penetration up to this depth (m) is contact, not collision.
     contact_region : float
-        On a finger's distal link, penetration within this distance (m) of its
-        contact point is the intended contact, never a collision.
+        On a finger's distal link and the links fixed to it (a fingertip link),
+        penetration within this distance (m) of its contact point is the
+        intended contact, never a collision.
 
     Returns
     -------
@@ -797,8 +798,9 @@ def solve_batch(
     collision_tolerance : float
         Penetration up to this depth (m) is contact, not collision.
     contact_region : float
-        On a finger's distal link, penetration within this distance (m) of its
-        contact point is the intended contact, never a collision.
+        On a finger's distal link and the links fixed to it (a fingertip link),
+        penetration within this distance (m) of its contact point is the
+        intended contact, never a collision.
 
     Returns
     -------

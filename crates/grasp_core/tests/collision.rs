@@ -177,6 +177,67 @@ fn a_touching_contact_is_not_a_collision() {
     assert!(sol.collisions.is_some());
 }
 
+/// A fingertip on a link of its own, fixed to the finger's distal link (as the
+/// Allegro's `link_*_tip`): its contact region is the intended contact too.
+#[test]
+fn a_contact_on_a_fixed_fingertip_link_is_not_a_collision() {
+    let urdf = r#"<robot name="tipped">
+      <link name="palm"><collision><geometry><box size="0.01 0.01 0.01"/></geometry></collision></link>
+      <link name="distal"><collision><origin xyz="0.01 0 0"/>
+        <geometry><box size="0.02 0.008 0.008"/></geometry></collision></link>
+      <link name="tip"><collision><geometry><sphere radius="0.01"/></geometry></collision></link>
+      <joint name="j" type="revolute"><parent link="palm"/><child link="distal"/>
+        <origin xyz="0.01 0 0"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="fix" type="fixed"><parent link="distal"/><child link="tip"/>
+        <origin xyz="0.03 0 0"/></joint>
+    </robot>"#;
+    let spec = grasp_core::FingerSpec::new(
+        "f",
+        "distal",
+        Vector3::zeros(),
+        Vector3::new(0.03, 0.0, 0.0),
+        Vector3::y(),
+        0.01,
+    );
+    let hand = Hand::from_urdf_str(urdf, vec![spec]).unwrap();
+    let link = |name: &str| hand.links().iter().position(|l| l.name == name).unwrap();
+    let (palm, distal, tip) = (link("palm"), link("distal"), link("tip"));
+    let model = HandCollision::new(&hand).unwrap();
+    assert!(model.same_body(distal, tip) && model.same_body(tip, distal));
+    assert!(!model.same_body(palm, distal) && !model.same_body(palm, tip));
+    // q = 0: the tip sphere's centre at (0.04, 0, 0), its pad side at y = 0.01.
+    // A plate whose lower face (y = 0.008) is 2 mm into the sphere, touching
+    // nothing else.
+    let plate = Obstacle {
+        mesh: Arc::new(box_mesh("plate", Vector3::new(0.01, 0.002, 0.01))),
+        pose: Isometry3::translation(0.04, 0.01, 0.0),
+    };
+    let sc = scene(&hand, vec![plate], false);
+    let problem = GraspProblem::new(
+        &hand,
+        &[[0.04, 0.01, 0.0]],
+        &[[0.0, -1.0, 0.0]],
+        &["f"],
+        &[GraspType::Precision],
+    )
+    .unwrap();
+    let wrist = Isometry3::identity();
+    let with_contact = check_collisions(&hand, &sc, &wrist, &[0.0], problem.contacts()).unwrap();
+    assert!(
+        with_contact.collision_free(),
+        "the intended contact was reported: {:?}",
+        with_contact.hits
+    );
+    let without = check_collisions(&hand, &sc, &wrist, &[0.0], &[]).unwrap();
+    let hit = without
+        .hits
+        .iter()
+        .find(|h| h.link == tip)
+        .unwrap_or_else(|| panic!("the tip's 2 mm penetration was missed: {:?}", without.hits));
+    assert!((hit.depth - 0.002).abs() < 2e-4, "{}", hit.depth);
+}
+
 /// The DOF of the fingers that carry no contact: at mid range in a plain
 /// solve, at zero clamped into their limits in one that avoids collisions
 /// (straight fingers), at the rest posture when one is given, in either.

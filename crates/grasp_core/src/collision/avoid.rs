@@ -302,7 +302,13 @@ pub(crate) fn add_avoidance_rows(
             vars,
             wrist: layout.wrist_var.map(|w| (w, t_w)),
         };
-        let exclude = contact_exclusion(hand, &problem.contacts, link, settings.contact_region);
+        let exclude = contact_exclusion(
+            hand,
+            model,
+            &problem.contacts,
+            link,
+            settings.contact_region,
+        );
         let x_wlink = buffers.x_wl[link];
         for obstacle in &scene.obstacles {
             let x_ow = obstacle.pose.inverse();

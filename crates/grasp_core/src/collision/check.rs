@@ -18,6 +18,7 @@ use nalgebra::{Isometry3, Vector3};
 use parry3d_f64::bounding_volume::BoundingVolume;
 
 use super::convert::to_pose;
+use super::hand_shapes::HandCollision;
 use super::query::{link_pair_depth, penetration_beyond, shape_frames, Exclusion};
 use super::scene::CollisionScene;
 use crate::error::Result;
@@ -67,16 +68,19 @@ impl CollisionReport {
     }
 }
 
-/// The ball around link `link`'s intended contact, if a contact's finger ends on it.
+/// The ball around link `link`'s intended contact, if a contact's finger ends
+/// on it or on a link rigidly fixed to it (as the Allegro's fingertip links
+/// `link_*_tip` are to its distal links).
 pub(crate) fn contact_exclusion(
     hand: &Hand,
+    model: &HandCollision,
     contacts: &[Contact],
     link: usize,
     region: f64,
 ) -> Exclusion {
     contacts
         .iter()
-        .find(|c| hand.fingers()[c.finger].link == link)
+        .find(|c| model.same_body(hand.fingers()[c.finger].link, link))
         .map(|c| (c.point, region))
 }
 
@@ -114,7 +118,7 @@ pub(crate) fn proven_object_depth(
     let settings = &scene.settings;
     let mut deepest: f64 = 0.0;
     for link in 0..hand.links().len() {
-        let exclude = contact_exclusion(hand, contacts, link, settings.contact_region);
+        let exclude = contact_exclusion(hand, model, contacts, link, settings.contact_region);
         for obstacle in &scene.obstacles {
             for &s in model.link_shapes(link) {
                 deepest = deepest.max(super::query::proven_depth(
@@ -187,7 +191,7 @@ fn scan(
         if shapes.is_empty() {
             continue;
         }
-        let exclude = contact_exclusion(hand, contacts, link, settings.contact_region);
+        let exclude = contact_exclusion(hand, model, contacts, link, settings.contact_region);
         for (oi, (obstacle, object_box)) in scene.obstacles.iter().zip(&object_boxes).enumerate() {
             let mut deepest: Option<(f64, Vector3<f64>)> = None;
             for &s in shapes {

@@ -182,6 +182,9 @@ pub struct HandCollision {
     by_link: Vec<Vec<usize>>,
     /// Link pairs `(a, b)`, `a < b`, never tested against each other.
     disabled: BTreeSet<(usize, usize)>,
+    /// Per link, the link its rigid body hangs from: the first up the tree
+    /// whose parent joint moves (or the root).
+    body: Vec<usize>,
     notes: Vec<String>,
     n_links: usize,
     hand_name: String,
@@ -261,11 +264,12 @@ impl HandCollision {
             shapes,
             by_link,
             disabled: BTreeSet::new(),
+            body: rigid_bodies(hand),
             notes,
             n_links: links.len(),
             hand_name: hand.name().to_owned(),
         };
-        model.disabled = Self::adjacent_pairs(hand);
+        model.disabled = model.adjacent_pairs(hand);
         let touching = model.touching_pairs(hand, &hand.mid_configuration());
         model.disabled.extend(touching);
         Ok(model)
@@ -301,6 +305,13 @@ impl HandCollision {
         a == b || self.disabled.contains(&(a.min(b), a.max(b)))
     }
 
+    /// True when links `a` and `b` are one rigid body: joined through fixed
+    /// joints only (as a fingertip link fixed to its distal link).
+    #[must_use]
+    pub fn same_body(&self, a: usize, b: usize) -> bool {
+        a == b || (a < self.body.len() && b < self.body.len() && self.body[a] == self.body[b])
+    }
+
     /// Number of link pairs excluded from self-collision.
     #[must_use]
     pub fn n_disabled_pairs(&self) -> usize {
@@ -313,15 +324,9 @@ impl HandCollision {
         self.n_links == hand.links().len() && self.hand_name == hand.name()
     }
 
-    fn adjacent_pairs(hand: &Hand) -> BTreeSet<(usize, usize)> {
-        // Group links rigidly joined through fixed joints.
+    fn adjacent_pairs(&self, hand: &Hand) -> BTreeSet<(usize, usize)> {
         let links = hand.links();
-        let mut group: Vec<usize> = (0..links.len()).collect();
-        for j in hand.joints() {
-            if j.coupling.is_none() {
-                group[j.child_link] = group[j.parent_link];
-            }
-        }
+        let group = &self.body;
         let mut pairs = BTreeSet::new();
         let mut mark = |a: usize, b: usize| {
             if a != b {
@@ -510,6 +515,23 @@ fn fallback_shapes(hand: &Hand, link: usize, radius: f64) -> Vec<LinkShape> {
         });
     }
     out
+}
+
+/// Per link of `hand`, the link its rigid body hangs from: up the tree through
+/// fixed joints to the first link whose parent joint moves, or the root.
+fn rigid_bodies(hand: &Hand) -> Vec<usize> {
+    let joints = hand.joints();
+    (0..hand.links().len())
+        .map(|mut link| {
+            while let Some(j) = hand.links()[link].parent_joint {
+                if joints[j].coupling.is_some() {
+                    break;
+                }
+                link = joints[j].parent_link;
+            }
+            link
+        })
+        .collect()
 }
 
 /// Largest number of hull vertices used as samples of a convex mesh.

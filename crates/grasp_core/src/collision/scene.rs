@@ -31,8 +31,9 @@ pub struct CollisionSettings {
     pub self_collision: bool,
     /// Penetration up to this depth is contact, not collision (m).
     pub tolerance: f64,
-    /// On a finger's distal link, triangles within this distance of its contact
-    /// point are the intended contact and never a collision (m).
+    /// On a finger's distal link and the links fixed to it (a fingertip link),
+    /// triangles within this distance of its contact point are the intended
+    /// contact and never a collision (m).
     pub contact_region: f64,
     /// During avoidance, clearance the penalty aims for (m): it acts on shapes
     /// closer than this to the object.
