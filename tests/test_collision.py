@@ -257,3 +257,40 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
                 continue
             depth = trimesh.proximity.signed_distance(tm, pts)  # positive inside
             assert depth.max() < 1e-3 + 1e-6, (obj, i, link, depth.max())
+
+
+def test_allegro_fingertip_links_carry_the_intended_contact(shared_hands: Path, ycb: Path) -> None:
+    # The Allegro's fingertip meshes hang from fixed links (link_3.0_tip, link_15.0_tip) below
+    # the fingers' distal links: the contact region there is the intended contact, not a
+    # collision, and avoidance need not push the pad off the sponge.
+    allegro = load_third_party(shared_hands, "allegro")
+    mesh = pg.Mesh.load(ycb / "026_sponge" / "textured.obj")
+    sets = candidate_contact_sets(mesh, 2, 8, seed=1)
+    avoid = pg.solve_batch(
+        allegro,
+        sets.points,
+        sets.normals,
+        fingers=["thumb", "index"],
+        grasp="pinch",
+        seed=1,
+        threads=2,
+        obstacles=[mesh],
+        avoid_collisions=True,
+    )
+    free = [i for i, s in enumerate(avoid) if s is not None and s.feasible and s.collision_free]
+    # Measured: 8 of 8 (5 of 8 when only the distal links' regions were excluded).
+    assert len(free) >= 7, free
+    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+    contact_links = {"link_3.0", "link_3.0_tip", "link_15.0", "link_15.0_tip"}
+    lo, hi = mesh.vertices.min(axis=0) - 2e-3, mesh.vertices.max(axis=0) + 2e-3
+    for i in free:
+        for link, pts in shape_points_w(allegro, avoid[i]):
+            if link in contact_links:
+                near = np.linalg.norm(pts[:, None, :] - sets.points[i][None], axis=2).min(axis=1)
+                pts = pts[near > 0.015]
+            # Only points in the sponge's box can be inside it (the hulls have thousands).
+            pts = pts[np.all((pts > lo) & (pts < hi), axis=1)]
+            if len(pts) == 0:
+                continue
+            depth = trimesh.proximity.signed_distance(tm, pts)  # positive inside
+            assert depth.max() < 1e-3 + 1e-6, (i, link, depth.max())
