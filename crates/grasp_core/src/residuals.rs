@@ -514,6 +514,12 @@ impl Evaluator {
         self.record = None;
     }
 
+    /// Object probes within the avoidance margin at the last evaluation with
+    /// avoidance rows (see `collision::avoid`).
+    pub(crate) fn avoidance_probes(&self) -> usize {
+        self.avoidance.probes_in_reach
+    }
+
     /// The value `½ Σ r²` of the secondary objectives alone at `x` (`scratch` is overwritten).
     pub(crate) fn objective_value(
         &mut self,

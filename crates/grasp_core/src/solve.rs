@@ -132,6 +132,22 @@ const STALL_STEPS: usize = 2;
 /// and from 37, 58 to 39, 62 (seed 3); 5 or 20 here, or a growth of 3 or 100
 /// instead of 10, gave the same to within one answer a run.
 const STIFF_REPAIR_ITERATIONS: usize = 10;
+/// Object probes within the avoidance margin at a repair's start above which
+/// its collision weight is scaled down in proportion, so that the avoidance
+/// rows' stiffness (their `JᵀJ`, a sum over the probes) is that of this many
+/// probes at the full weight. A hand whose bulky links lie along the surface
+/// (the URDF hands' boxes and hulls: a median of 760-770 probes in reach at a
+/// repair's start on the YCB mug, against 180 for the DLR Hand II and 290 for
+/// the Allegro) was otherwise pushed off its contacts, and its repairs failed.
+/// Thumb-index pinches with avoidance, collision-free answers summed over 32
+/// sets (seed 1, `benchmarks/collisions.py`) and 64 each of seeds 7 and 3,
+/// without this and with it: DLR Hand II mug 118 and 118, sponge 156 and 155;
+/// Allegro mug 116 and 114; LEAP mug 91 and 96, sponge 144 and 154; Ability
+/// mug 78 and 93; Shadow mug 70 and 116, sponge 128 and 132. LM iterations,
+/// summed the same way: DLR mug 28 036 and 27 534, LEAP sponge 15 214 and
+/// 6 215, Shadow mug 29 351 and 17 397. With 300, the Shadow mug got 17 of 32
+/// (seed 1) instead of 25.
+const REPAIR_PROBES: usize = 150;
 /// Repairs per solve; once spent, the solve returns the least colliding
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
 /// this bounds the cost of problems that have no collision-free answer).
@@ -624,6 +640,12 @@ fn repair(
     let mut lambda = REPAIR_LAMBDA;
     let mut test = RepairTest::new(ctx, from);
     ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
+    let in_reach = ws.evaluator.avoidance_probes();
+    if in_reach > REPAIR_PROBES {
+        // As stiff as REPAIR_PROBES probes would be at the full weight.
+        weights.collision *= REPAIR_PROBES as f64 / in_reach as f64;
+        ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
+    }
     let stall = Some((STALL_DECREASE, STALL_STEPS));
     let budget = Budget {
         iterations: options.stage_iterations.min(REPAIR_ITERATIONS),

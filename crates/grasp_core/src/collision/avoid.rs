@@ -214,6 +214,9 @@ fn in_envelope(cols: &[usize], first: &[usize]) -> bool {
 /// Reusable buffers of the avoidance rows.
 #[derive(Debug, Default)]
 pub(crate) struct AvoidanceBuffers {
+    /// Object probes within the margin at the last call (a deep cluster's
+    /// count all; probes in a contact region do not).
+    pub(crate) probes_in_reach: usize,
     x_wl: Vec<Isometry3<f64>>,
     /// Per joint: its axis and a point on it, world frame (m).
     axis_w: Vec<(Vector3<f64>, Vector3<f64>)>,
@@ -279,6 +282,7 @@ pub(crate) fn add_avoidance_rows(
 ) -> f64 {
     let settings = scene.settings;
     let model = &scene.model;
+    buffers.probes_in_reach = 0;
     buffers.x_wl.clear();
     buffers.x_wl.resize(hand.links().len(), *x_wh);
     for j in hand.joints() {
@@ -341,6 +345,7 @@ pub(crate) fn add_avoidance_rows(
                         // in the object, by the field, which changes by about
                         // the distance at most): its centre stands for them all.
                         if let Some((f, grad_o)) = deep {
+                            buffers.probes_in_reach += range.len();
                             let weight = sw * PROBE_WEIGHT * (range.len() as f64).sqrt();
                             sums.add(&Row {
                                 p: sums.centre,
@@ -359,6 +364,7 @@ pub(crate) fn add_avoidance_rows(
                         let Some((f, grad_o)) = field.sample_below(&p_o, margin) else {
                             continue;
                         };
+                        buffers.probes_in_reach += 1;
                         // Moving p along nrm = −∇f lowers f: r grows by sw·nrm·dp.
                         let nrm = -(obstacle.pose.rotation * grad_o);
                         let p = (obstacle.pose * Point3::from(p_o)).coords;
