@@ -228,7 +228,7 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
     verified = lambda r: sum(1 for s in r if s is not None and s.feasible)  # noqa: E731
     assert verified(avoid) >= verified(plain) - 2
     # Collision-free answers of these 8 sets, measured: plain 0 (all three);
-    # with avoidance 5 (mug), 8 (marker) and 7 (sponge).
+    # with avoidance 5 (mug), 8 (marker) and 8 (sponge).
     assert free(avoid) >= free(plain) + 2, (obj, free(plain), free(avoid))
     # The same answers, bit for bit, on one thread.
     one = pg.solve_batch(

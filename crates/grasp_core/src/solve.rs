@@ -139,15 +139,15 @@ const STIFF_REPAIR_ITERATIONS: usize = 10;
 /// (the URDF hands' boxes and hulls: a median of 760-770 probes in reach at a
 /// repair's start on the YCB mug, against 180 for the DLR Hand II and 290 for
 /// the Allegro) was otherwise pushed off its contacts, and its repairs failed.
-/// Thumb-index pinches with avoidance, collision-free answers summed over 32
-/// sets (seed 1, `benchmarks/collisions.py`) and 64 each of seeds 7 and 3,
-/// without this and with it: DLR Hand II mug 118 and 118, sponge 156 and 155;
-/// Allegro mug 116 and 114; LEAP mug 91 and 96, sponge 144 and 154; Ability
-/// mug 78 and 93; Shadow mug 70 and 116, sponge 128 and 132. LM iterations,
-/// summed the same way: DLR mug 28 036 and 27 534, LEAP sponge 15 214 and
-/// 6 215, Shadow mug 29 351 and 17 397. With 300, the Shadow mug got 17 of 32
-/// (seed 1) instead of 25.
-const REPAIR_PROBES: usize = 150;
+/// Thumb-index pinches with avoidance (32 sets of seed 1 and 64 each of seeds
+/// 7 and 3, as `benchmarks/collisions.py --seed` forms and seeds them),
+/// collision-free answers summed, without this and with it: DLR Hand II mug
+/// 119 and 118, sponge 154 and 154; Allegro mug 112 and 116; LEAP mug 90 and
+/// 97, sponge 134 and 153 (LM iterations 17 094 and 7 339); Ability mug 79 and
+/// 92; Shadow mug 63 and 111 (iterations 30 041 and 19 099), sponge 131 and
+/// 135. With 150 instead, the Shadow mug got 116 and the DLR sponge 152; with
+/// 250, the Shadow mug 102.
+const REPAIR_PROBES: usize = 200;
 /// Repairs per solve; once spent, the solve returns the least colliding
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
 /// this bounds the cost of problems that have no collision-free answer).
