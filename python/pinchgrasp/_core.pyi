@@ -614,9 +614,8 @@ def solve(
         links closer than 1 mm to another link, or than 1 mm plus the mesh's
         distance-grid spacing (0.5 mm and up, about 1.7 mm for a 12 cm mug) to
         an obstacle, in the same Levenberg-Marquardt problem. A verified answer
-        that still collides is repaired with them (the shallowest collisions
-        first, none deeper than 12 mm, at most 10 repairs or 32 colliding
-        starts; a repair pushed off its contacts goes on with them weighted
+        that still collides is repaired with them (at once, none deeper than
+        12 mm, at most 10 repairs or 32 colliding starts; a repair pushed off its contacts goes on with them weighted
         ``penalty_growth`` times more); the least colliding answer is
         returned only when no collision-free one is found. Without
         ``initial``, the first start is then an open hand (it collides less
@@ -788,8 +787,8 @@ def solve_batch(
     avoid_collisions : bool
         As in ``solve``, in every problem: push the hand out of the obstacles
         (and, with ``self_collision``, its links apart) during the solve, repair
-        verified answers that still collide (shallowest first, none deeper
-        than 12 mm, at most 10 repairs or 32 colliding starts), and return
+        verified answers that still collide (none deeper than 12 mm, at most
+        10 repairs or 32 colliding starts), and return
         the least colliding answer only when no collision-free one is found;
         unused fingers straight unless ``rest`` is given; two-contact starts
         turned about the contact line away from the obstacles.

@@ -10,9 +10,8 @@
 //! With a secondary objective each verified start is refined
 //! ([`crate::refine`]) and `objective_starts` of them are compared. With
 //! collision avoidance a verified start that collides is repaired with the
-//! avoidance rows on (`collision::avoid`), shallowest collision first: at once
-//! when it is within [`SHALLOW_DEPTH`], else once [`DEFERRED_REPAIRS`] deeper
-//! ones wait; a start deeper than [`DEEPEST_REPAIR`] is never repaired (nor
+//! avoidance rows on (`collision::avoid`), at once; a start deeper than
+//! [`DEEPEST_REPAIR`] is never repaired (nor
 //! checked exactly when the distance grid alone proves it so, and it is no
 //! less deep than the least colliding answer so far); a repair ends early
 //! once its cost levels off (as a first stage does), and one that ends
@@ -152,8 +151,8 @@ const REPAIR_PROBES: usize = 200;
 /// verified answer (a repair costs tens of evaluations with avoidance rows:
 /// this bounds the cost of problems that have no collision-free answer).
 const MAX_REPAIRS: usize = 10;
-/// A colliding start deeper than this (m) is not repaired (it still counts
-/// among the waiting ones of [`DEFERRED_REPAIRS`]). On 32 thumb-index pinches
+/// A colliding start deeper than this (m) is not repaired; one no deeper is
+/// repaired at once. On 32 thumb-index pinches
 /// of the YCB mug, 96 of 174 repairs started deeper than 12 mm and none of them
 /// succeeded, against 19 of the other 78; they took 62 % of the repairs'
 /// iterations. Skipped (with [`MAX_COLLIDING_STARTS`] at 32), the freed
@@ -162,26 +161,23 @@ const MAX_REPAIRS: usize = 10;
 /// to 60, 33, 52 and 61, 36, 57 to 61, 37, 58 on 64 other sets each (seeds 7
 /// and 3), while the mug's mean time per solve fell by 18-36 % and the
 /// sponge's by 16-26 %.
+///
+/// Starts deeper than 8 mm used to wait until six of them did and then go
+/// shallowest first (a repair from 8-12 mm rarely succeeded then). With the
+/// repairs' collision weight scaled to the probes in reach
+/// ([`REPAIR_PROBES`]), repairing every start within this depth at once kept
+/// the collision-free answers (DLR Hand II mug 118, sponge 154, marker 154 of
+/// 160; Allegro mug 116 → 117, LEAP mug 97 → 98, Shadow mug 111 → 109, sponge
+/// 135 → 134; seeds 1, 7 and 3 as for [`REPAIR_PROBES`]), and the median LM
+/// iterations of the DLR mug's 32 seed-1 sets fell from 69 to 34 (seed 7: 96
+/// to 78): a start 10-12 mm deep that waited for five more was often
+/// repaired in a few iterations.
 const DEEPEST_REPAIR: f64 = 12e-3;
 /// Verified but colliding starts per solve; once reached, the least colliding
 /// answer is returned. Without it a solve whose starts all come out deeper than
 /// [`DEEPEST_REPAIR`] would spend every restart; with 16 or 24 instead of 32,
 /// 1-3 collision-free answers were lost on the 64-set mug and sponge runs above.
 const MAX_COLLIDING_STARTS: usize = 32;
-/// A colliding start no deeper than this (m) is repaired at once; deeper ones
-/// wait until [`DEFERRED_REPAIRS`] of them do, and go shallowest first. On 32
-/// thumb-index pinches of the YCB mug, 4 of 7 repairs from below 4 mm gave a
-/// collision-free answer, 19 of 187 from deeper (3 of 73 from beyond 20 mm);
-/// with 4, 6, 8 and 12 mm here, 17, 19, 19 and 19 of the 32 pinches ended
-/// collision-free, at a median of 87, 67, 51 and 50 ms.
-const SHALLOW_DEPTH: f64 = 8e-3;
-/// Deep colliding starts that wait before the shallowest is repaired. On the
-/// 32 sponge pinches (instructions per avoiding solve, callgrind; all kept 27
-/// collision-free), 1, 2, 3, 4 and 6 here gave medians of 7.0, 7.6, 7.1, 7.8
-/// and 8.2 M and means of 55, 51, 51, 50 and 44 M: with fewer waiting, the
-/// first repair comes sooner, but sets whose first starts are hopeless spend
-/// more.
-const DEFERRED_REPAIRS: usize = 6;
 
 /// Largest number of unknowns (wrist, DOF, slides) of one solve: its dense
 /// buffers take about `3 · 8 · n²` bytes (100 MB at the limit).
@@ -317,8 +313,6 @@ pub fn solve(
     let mut best: Option<Candidate> = None;
     // Verified but colliding (avoidance on): kept while restarts look for better.
     let mut colliding: Option<(Candidate, f64)> = None;
-    // Verified but colliding starts not repaired yet: depth (m), end state, answer.
-    let mut waiting: Vec<(f64, State, Candidate)> = Vec::new();
     let mut repairs = 0;
     // Verified starts that collided (avoidance on).
     let mut colliding_starts = 0;
@@ -424,35 +418,14 @@ pub fn solve(
                 if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
                     colliding = Some((found.clone(), depth));
                 }
-                // Repairs go shallowest first: one now when this start is
-                // shallow, else once DEFERRED_REPAIRS deep ones wait (or on
-                // the last start, or with a time budget).
-                waiting.push((depth, x.clone(), found));
-                let flush = waiting.len() >= DEFERRED_REPAIRS
-                    || start == options.max_restarts
-                    || options.time_budget.is_some();
-                let mut repaired = None;
-                while repaired.is_none() && repairs < MAX_REPAIRS {
-                    let Some(at) = waiting
-                        .iter()
-                        .enumerate()
-                        .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
-                        .map(|(i, _)| i)
-                    else {
-                        break;
-                    };
-                    // The shallowest waiting is too deep: so are the others.
-                    if !(flush || waiting[at].0 <= SHALLOW_DEPTH) || waiting[at].0 > DEEPEST_REPAIR
-                    {
-                        break;
-                    }
-                    let (_, mut xs, from) = waiting.swap_remove(at);
+                if depth > DEEPEST_REPAIR || repairs >= MAX_REPAIRS {
+                    None
+                } else {
                     repairs += 1;
-                    let (r, used) = repair(&ctx, ws, &mut xs, &from, scene);
+                    let (repaired, used) = repair(&ctx, ws, &mut x, &found, scene);
                     iterations += used;
-                    repaired = r;
+                    repaired
                 }
-                repaired
             }
         } else {
             Some(found)

@@ -20,8 +20,8 @@
 //!   lattice, `field.rs`) or to a non-adjacent link (by parry's point
 //!   projections) become penalty residuals in the same Levenberg-Marquardt
 //!   problem (`avoid.rs` states the rows and their Jacobian). A start whose
-//!   verified answer collides is repaired with them, shallowest collision
-//!   first; the answer is returned once it verifies and the check finds it
+//!   verified answer collides, no deeper than 12 mm, is repaired with them;
+//!   the answer is returned once it verifies and the check finds it
 //!   collision-free.
 //!
 //! Frames: world `W`, hand root `H` (`X_WH` is the wrist pose), link `L`,

@@ -24,8 +24,8 @@ pub struct Obstacle {
 pub struct CollisionSettings {
     /// Push the hand out of the obstacles (and, with `self_collision`, its
     /// links apart) during the solve: penalty rows on probes of the links
-    /// (`collision::avoid`), repairs of colliding answers shallowest first,
-    /// and a colliding answer only when no collision-free one is found.
+    /// (`collision::avoid`), repairs of colliding answers (none deeper than
+    /// 12 mm), and a colliding answer only when no collision-free one is found.
     pub avoid: bool,
     /// Test the hand's links against each other (non-adjacent pairs).
     pub self_collision: bool,
