@@ -9,14 +9,14 @@
 //! from the obstacles, see [`crate::turn_away`]).
 //! With a secondary objective each verified start is refined
 //! ([`crate::refine`]) and `objective_starts` of them are compared. With
-//! collision avoidance a verified start that collides is repaired with the
-//! avoidance rows on (`collision::avoid`), at once; a start deeper than
-//! [`DEEPEST_REPAIR`] is never repaired (nor
-//! checked exactly when the distance grid alone proves it so, and it is no
-//! less deep than the least colliding answer so far); a repair ends early
-//! once its cost levels off (as a first stage does), and one that ends
-//! collision-free but off its contacts goes on with the contact weight raised
-//! ([`STIFF_REPAIR_ITERATIONS`]);
+//! collision avoidance a verified start that collides is repaired at once
+//! with the avoidance rows on (`collision::avoid`), their weight scaled down
+//! when many probes are in reach ([`REPAIR_PROBES`]); a start deeper than
+//! [`DEEPEST_REPAIR`] is never repaired (nor checked exactly when the
+//! distance grid alone proves it so, and it is no less deep than the least
+//! colliding answer so far); a repair ends early once its cost levels off (as
+//! a first stage does), and one that ends collision-free but off its contacts
+//! goes on with the contact weight raised ([`STIFF_REPAIR_ITERATIONS`]);
 //! after [`MAX_REPAIRS`] repairs, or [`MAX_COLLIDING_STARTS`] colliding
 //! starts, the least colliding answer is returned.
 
