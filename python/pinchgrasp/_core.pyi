@@ -615,9 +615,10 @@ def solve(
         distance-grid spacing (0.5 mm and up, about 1.7 mm for a 12 cm mug) to
         an obstacle, in the same Levenberg-Marquardt problem. A verified answer
         that still collides is repaired with them (at once, none deeper than
-        12 mm, at most 10 repairs or 32 colliding starts; a repair pushed off its contacts goes on with them weighted
-        ``penalty_growth`` times more); the least colliding answer is
-        returned only when no collision-free one is found. Without
+        12 mm, at most 10 repairs or 32 colliding starts; a repair pushed off
+        its contacts goes on with them weighted ``penalty_growth`` times
+        more); the least colliding answer is returned only when no
+        collision-free one is found. Without
         ``initial``, the first start is then an open hand (it collides less
         than the mid-range one), and without ``rest`` the unused fingers are
         held at zero clamped into their limits (the URDF's reference pose:
