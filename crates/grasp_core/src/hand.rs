@@ -233,6 +233,16 @@ impl Hand {
             })
     }
 
+    /// The indices of the fingers `names` (a test helper: panics on an
+    /// unknown name).
+    #[cfg(test)]
+    pub(crate) fn finger_indices(&self, names: &[&str]) -> Vec<usize> {
+        names
+            .iter()
+            .map(|f| self.finger_index(f).expect("finger"))
+            .collect()
+    }
+
     /// All joints, topological order.
     #[must_use]
     pub fn joints(&self) -> &[Joint] {

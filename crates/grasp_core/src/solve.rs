@@ -943,10 +943,7 @@ mod tests {
         let hand = Hand::dlr_hand2();
         let options = SolveOptions::default();
         let names = ["thumb", "index", "middle", "ring"];
-        let fingers: Vec<usize> = names
-            .iter()
-            .map(|f| hand.finger_index(f).expect("finger"))
-            .collect();
+        let fingers = hand.finger_indices(&names);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let (mut long, mut verified, mut starts) = (0, 0, 0);
         for grasp in [GraspType::Pinch, GraspType::Precision] {
@@ -1003,10 +1000,7 @@ mod tests {
     fn an_answer_holds_no_spare_capacity() {
         let hand = Hand::dlr_hand2();
         let names = ["thumb", "index", "middle"];
-        let fingers: Vec<usize> = names
-            .iter()
-            .map(|f| hand.finger_index(f).expect("finger"))
-            .collect();
+        let fingers = hand.finger_indices(&names);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         for grasp in [GraspType::Pinch, GraspType::Precision] {
             let g = crate::generate::reachable(&hand, &fingers, &[grasp; 3], &mut rng)

@@ -672,10 +672,7 @@ mod tests {
         let hand = Hand::dlr_hand2();
         let model = Arc::new(HandCollision::new(&hand).expect("collision model"));
         let names = ["thumb", "index", "middle", "ring"];
-        let fingers: Vec<usize> = names
-            .iter()
-            .map(|f| hand.finger_index(f).expect("finger"))
-            .collect();
+        let fingers = hand.finger_indices(&names);
         let mut rng = ChaCha8Rng::seed_from_u64(8);
         let g = crate::generate::reachable(&hand, &fingers, &[GraspType::Pinch; 4], &mut rng)
             .expect("a pinch");
