@@ -17,7 +17,7 @@ import trimesh
 import pinchgrasp as pg
 from pinchgrasp.planning.contacts import candidate_contact_sets
 
-from conftest import THIRD_PARTY_KEYS, load_third_party, shared_dir
+from conftest import THIRD_PARTY_KEYS, check_solution, load_third_party, shared_dir
 
 
 def box(half: tuple[float, float, float], name: str = "box") -> pg.Mesh:
@@ -294,3 +294,31 @@ def test_allegro_fingertip_links_carry_the_intended_contact(shared_hands: Path, 
                 continue
             depth = trimesh.proximity.signed_distance(tm, pts)  # positive inside
             assert depth.max() < 1e-3 + 1e-6, (i, link, depth.max())
+
+
+def test_shadow_mug_repairs_pushed_off_their_contacts_get_back_on(
+    shared_hands: Path, ycb: Path
+) -> None:
+    # A repair whose avoidance rows leave the hand collision-free but off its contacts goes on
+    # with the contacts weighted more and the bounds sharper. Without the sharper bounds the
+    # Shadow hand's short distal segments kept their slides past the segment ends, 1.5-2 mm off.
+    shadow = load_third_party(shared_hands, "shadow")
+    mesh = pg.Mesh.load(ycb / "025_mug" / "textured.obj")
+    sets = candidate_contact_sets(mesh, 2, 32, seed=1)
+    fingers, grasp = ["thumb", "index"], ["pinch", "pinch"]
+    avoid = pg.solve_batch(
+        shadow,
+        sets.points,
+        sets.normals,
+        fingers=fingers,
+        grasp="pinch",
+        seed=1,
+        threads=2,
+        obstacles=[mesh],
+        avoid_collisions=True,
+    )
+    free = [i for i, s in enumerate(avoid) if s is not None and s.feasible and s.collision_free]
+    # Measured: 26 of 32 (21 with the contact weight raised alone).
+    assert len(free) >= 24, free
+    for i in free:
+        check_solution(shadow, avoid[i], sets.points[i], sets.normals[i], fingers, grasp)

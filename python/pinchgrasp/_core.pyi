@@ -617,12 +617,13 @@ def solve(
         that still collides is repaired with them (at once, none deeper than
         12 mm, at most 10 repairs or 32 colliding starts; a repair pushed off
         its contacts goes on with them weighted ``penalty_growth`` times
-        more); the least colliding answer is returned only when no
-        collision-free one is found. Without
-        ``initial``, the first start is then an open hand (it collides less
-        than the mid-range one), and without ``rest`` the unused fingers are
-        held at zero clamped into their limits (the URDF's reference pose:
-        straight fingers) rather than at mid range. With two contacts, a
+        more and the bounds ``sharpness_growth`` times sharper); the least
+        colliding answer is returned only when no collision-free one is
+        found. Without ``initial``, the first start is then an open hand (it
+        collides less than the mid-range one), and without ``rest`` the
+        unused fingers are held at zero clamped into their limits (the
+        URDF's reference pose: straight fingers) rather than at mid range.
+        With two contacts, a
         start of the solver's own wrist (no ``initial`` wrist, ``fixed_wrist``,
         ``wrist_box`` or ``approach``) is first turned about the line through
         them to the best of 8 turns: the one whose deepest link origin is

@@ -16,7 +16,8 @@
 //! distance grid alone proves it so, and it is no less deep than the least
 //! colliding answer so far); a repair ends early once its cost levels off (as
 //! a first stage does), and one that ends collision-free but off its contacts
-//! goes on with the contact weight raised ([`STIFF_REPAIR_ITERATIONS`]);
+//! goes on with the contact weight and bound sharpness raised
+//! ([`STIFF_REPAIR_ITERATIONS`]);
 //! after [`MAX_REPAIRS`] repairs, or [`MAX_COLLIDING_STARTS`] colliding
 //! starts, the least colliding answer is returned.
 
@@ -123,13 +124,26 @@ const STALL_DECREASE: f64 = 0.01;
 /// See [`STALL_DECREASE`].
 const STALL_STEPS: usize = 2;
 /// LM iterations of a repair's second stage, with the contact weight raised by
-/// `penalty_growth`: it runs when the first ends collision-free but off its
+/// `penalty_growth` and the bound sharpness by `sharpness_growth`: it runs when the first ends collision-free but off its
 /// contacts (position errors of 1-4 mm, where the avoidance rows and the
 /// contacts balanced). On 32 thumb-index pinches per YCB object
 /// (`benchmarks/collisions.py`) collision-free answers (mug, sponge) went from
 /// 22, 28 to 23, 30, and on 64 other sets each from 33, 52 to 33, 59 (seed 7)
 /// and from 37, 58 to 39, 62 (seed 3); 5 or 20 here, or a growth of 3 or 100
 /// instead of 10, gave the same to within one answer a run.
+///
+/// The bound sharpness grows too (by `sharpness_growth`), as in every next
+/// stage of the continuation. With the contact weight alone, a short finger's
+/// slide stayed past the end of its segment, held there by bounds no stiffer
+/// than before: on the Shadow hand's mug pinches the second stage ended
+/// collision-free but still 1.5-2.1 mm off (by the verification, which clamps
+/// the slide), and with the sharpness raised most such repairs succeeded in
+/// 1-7 iterations. Collision-free answers over 32 sets of seed 1 and 64 each
+/// of seeds 7 and 3 (as for [`REPAIR_PROBES`]), without and with it: Shadow
+/// mug 109 and 129 (median LM iterations of the seed-1 sets 123 and 45),
+/// sponge 134 and 136; LEAP mug 98 and 103, sponge 153 and 154; Ability mug 92
+/// and 96; Allegro mug 117 and 120; DLR Hand II mug 118 and 118, sponge 154 and
+/// 155, marker 154 and 154.
 const STIFF_REPAIR_ITERATIONS: usize = 10;
 /// Object probes within the avoidance margin at a repair's start above which
 /// its collision weight is scaled down in proportion, so that the avoidance
@@ -594,7 +608,8 @@ fn collision_depth(
 /// ([`STALL_DECREASE`]); the first configuration that verifies and is
 /// collision-free ends it. A repair that ends collision-free but off its
 /// contacts goes on for at most [`STIFF_REPAIR_ITERATIONS`] with the contact
-/// weight raised by `penalty_growth` (the next stage of the continuation).
+/// weight raised by `penalty_growth` and the bound sharpness by
+/// `sharpness_growth` (the next stage of the continuation).
 fn repair(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,
@@ -628,6 +643,7 @@ fn repair(
     let (_, mut used) = run_stage(ctx, ws, x, weights, &mut lambda, budget, &mut accepts);
     if test.accepted.is_none() && test.pushed_off_contacts(ctx, scene, x) {
         weights.equality *= options.penalty_growth;
+        weights.sharpness *= options.sharpness_growth;
         ws.evaluator.evaluate(ctx, x, weights, &mut ws.current);
         let budget = Budget {
             iterations: options.stage_iterations.min(STIFF_REPAIR_ITERATIONS),
