@@ -124,13 +124,13 @@ const STALL_DECREASE: f64 = 0.01;
 /// See [`STALL_DECREASE`].
 const STALL_STEPS: usize = 2;
 /// LM iterations of a repair's second stage, with the contact weight raised by
-/// `penalty_growth` and the bound sharpness by `sharpness_growth`: it runs when the first ends collision-free but off its
-/// contacts (position errors of 1-4 mm, where the avoidance rows and the
-/// contacts balanced). On 32 thumb-index pinches per YCB object
-/// (`benchmarks/collisions.py`) collision-free answers (mug, sponge) went from
-/// 22, 28 to 23, 30, and on 64 other sets each from 33, 52 to 33, 59 (seed 7)
-/// and from 37, 58 to 39, 62 (seed 3); 5 or 20 here, or a growth of 3 or 100
-/// instead of 10, gave the same to within one answer a run.
+/// `penalty_growth` (and the bound sharpness, below): it runs when the first
+/// ends collision-free but off its contacts (position errors of 1-4 mm, where
+/// the avoidance rows and the contacts balanced). On 32 thumb-index pinches
+/// per YCB object (`benchmarks/collisions.py`) collision-free answers (mug,
+/// sponge) went from 22, 28 to 23, 30, and on 64 other sets each from 33, 52
+/// to 33, 59 (seed 7) and from 37, 58 to 39, 62 (seed 3); 5 or 20 here, or a
+/// growth of 3 or 100 instead of 10, gave the same to within one answer a run.
 ///
 /// The bound sharpness grows too (by `sharpness_growth`), as in every next
 /// stage of the continuation. With the contact weight alone, a short finger's
@@ -166,10 +166,9 @@ const REPAIR_PROBES: usize = 200;
 /// this bounds the cost of problems that have no collision-free answer).
 const MAX_REPAIRS: usize = 10;
 /// A colliding start deeper than this (m) is not repaired; one no deeper is
-/// repaired at once. On 32 thumb-index pinches
-/// of the YCB mug, 96 of 174 repairs started deeper than 12 mm and none of them
-/// succeeded, against 19 of the other 78; they took 62 % of the repairs'
-/// iterations. Skipped (with [`MAX_COLLIDING_STARTS`] at 32), the freed
+/// repaired at once. On 32 thumb-index pinches of the YCB mug, 96 of 174
+/// repairs started deeper than 12 mm and none of them succeeded, against 19
+/// of the other 78; they took 62 % of the repairs' iterations. Skipped (with [`MAX_COLLIDING_STARTS`] at 32), the freed
 /// repairs go to shallower later starts: collision-free answers (marker, mug,
 /// sponge) went from 31, 19, 27 to 31, 22, 28 on those sets and from 60, 32, 52
 /// to 60, 33, 52 and 61, 36, 57 to 61, 37, 58 on 64 other sets each (seeds 7
