@@ -15,7 +15,7 @@ import pytest
 import trimesh
 
 import pinchgrasp as pg
-from pinchgrasp.planning.contacts import candidate_contact_sets
+from pinchgrasp.planning.contacts import ContactSets, candidate_contact_sets
 
 from conftest import THIRD_PARTY_KEYS, check_solution, load_third_party, shared_dir
 
@@ -259,15 +259,13 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
             assert depth.max() < 1e-3 + 1e-6, (obj, i, link, depth.max())
 
 
-def test_allegro_fingertip_links_carry_the_intended_contact(shared_hands: Path, ycb: Path) -> None:
-    # The Allegro's fingertip meshes hang from fixed links (link_3.0_tip, link_15.0_tip) below
-    # the fingers' distal links: the contact region there is the intended contact, not a
-    # collision, and avoidance need not push the pad off the sponge.
-    allegro = load_third_party(shared_hands, "allegro")
-    mesh = pg.Mesh.load(ycb / "026_sponge" / "textured.obj")
-    sets = candidate_contact_sets(mesh, 2, 8, seed=1)
+def avoiding_thumb_index_pinches(
+    hand: pg.Hand, mesh: pg.Mesh, sets: ContactSets
+) -> tuple[pg.BatchResult, list[int]]:
+    """Thumb-index pinches of ``sets`` solved avoiding ``mesh`` (seed 1, two threads); the
+    answers and the indices of the verified collision-free ones."""
     avoid = pg.solve_batch(
-        allegro,
+        hand,
         sets.points,
         sets.normals,
         fingers=["thumb", "index"],
@@ -278,6 +276,17 @@ def test_allegro_fingertip_links_carry_the_intended_contact(shared_hands: Path, 
         avoid_collisions=True,
     )
     free = [i for i, s in enumerate(avoid) if s is not None and s.feasible and s.collision_free]
+    return avoid, free
+
+
+def test_allegro_fingertip_links_carry_the_intended_contact(shared_hands: Path, ycb: Path) -> None:
+    # The Allegro's fingertip meshes hang from fixed links (link_3.0_tip, link_15.0_tip) below
+    # the fingers' distal links: the contact region there is the intended contact, not a
+    # collision, and avoidance need not push the pad off the sponge.
+    allegro = load_third_party(shared_hands, "allegro")
+    mesh = pg.Mesh.load(ycb / "026_sponge" / "textured.obj")
+    sets = candidate_contact_sets(mesh, 2, 8, seed=1)
+    avoid, free = avoiding_thumb_index_pinches(allegro, mesh, sets)
     # Measured: 8 of 8 (5 of 8 when only the distal links' regions were excluded).
     assert len(free) >= 7, free
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
@@ -305,20 +314,10 @@ def test_shadow_mug_repairs_pushed_off_their_contacts_get_back_on(
     shadow = load_third_party(shared_hands, "shadow")
     mesh = pg.Mesh.load(ycb / "025_mug" / "textured.obj")
     sets = candidate_contact_sets(mesh, 2, 32, seed=1)
-    fingers, grasp = ["thumb", "index"], ["pinch", "pinch"]
-    avoid = pg.solve_batch(
-        shadow,
-        sets.points,
-        sets.normals,
-        fingers=fingers,
-        grasp="pinch",
-        seed=1,
-        threads=2,
-        obstacles=[mesh],
-        avoid_collisions=True,
-    )
-    free = [i for i, s in enumerate(avoid) if s is not None and s.feasible and s.collision_free]
+    avoid, free = avoiding_thumb_index_pinches(shadow, mesh, sets)
     # Measured: 26 of 32 (21 with the contact weight raised alone).
     assert len(free) >= 24, free
     for i in free:
-        check_solution(shadow, avoid[i], sets.points[i], sets.normals[i], fingers, grasp)
+        check_solution(
+            shadow, avoid[i], sets.points[i], sets.normals[i], ["thumb", "index"], ["pinch"] * 2
+        )
