@@ -428,17 +428,19 @@ pub fn solve(
                 Some(found)
             } else {
                 colliding_starts += 1;
-                if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
-                    colliding = Some((found.clone(), depth));
-                }
-                if depth > DEEPEST_REPAIR || repairs >= MAX_REPAIRS {
+                let repaired = if depth > DEEPEST_REPAIR || repairs >= MAX_REPAIRS {
                     None
                 } else {
                     repairs += 1;
                     let (repaired, used) = repair(&ctx, ws, &mut x, &found, scene);
                     iterations += used;
                     repaired
+                };
+                // The start's own answer is kept while it is the least colliding.
+                if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
+                    colliding = Some((found, depth));
                 }
+                repaired
             }
         } else {
             Some(found)
