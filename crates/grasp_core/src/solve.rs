@@ -28,7 +28,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::collision::{
-    check_collisions, check_until_first_hit, proven_object_depth, CollisionReport, CollisionScene,
+    check_collisions, check_until_first_hit, find_collisions, proven_object_depth, CollisionDepth,
+    CollisionReport, CollisionScene,
 };
 use crate::error::{Error, Result};
 use crate::hand::Hand;
@@ -552,9 +553,13 @@ fn finish(
         hand.movable_joints()
             .map(|j| hand.joint_value(j, &verification.dofs)),
     );
+    // A colliding answer's report from the solver's ranking (first evidence,
+    // `find_collisions`) is made anew when the scene asks for the deepest.
+    let scene = problem.collision.as_deref();
+    let deepest = scene.is_some_and(|s| s.settings().depth == CollisionDepth::Deepest);
     let collisions = match c.collisions {
-        Some(report) => Some(report),
-        None => problem.collision.as_deref().and_then(|scene| {
+        Some(report) if report.collision_free() || !deepest => Some(report),
+        _ => scene.and_then(|scene| {
             check_collisions(hand, scene, &c.wrist, &verification.dofs, &problem.contacts).ok()
         }),
     };
@@ -582,15 +587,16 @@ fn finish(
     }
 }
 
-/// The deepest collision (m) of a candidate, 0 when collision-free; the
-/// candidate keeps the report.
+/// The deepest collision (m) of a candidate by [`find_collisions`] (each
+/// shape's depth at its first evidence), 0 when collision-free; the candidate
+/// keeps the report.
 fn collision_depth(
     hand: &Hand,
     problem: &GraspProblem,
     scene: &CollisionScene,
     c: &mut Candidate,
 ) -> f64 {
-    let report = check_collisions(
+    let report = find_collisions(
         hand,
         scene,
         &c.wrist,

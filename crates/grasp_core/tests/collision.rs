@@ -6,8 +6,8 @@ mod common;
 use std::sync::{Arc, OnceLock};
 
 use grasp_core::collision::{
-    check_collisions, read_mesh_file, CollisionOther, CollisionScene, CollisionSettings,
-    HandCollision, ObjectMesh, Obstacle, ShapeKind,
+    check_collisions, read_mesh_file, CollisionDepth, CollisionOther, CollisionScene,
+    CollisionSettings, HandCollision, ObjectMesh, Obstacle, ShapeKind,
 };
 use grasp_core::{generate, solve, GraspProblem, GraspType, Hand, Initial, SolveOptions};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
@@ -177,10 +177,10 @@ fn a_touching_contact_is_not_a_collision() {
     assert!(sol.collisions.is_some());
 }
 
-/// A fingertip on a link of its own, fixed to the finger's distal link (as the
-/// Allegro's `link_*_tip`): its contact region is the intended contact too.
-#[test]
-fn a_contact_on_a_fixed_fingertip_link_is_not_a_collision() {
+/// A one-finger hand whose distal link carries a fixed fingertip link `tip`,
+/// a 1 cm sphere centred at (0.04, 0, 0) m at q = 0 (as the Allegro's
+/// `link_*_tip` links hang from its distal links).
+fn tipped_hand() -> Hand {
     let urdf = r#"<robot name="tipped">
       <link name="palm"><collision><geometry><box size="0.01 0.01 0.01"/></geometry></collision></link>
       <link name="distal"><collision><origin xyz="0.01 0 0"/>
@@ -200,7 +200,14 @@ fn a_contact_on_a_fixed_fingertip_link_is_not_a_collision() {
         Vector3::y(),
         0.01,
     );
-    let hand = Hand::from_urdf_str(urdf, vec![spec]).unwrap();
+    Hand::from_urdf_str(urdf, vec![spec]).unwrap()
+}
+
+/// A fingertip on a link of its own, fixed to the finger's distal link (as the
+/// Allegro's `link_*_tip`): its contact region is the intended contact too.
+#[test]
+fn a_contact_on_a_fixed_fingertip_link_is_not_a_collision() {
+    let hand = tipped_hand();
     let link = |name: &str| hand.links().iter().position(|l| l.name == name).unwrap();
     let (palm, distal, tip) = (link("palm"), link("distal"), link("tip"));
     let model = HandCollision::new(&hand).unwrap();
@@ -642,5 +649,110 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
     assert!(
         colliding > 10 && free > 10,
         "{colliding} colliding, {free} free"
+    );
+}
+
+/// The scene of `hand` against `obstacles` (no avoidance, no self-collision)
+/// reporting `depth`.
+fn depth_scene(hand: &Hand, obstacles: Vec<Obstacle>, depth: CollisionDepth) -> CollisionScene {
+    let model = Arc::new(HandCollision::new(hand).unwrap());
+    let settings = CollisionSettings {
+        self_collision: false,
+        depth,
+        ..CollisionSettings::default()
+    };
+    CollisionScene::new(hand, model, obstacles, settings).unwrap()
+}
+
+/// The tipped hand's palm (a 1 cm cube about the origin) with its corner
+/// (-5, -5, -5) mm dipping 3-6 mm into a large tilted face: the deepest depth
+/// is the dip (the box-triangle overlap along the face normal), while the
+/// first is that of the sample sphere inscribed at the corner, which the
+/// check finds before any triangle, well short of it; one hit either way.
+#[test]
+fn the_deepest_depth_of_a_corner_in_a_face_is_how_far_it_dips() {
+    let hand = tipped_hand();
+    let n = Vector3::new(1.0, 1.0, 1.0).normalize();
+    let corner = 0.005 * 3f64.sqrt();
+    for d in [0.003, 0.004, 0.005, 0.006] {
+        // The slab's local +x face has outward normal n and its centre at the
+        // foot of the plane n·x = −(corner − d); the rest of the hand lies at
+        // n·x > 0.
+        let rotation = UnitQuaternion::rotation_between(&Vector3::x(), &n).unwrap();
+        let face = -(corner - d) * n;
+        let slab = Obstacle {
+            mesh: Arc::new(box_mesh("slab", Vector3::new(0.01, 0.05, 0.05))),
+            pose: Isometry3::from_parts(Translation3::from(face - 0.01 * n), rotation),
+        };
+        let report = |depth| {
+            let sc = depth_scene(&hand, vec![slab.clone()], depth);
+            check_collisions(&hand, &sc, &Isometry3::identity(), &[0.0], &[]).unwrap()
+        };
+        let hit = |r: &grasp_core::collision::CollisionReport| {
+            assert_eq!(r.hits.len(), 1, "{:?}", r.hits);
+            assert_eq!(r.hits[0].link, 0, "the palm");
+            r.hits[0].depth
+        };
+        let first = hit(&report(CollisionDepth::First));
+        let deepest = hit(&report(CollisionDepth::Deepest));
+        assert!(
+            (deepest - d).abs() < 1e-9,
+            "deepest {deepest} for a {d} m dip"
+        );
+        // The corner's inscribed sample sphere dips about 1.4 mm less.
+        assert!(
+            first > 1e-3 && first < d - 1e-3,
+            "first {first} for a {d} m dip"
+        );
+    }
+}
+
+/// On the YCB scans, hands placed at random across each object: the deepest
+/// depths name the same colliding links as the first ones, each at least as
+/// deep, and some much deeper (why the option exists).
+#[test]
+fn deepest_depths_name_the_same_hits_and_are_no_shallower() {
+    let meshes = ycb_meshes();
+    if meshes.is_empty() {
+        eprintln!("skipped: no shared assets");
+        return;
+    }
+    let hand = Hand::dlr_hand2();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut hits, mut under_half) = (0, 0);
+    for mesh in meshes {
+        let obstacles = vec![Obstacle {
+            mesh: Arc::clone(mesh),
+            pose: Isometry3::identity(),
+        }];
+        let first = depth_scene(&hand, obstacles.clone(), CollisionDepth::First);
+        let deepest = depth_scene(&hand, obstacles, CollisionDepth::Deepest);
+        let bb = mesh.trimesh().local_aabb();
+        let centre = Vector3::new(bb.center().x, bb.center().y, bb.center().z);
+        for _ in 0..40 {
+            let (q, x_wh) = common::random_placement(&mut rng, &hand, &centre);
+            let a = check_collisions(&hand, &first, &x_wh, &q, &[]).unwrap();
+            let b = check_collisions(&hand, &deepest, &x_wh, &q, &[]).unwrap();
+            let names = |r: &grasp_core::collision::CollisionReport| {
+                r.hits.iter().map(|h| (h.link, h.other)).collect::<Vec<_>>()
+            };
+            assert_eq!(names(&a), names(&b), "{}", mesh.name());
+            for (x, y) in a.hits.iter().zip(&b.hits) {
+                assert!(
+                    y.depth >= x.depth,
+                    "{}: {} < {}",
+                    mesh.name(),
+                    y.depth,
+                    x.depth
+                );
+                hits += 1;
+                under_half += usize::from(x.depth < 0.5 * y.depth);
+            }
+        }
+    }
+    eprintln!("{hits} hits, {under_half} with the first depth under half the deepest");
+    assert!(
+        hits > 50 && under_half > 0,
+        "{hits} hits, {under_half} under half"
     );
 }

@@ -7,11 +7,15 @@
 //!
 //! Shape poses and boxes are computed once per check. The shortcuts only skip
 //! exact queries on pairs they prove no deeper than the tolerance, which could
-//! not be reported: the hits and their depths are those of the exact queries.
-//! A search that only asks whether a configuration is collision-free (a
-//! repair's acceptance test) stops at the first hit, testing first the link
-//! that collided last ([`check_until_first_hit`]): its answer to that question
-//! is the full check's.
+//! not be reported (or, for the deepest, no deeper than what was found): the
+//! hits and their depths are those of the exact queries. A search that only
+//! asks whether a configuration is collision-free (a repair's acceptance
+//! test) stops at the first hit, testing first the link that collided last
+//! ([`check_until_first_hit`]): its answer to that question is the full
+//! check's. A link's depth against an object is its shapes' first evidence
+//! beyond the tolerance, or their deepest penetration
+//! ([`CollisionDepth`](super::CollisionDepth)); the solver ranks its colliding
+//! answers by the first ([`find_collisions`]).
 
 use nalgebra::{Isometry3, Vector3};
 
@@ -20,7 +24,7 @@ use parry3d_f64::bounding_volume::BoundingVolume;
 use super::convert::to_pose;
 use super::hand_shapes::HandCollision;
 use super::query::{link_pair_depth, penetration_beyond, shape_frames, Exclusion};
-use super::scene::CollisionScene;
+use super::scene::{CollisionDepth, CollisionScene};
 use crate::error::Result;
 use crate::hand::Hand;
 use crate::problem::Contact;
@@ -86,6 +90,9 @@ pub(crate) fn contact_exclusion(
 
 /// Checks the hand at wrist `X_WH` and DOF values `q` against the scene.
 /// `contacts` are the intended contacts (their regions are not collisions).
+/// A hit against a link has parry's contact depth of the two links' deepest
+/// pair of shapes; against an object, the depth the scene's
+/// [`CollisionSettings::depth`](super::CollisionSettings::depth) asks for.
 ///
 /// # Errors
 /// [`crate::Error::ShapeMismatch`] or [`crate::Error::NonFinite`] for a bad `q`.
@@ -96,7 +103,24 @@ pub fn check_collisions(
     q: &[f64],
     contacts: &[Contact],
 ) -> Result<CollisionReport> {
-    scan(hand, scene, x_wh, q, contacts, None)
+    scan(hand, scene, x_wh, q, contacts, None, scene.settings.depth)
+}
+
+/// [`check_collisions`] with each link shape's depth against an object taken
+/// at its first evidence beyond the tolerance ([`CollisionDepth::First`],
+/// whatever the scene's setting): the same hits, each no deeper than with
+/// [`CollisionDepth::Deepest`]. What the solver ranks its colliding starts by.
+///
+/// # Errors
+/// As [`check_collisions`].
+pub(crate) fn find_collisions(
+    hand: &Hand,
+    scene: &CollisionScene,
+    x_wh: &Isometry3<f64>,
+    q: &[f64],
+    contacts: &[Contact],
+) -> Result<CollisionReport> {
+    scan(hand, scene, x_wh, q, contacts, None, CollisionDepth::First)
 }
 
 /// The deepest penetration (m) into an obstacle that the distance grid alone
@@ -151,11 +175,20 @@ pub(crate) fn check_until_first_hit(
     contacts: &[Contact],
     first: usize,
 ) -> Result<CollisionReport> {
-    scan(hand, scene, x_wh, q, contacts, Some(first))
+    scan(
+        hand,
+        scene,
+        x_wh,
+        q,
+        contacts,
+        Some(first),
+        CollisionDepth::First,
+    )
 }
 
 /// Every link against the obstacles and its later pair partners, in link
 /// order; with `first_hit`, that link first and only up to the first hit.
+/// `reported`: how far each shape's query into an object goes.
 fn scan(
     hand: &Hand,
     scene: &CollisionScene,
@@ -163,6 +196,7 @@ fn scan(
     q: &[f64],
     contacts: &[Contact],
     first_hit: Option<usize>,
+    reported: CollisionDepth,
 ) -> Result<CollisionReport> {
     let x_wl: Vec<Isometry3<f64>> = hand.link_poses(q)?.iter().map(|x| x_wh * x).collect();
     let model = &scene.model;
@@ -205,6 +239,7 @@ fn scan(
                     &obstacle.pose,
                     settings.tolerance,
                     exclude,
+                    reported,
                 );
                 if let Some((depth, point)) = found {
                     if deepest.is_none_or(|(d, _)| depth > d) {

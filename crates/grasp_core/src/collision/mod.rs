@@ -41,12 +41,12 @@ mod query;
 mod scene;
 
 pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
-pub(crate) use check::{check_until_first_hit, proven_object_depth};
+pub(crate) use check::{check_until_first_hit, find_collisions, proven_object_depth};
 pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
 pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
 pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
 pub use object::{ObjectMesh, MAX_TRIANGLES};
-pub use scene::{CollisionScene, CollisionSettings, Obstacle};
+pub use scene::{CollisionDepth, CollisionScene, CollisionSettings, Obstacle};
 
 #[cfg(test)]
 pub(crate) mod test_shapes {

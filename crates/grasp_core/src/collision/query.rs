@@ -23,6 +23,7 @@ use super::convert::{from_vector, to_pose, to_vector};
 use super::hand_shapes::{support_of, HandCollision, LinkShape};
 use super::hull_support::HullSupport;
 use super::object::ObjectMesh;
+use super::scene::CollisionDepth;
 
 /// A ball of the world (centre in m, radius in m) whose triangles are left out.
 pub(crate) type Exclusion = Option<(Vector3<f64>, f64)>;
@@ -157,18 +158,20 @@ fn exact_sample(object: &ObjectMesh, local: Vector, reach: f64) -> Option<(f64, 
 }
 
 /// How deep (m) a hand shape penetrates an object beyond `tolerance`, outside
-/// `exclude`, with a world witness point; `None` when it does not.
+/// `exclude`, with a world witness point; `None` when it does not. With
+/// [`CollisionDepth::First`] the depth is that of the first evidence, with
+/// [`CollisionDepth::Deepest`] the deepest; whether there is one is the same.
 ///
 /// Decided in steps, cheapest first, by the distance grid: the bounding
 /// sphere (clear: no penetration); the sample spheres the grid proves deeper
-/// (`ρ − sd` above `tolerance`: the depth reported is the grid's lower bound
-/// of it). Then exactly: the samples the grid left open, by parry's signed
-/// distance. When no sample is deeper than the tolerance, only triangles can
-/// be: none when the BVH has no triangle box meeting the shape's box, none
-/// outside the [`near_surface_box`] (empty: no penetration), and of those in
-/// it, contact queries on the triangles that a separating-direction bound
-/// leaves open ([`exact_depth_beyond`]), which also find object vertices
-/// inside the shape.
+/// (`ρ − sd` above `tolerance`: with [`CollisionDepth::First`] the depth returned is
+/// the grid's lower bound of it). Then exactly: the samples the grid left
+/// open, by parry's signed distance. When no sample is deeper than the
+/// tolerance (with [`CollisionDepth::Deepest`], always), triangles: none when the BVH
+/// has no triangle box meeting the shape's box, none outside the
+/// [`near_surface_box`] (empty: no penetration), and of those in it, contact
+/// queries on the triangles that a separating-direction bound leaves open
+/// ([`exact_depth_beyond`]), which also find object vertices inside the shape.
 pub(crate) fn penetration_beyond(
     shape: &LinkShape,
     x_wl: &[Isometry3<f64>],
@@ -176,29 +179,39 @@ pub(crate) fn penetration_beyond(
     x_wo: &Isometry3<f64>,
     tolerance: f64,
     exclude: Exclusion,
+    reported: CollisionDepth,
 ) -> Option<(f64, Vector3<f64>)> {
     let grid = object.grid();
     let at = Placed::new(shape, x_wl, x_wo, exclude);
     if bounding_sphere_clear(shape, &at.x_os, object, 0.0) {
         return None;
     }
+    let first = reported == CollisionDepth::First;
     // Samples the grid alone proves deeper than the tolerance: decided.
     let GridSamples {
         mut deepest,
         undecided,
         open,
     } = at.grid_samples(shape, object, tolerance);
-    if deepest.is_some() {
+    if first && deepest.is_some() {
         return deepest;
     }
     // Samples the grid leaves open: exact signed distances (before the cell
-    // search, which a penetrating sample makes unnecessary).
+    // search, which a penetrating sample makes unnecessary for the first
+    // evidence). The grid's lower bound of the signed distance bounds a
+    // sample's depth: one that cannot pass the deepest so far is skipped.
     for (i, &(c_l, rho)) in shape.samples.iter().enumerate().filter(|_| undecided) {
         if i < 64 && open & (1 << i) == 0 {
             continue;
         }
         let local = at.r_ol * c_l + at.t_ol;
-        if i >= 64 && (at.excluded(&local) || rho - grid.bounds(&local).0 <= tolerance) {
+        // The first 64 have passed these tests against the tolerance (`open`).
+        if i >= 64 && at.excluded(&local) {
+            continue;
+        }
+        if (i >= 64 || deepest.is_some())
+            && rho - grid.bounds(&local).0 <= deepest.map_or(tolerance, |(d, _)| d)
+        {
             continue;
         }
         if let Some((sd, _)) = exact_sample(object, to_vector(&local), rho) {
@@ -208,18 +221,27 @@ pub(crate) fn penetration_beyond(
             }
         }
     }
-    if deepest.is_some() {
+    if first && deepest.is_some() {
         return deepest;
     }
     // No triangle in the shape's box (the shape is in a hole of the object's
     // box, or in the object without crossing its surface, which the samples
     // decide): no triangle is penetrated, without the cell search.
     if mesh_box_is_empty(object, &link_shape_aabb(shape, &to_pose(&at.x_os))) {
-        return None;
+        return deepest;
     }
-    let search = near_surface_box(&shape.local_box, &at.x_os, object, 0.0, at.exclude_o)?;
-    exact_depth_beyond(shape, &at.x_ws, object, x_wo, tolerance, exclude, &search)
-        .map(|d| (d, (at.x_ws * Point3::origin()).coords))
+    let Some(search) = near_surface_box(&shape.local_box, &at.x_os, object, 0.0, at.exclude_o)
+    else {
+        return deepest;
+    };
+    // Only a triangle deeper than the samples can raise the depth.
+    let floor = deepest.map_or(tolerance, |(d, _)| d);
+    match exact_depth_beyond(
+        shape, &at.x_ws, object, x_wo, floor, exclude, &search, reported,
+    ) {
+        Some(d) => Some((d, (at.x_ws * Point3::origin()).coords)),
+        None => deepest,
+    }
 }
 
 /// A hand shape placed against an object: its link's and its own world
@@ -327,14 +349,17 @@ fn mesh_box_is_empty(object: &ObjectMesh, aabb: &Aabb) -> bool {
     object.trimesh().bvh().intersect_aabb(aabb).next().is_none()
 }
 
-/// The first triangle (outside `exclude`) in the object-frame box `search`
-/// that the link shape at `X_WS` penetrates deeper than `tolerance` (m). A
-/// triangle whose bounding ball lies in the exclusion ball, or misses the
-/// shape's box or (for a primitive) the shape, is skipped before it is read;
-/// the others get exact contact queries when the overlap bound
-/// ([`overlap_at_most`]: the shape's box shrunk by the tolerance, the
+/// How deep (m) the link shape at `X_WS` penetrates the triangles (outside
+/// `exclude`) in the object-frame box `search` beyond `tolerance`: the first
+/// such triangle's depth with [`CollisionDepth::First`], the deepest with
+/// [`CollisionDepth::Deepest`]. A triangle whose bounding ball lies in the exclusion
+/// ball, or misses the shape's box or (for a primitive) the shape, is skipped
+/// before it is read; the others get exact contact queries when the overlap
+/// bound ([`overlap_at_most`]: the shape's box shrunk by the threshold, the
 /// triangle's normal and the cross products of its edges with the shape's
-/// axes) does not prove at most `tolerance` deep; its depth.
+/// axes) does not prove them at most as deep as the threshold: `tolerance`,
+/// and for the deepest, the deepest triangle so far.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn exact_depth_beyond(
     link_shape: &LinkShape,
     x_ws: &Isometry3<f64>,
@@ -343,6 +368,7 @@ pub(crate) fn exact_depth_beyond(
     tolerance: f64,
     exclude: Exclusion,
     search: &Aabb,
+    reported: CollisionDepth,
 ) -> Option<f64> {
     let shape = &*link_shape.shape;
     let support = link_shape.support_map();
@@ -360,6 +386,9 @@ pub(crate) fn exact_depth_beyond(
     let t_os = pose_os.translation;
     let primitive = is_primitive(shape);
     let cylinder = shape.as_shape::<Cylinder>().is_some();
+    // Depths up to this one cannot be reported (or raise the deepest).
+    let mut threshold = tolerance;
+    let mut deepest = None;
     for tri_id in mesh.bvh().intersect_aabb(search) {
         // A triangle whose ball lies in the exclusion ball is left out, and
         // one whose ball misses the shape cannot penetrate it.
@@ -375,7 +404,7 @@ pub(crate) fn exact_depth_beyond(
         }
         let tri = mesh.triangle(tri_id);
         let corners = [tri.a, tri.b, tri.c].map(|p| r_so * (p - t_os));
-        if overlap_at_most(&local_box, support, cylinder, &corners, tolerance) {
+        if overlap_at_most(&local_box, support, cylinder, &corners, threshold) {
             continue;
         }
         if let Some((c, r)) = excluded_centre {
@@ -383,22 +412,25 @@ pub(crate) fn exact_depth_beyond(
                 continue;
             }
         }
-        if let Some(cuboid) = shape.as_shape::<Cuboid>() {
+        let depth = if let Some(cuboid) = shape.as_shape::<Cuboid>() {
             // Exact for a box (parry's EPA can fall short of the depth).
-            let depth = box_triangle_depth(cuboid.half_extents, &corners);
-            if depth > tolerance {
+            box_triangle_depth(cuboid.half_extents, &corners)
+        } else {
+            let hull = link_shape.hull_support.as_ref();
+            match shape_contact(&pose_os, shape, hull, &identity, &tri, None) {
+                Some(hit) => -hit.dist,
+                None => continue,
+            }
+        };
+        if depth > threshold {
+            if reported == CollisionDepth::First {
                 return Some(depth);
             }
-            continue;
-        }
-        let hull = link_shape.hull_support.as_ref();
-        if let Some(hit) = shape_contact(&pose_os, shape, hull, &identity, &tri, None) {
-            if -hit.dist > tolerance {
-                return Some(-hit.dist);
-            }
+            threshold = depth;
+            deepest = Some(depth);
         }
     }
-    None
+    deepest
 }
 
 /// Parry's contact query (no prediction) of shape `a` at `pose_a` and `b` at

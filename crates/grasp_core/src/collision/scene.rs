@@ -19,6 +19,32 @@ pub struct Obstacle {
     pub pose: Isometry3<f64>,
 }
 
+/// What depth a collision report gives each colliding link against an object.
+///
+/// Which links collide is the same either way; only the depths differ.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum CollisionDepth {
+    /// The depth of the first penetration beyond the tolerance that the check
+    /// finds for each of the link's shapes (the distance grid's bound of a
+    /// sample sphere's depth, a sample sphere's exact depth, or one
+    /// triangle's): at most the deepest, often well below it when a link is
+    /// deep in the object, at the cost of the verdict alone. On check-only
+    /// thumb-index pinches of the YCB marker, mug and sponge (32 each), the
+    /// first depths of the links hitting the object were a median 0.6-0.8 of
+    /// the deepest (DLR Hand II 0.79, Allegro 0.59, Shadow 0.72), a tenth of
+    /// them under 0.23-0.25 of it, and 27-37 % under half. The default.
+    #[default]
+    First,
+    /// The deepest penetration of each of the link's shapes: the exact depth
+    /// of every sample sphere and every triangle (parry's contact depth of the
+    /// shape and the triangle: the translation that separates them) that the
+    /// bounds leave open, each bound tested against the deepest so far. On
+    /// the same pinches the check-only solves took 4.0-6.6 times as long on
+    /// the DLR Hand II (median 0.18-0.24 ms to 0.97-1.18 ms), 1.0-3.3 times on
+    /// the Allegro and Shadow hands.
+    Deepest,
+}
+
 /// How collisions are judged and avoided (metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CollisionSettings {
@@ -38,6 +64,10 @@ pub struct CollisionSettings {
     /// During avoidance, clearance the penalty aims for (m): it acts on shapes
     /// closer than this to the object.
     pub margin: f64,
+    /// The depth a report gives each link colliding with an object. Default
+    /// [`CollisionDepth::First`]. The solver ranks colliding starts by the
+    /// first depths either way: this changes the reports, never the answers.
+    pub depth: CollisionDepth,
 }
 
 impl Default for CollisionSettings {
@@ -48,6 +78,7 @@ impl Default for CollisionSettings {
             tolerance: 1e-3,
             contact_region: 0.015,
             margin: 1e-3,
+            depth: CollisionDepth::First,
         }
     }
 }
