@@ -321,3 +321,33 @@ def test_shadow_mug_repairs_pushed_off_their_contacts_get_back_on(
         check_solution(
             shadow, avoid[i], sets.points[i], sets.normals[i], ["thumb", "index"], ["pinch"] * 2
         )
+
+
+def test_deepest_collision_depths_change_the_reports_and_nothing_else(
+    dlr: pg.Hand, ycb: Path
+) -> None:
+    """``collision_depth="deepest"`` on check-only YCB mug pinches: the same answers and
+    colliding links as the default, each depth at least the default's and some far deeper;
+    the batch gives the same reports; an unknown mode is an OptionError."""
+    mesh = pg.Mesh.load(ycb / "025_mug" / "textured.obj")
+    sets = candidate_contact_sets(mesh, 2, 8, seed=1)
+    kwargs = {"fingers": ["thumb", "index"], "grasp": "pinch", "seed": 1, "obstacles": [mesh]}
+    first = pg.solve_batch(dlr, sets.points, sets.normals, **kwargs)
+    deepest = pg.solve_batch(dlr, sets.points, sets.normals, collision_depth="deepest", **kwargs)
+    ratios = []
+    for i, (a, b) in enumerate(zip(first, deepest, strict=True)):
+        assert np.array_equal(a.wrist, b.wrist) and np.array_equal(a.dofs, b.dofs)
+        assert a.collision_free == b.collision_free
+        hits = [(c.link, c.other) for c in a.collisions]
+        assert hits == [(c.link, c.other) for c in b.collisions]
+        ratios += [c.depth / d.depth for c, d in zip(a.collisions, b.collisions)]
+        p, n = sets.points[i], sets.normals[i]
+        one = pg.solve(dlr, p, n, collision_depth="deepest", **{**kwargs, "seed": 1 + i})
+        assert [c.depth for c in one.collisions] == [c.depth for c in b.collisions]
+    # Measured: 109 hits (self-collisions included, where both are equal), 18 with the
+    # first depth under half the deepest.
+    assert len(ratios) > 10 and max(ratios) <= 1.0 and min(ratios) < 0.5, ratios
+    with pytest.raises(pg.OptionError, match="collision_depth"):
+        pg.solve(dlr, sets.points[0], sets.normals[0], collision_depth="max", **kwargs)
+    with pytest.raises(pg.OptionError, match="collision_depth"):
+        pg.solve_batch(dlr, sets.points, sets.normals, collision_depth="Deepest")

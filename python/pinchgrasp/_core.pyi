@@ -7,7 +7,7 @@ homogeneous ``float64`` matrix.
 
 import os
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, Final, Protocol, final
+from typing import Any, Final, Literal, Protocol, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -564,6 +564,7 @@ def solve(
     self_collision: bool = True,
     collision_tolerance: float = 0.001,
     contact_region: float = 0.015,
+    collision_depth: Literal["first", "deepest"] = "first",
 ) -> Solution:
     """Find a wrist pose and joint values realising a grasp.
 
@@ -636,6 +637,17 @@ def solve(
         On a finger's distal link and the links fixed to it (a fingertip link),
         penetration within this distance (m) of its contact point is the
         intended contact, never a collision.
+    collision_depth : {"first", "deepest"}
+        The depth (m) ``Solution.collisions`` gives a link colliding with an
+        obstacle. ``"first"``: that of the first penetration beyond the
+        tolerance the check finds in each of the link's shapes, a lower bound
+        of the deepest, at the cost of the verdict alone (on check-only YCB
+        pinches, a median 0.6-0.8 of the deepest and a quarter to a third of
+        them under half). ``"deepest"``: the deepest penetration (of the
+        shapes' inner sample spheres, and parry's contact depth against each
+        triangle); those check-only solves then took up to 6.6 times as long
+        (DLR Hand II 4.0-6.6x). Which links collide, and the answer, are the
+        same either way.
 
     Returns
     -------
@@ -718,7 +730,13 @@ class Collision:
         """``"object"`` or ``"link"``."""
     @property
     def depth(self) -> float:
-        """Penetration depth (m), above the collision tolerance."""
+        """Penetration depth (m), above the collision tolerance.
+
+        Against a link, the deepest contact of the two links' shapes; against an
+        obstacle, as ``solve(collision_depth=...)`` asked: the first penetration
+        the check found in each of the link's shapes (a lower bound of the
+        deepest, the default) or the deepest.
+        """
     @property
     def point(self) -> tuple[float, float, float]:
         """A witness point on the link, world frame (m)."""
@@ -744,6 +762,7 @@ def solve_batch(
     self_collision: bool = True,
     collision_tolerance: float = 0.001,
     contact_region: float = 0.015,
+    collision_depth: Literal["first", "deepest"] = "first",
 ) -> BatchResult:
     """Solve many grasp problems on all cores, with the GIL released.
 
@@ -802,6 +821,17 @@ def solve_batch(
         On a finger's distal link and the links fixed to it (a fingertip link),
         penetration within this distance (m) of its contact point is the
         intended contact, never a collision.
+    collision_depth : {"first", "deepest"}
+        The depth (m) ``Solution.collisions`` gives a link colliding with an
+        obstacle. ``"first"``: that of the first penetration beyond the
+        tolerance the check finds in each of the link's shapes, a lower bound
+        of the deepest, at the cost of the verdict alone (on check-only YCB
+        pinches, a median 0.6-0.8 of the deepest and a quarter to a third of
+        them under half). ``"deepest"``: the deepest penetration (of the
+        shapes' inner sample spheres, and parry's contact depth against each
+        triangle); those check-only solves then took up to 6.6 times as long
+        (DLR Hand II 4.0-6.6x). Which links collide, and the answer, are the
+        same either way.
 
     Returns
     -------

@@ -252,13 +252,15 @@ fn per_problem<T: Clone>(
         hand, points, normals, *, fingers=None, grasp=BatchGraspArg::Same(GraspArg::default()),
         seed=0, threads=None, options=None, fixed_wrist=None, wrist_box=None, approach=None,
         hold=None, rest=None, progress=None, obstacles=None, avoid_collisions=false,
-        self_collision=true, collision_tolerance=1e-3, contact_region=0.015
+        self_collision=true, collision_tolerance=1e-3, contact_region=0.015,
+        collision_depth="first"
     ),
     text_signature = "(hand, points, normals, *, fingers=None, grasp='pinch', seed=0, \
                       threads=None, options=None, fixed_wrist=None, wrist_box=None, \
                       approach=None, hold=None, rest=None, progress=None, obstacles=None, \
                       avoid_collisions=False, self_collision=True, \
-                      collision_tolerance=0.001, contact_region=0.015)"
+                      collision_tolerance=0.001, contact_region=0.015, \
+                      collision_depth='first')"
 )]
 #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
 pub(crate) fn solve_batch(
@@ -282,6 +284,7 @@ pub(crate) fn solve_batch(
     self_collision: bool,
     collision_tolerance: f64,
     contact_region: f64,
+    collision_depth: &str,
 ) -> PyResult<PyBatchResult> {
     let (scene, obstacle_names) = scene_from_args(
         py,
@@ -292,6 +295,7 @@ pub(crate) fn solve_batch(
             self_collision,
             tolerance: collision_tolerance,
             contact_region,
+            depth: collision_depth,
         },
     )?;
     let fixed_wrist = fixed_wrist

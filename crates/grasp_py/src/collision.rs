@@ -3,8 +3,8 @@
 use std::sync::Arc;
 
 use grasp_core::collision::{
-    CollisionOther, CollisionReport, CollisionScene, CollisionSettings, HandCollision, ObjectMesh,
-    Obstacle, ShapeKind,
+    CollisionDepth, CollisionOther, CollisionReport, CollisionScene, CollisionSettings,
+    HandCollision, ObjectMesh, Obstacle, ShapeKind,
 };
 use grasp_core::Hand;
 use nalgebra::{Isometry3, Vector3};
@@ -226,6 +226,21 @@ pub(crate) struct CollisionArgs<'a, 'py> {
     pub(crate) self_collision: bool,
     pub(crate) tolerance: f64,
     pub(crate) contact_region: f64,
+    /// `collision_depth`: `"first"` or `"deepest"`.
+    pub(crate) depth: &'a str,
+}
+
+/// The `collision_depth` argument (checked with or without obstacles).
+fn collision_depth(name: &str) -> PyResult<CollisionDepth> {
+    match name {
+        "first" => Ok(CollisionDepth::First),
+        "deepest" => Ok(CollisionDepth::Deepest),
+        other => Err(crate::errors::option_error(
+            "collision_depth",
+            format!("must be 'first' or 'deepest', not {other:?}"),
+        )
+        .into()),
+    }
 }
 
 /// The scene of `args` (`None` without obstacles) and the obstacle names.
@@ -237,6 +252,7 @@ pub(crate) fn scene_from_args(
     hand: &PyHand,
     args: &CollisionArgs<'_, '_>,
 ) -> PyResult<(Option<Arc<CollisionScene>>, Vec<String>)> {
+    let depth = collision_depth(args.depth)?;
     let Some(list) = args.obstacles else {
         if args.avoid {
             return Err(crate::errors::option_error(
@@ -292,6 +308,7 @@ pub(crate) fn scene_from_args(
         self_collision: args.self_collision,
         tolerance: args.tolerance,
         contact_region: args.contact_region,
+        depth,
         ..CollisionSettings::default()
     };
     let model = hand_model(py, hand)?;

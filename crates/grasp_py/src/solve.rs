@@ -136,13 +136,14 @@ fn initial_start(hand: &grasp_core::Hand, obj: Option<&Bound<'_, PyAny>>) -> PyR
         hand, points, normals, *, fingers=None, grasp=GraspArg::default(), seed=0, initial=None,
         fixed_wrist=None, options=None, wrist_box=None, approach=None, hold=None, rest=None,
         obstacles=None, avoid_collisions=false, self_collision=true, collision_tolerance=1e-3,
-        contact_region=0.015
+        contact_region=0.015, collision_depth="first"
     ),
     text_signature = "(hand, points, normals, *, fingers=None, grasp='pinch', seed=0, \
                       initial=None, fixed_wrist=None, options=None, wrist_box=None, \
                       approach=None, hold=None, rest=None, obstacles=None, \
                       avoid_collisions=False, self_collision=True, \
-                      collision_tolerance=0.001, contact_region=0.015)"
+                      collision_tolerance=0.001, contact_region=0.015, \
+                      collision_depth='first')"
 )]
 #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
 pub(crate) fn solve(
@@ -165,6 +166,7 @@ pub(crate) fn solve(
     self_collision: bool,
     collision_tolerance: f64,
     contact_region: f64,
+    collision_depth: &str,
 ) -> PyResult<PySolution> {
     let (scene, obstacle_names) = scene_from_args(
         py,
@@ -175,6 +177,7 @@ pub(crate) fn solve(
             self_collision,
             tolerance: collision_tolerance,
             contact_region,
+            depth: collision_depth,
         },
     )?;
     let wrist_box = wrist_box.map(one_wrist_box).transpose()?;
