@@ -1,14 +1,15 @@
 //! Arbitrary bytes as an STL or OBJ file (the first byte picks the format):
 //! `parse_mesh` returns `Ok` or an `Error`, never panics. Meshes that parse are
 //! built into a collision mesh (which may refuse them cleanly) and queried:
-//! a signed distance and a full-hand collision check of the DLR Hand II.
+//! a signed distance and a full-hand collision check of the DLR Hand II, with
+//! the first and with the deepest depths (the same hits, none shallower).
 #![no_main]
 
 use std::sync::Arc;
 
 use grasp_core::collision::{
-    check_collisions, parse_mesh, CollisionScene, CollisionSettings, HandCollision, MeshFormat,
-    ObjectMesh, Obstacle,
+    check_collisions, parse_mesh, CollisionDepth, CollisionScene, CollisionSettings, HandCollision,
+    MeshFormat, ObjectMesh, Obstacle,
 };
 use grasp_core::Hand;
 use libfuzzer_sys::fuzz_target;
@@ -38,18 +39,31 @@ fuzz_target!(|data: &[u8]| {
         mesh: Arc::new(mesh),
         pose: Isometry3::identity(),
     };
-    let scene = CollisionScene::new(&hand, model, vec![obstacle], CollisionSettings::default())
-        .expect("valid scene");
-    let report = check_collisions(
-        &hand,
-        &scene,
-        &Isometry3::identity(),
-        &hand.mid_configuration(),
-        &[],
-    )
-    .expect("valid configuration");
-    assert!(report
+    let check = |depth| {
+        let settings = CollisionSettings {
+            depth,
+            ..CollisionSettings::default()
+        };
+        let scene =
+            CollisionScene::new(&hand, Arc::clone(&model), vec![obstacle.clone()], settings)
+                .expect("valid scene");
+        check_collisions(
+            &hand,
+            &scene,
+            &Isometry3::identity(),
+            &hand.mid_configuration(),
+            &[],
+        )
+        .expect("valid configuration")
+    };
+    let (first, deepest) = (check(CollisionDepth::First), check(CollisionDepth::Deepest));
+    assert!(first
         .hits
         .iter()
         .all(|h| h.depth.is_finite() && h.depth > 0.0));
+    assert_eq!(first.hits.len(), deepest.hits.len());
+    for (a, b) in first.hits.iter().zip(&deepest.hits) {
+        assert_eq!((a.link, a.other), (b.link, b.other));
+        assert!(b.depth.is_finite() && b.depth >= a.depth);
+    }
 });
