@@ -822,16 +822,9 @@ def solve_batch(
         penetration within this distance (m) of its contact point is the
         intended contact, never a collision.
     collision_depth : {"first", "deepest"}
-        The depth (m) ``Solution.collisions`` gives a link colliding with an
-        obstacle. ``"first"``: that of the first penetration beyond the
-        tolerance the check finds in each of the link's shapes, a lower bound
-        of the deepest, at the cost of the verdict alone (on check-only YCB
-        pinches, a median 0.6-0.8 of the deepest and a quarter to a third of
-        them under half). ``"deepest"``: the deepest penetration (of the
-        shapes' inner sample spheres, and parry's contact depth against each
-        triangle); those check-only solves then took up to 6.6 times as long
-        (DLR Hand II 4.0-6.6x). Which links collide, and the answer, are the
-        same either way.
+        As in ``solve``: the depth (m) of a link colliding with an obstacle,
+        the first penetration found in each of its shapes (a lower bound) or
+        the deepest (dearer); the answers are the same either way.
 
     Returns
     -------
