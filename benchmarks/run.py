@@ -65,7 +65,7 @@ QUICK = Config(
 # (Ability four-finger precision: 86 ms over 60 problems, 70-78 ms over their first 10).
 FULL = Config(
     n_pg=1000, n_scipy=30, n_drake=50, scipy_restarts=2, drake_restarts=20,
-    mem_total=200_000, mem_batch=10_000,
+    mem_total=1_000_000, mem_batch=10_000,
 )  # fmt: skip
 
 
