@@ -123,6 +123,23 @@ def test_plan_on_an_example_by_name(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert json.loads(out.read_text())["metadata"]["object"]["name"] == "pen"
 
 
+def test_plan_reports_the_deepest_depths_when_asked(tmp_path: Path) -> None:
+    """``--collision-depth deepest``: the same grasps, no collision depth shallower."""
+    runs = {}
+    for mode in ("first", "deepest"):
+        out = tmp_path / f"{mode}.json"
+        argv = ["plan", "phone", "--candidates", "8", "--top", "8", "--seed", "3"]
+        assert main([*argv, "--collision-depth", mode, "--no-progress", "--out", str(out)]) == 0
+        runs[mode] = json.loads(out.read_text())["grasps"]
+    depths = {
+        m: [[c["depth"] for c in g["collision"]["collisions"]] for g in r] for m, r in runs.items()
+    }
+    assert len(depths["first"]) == len(depths["deepest"]) > 0
+    assert sum(map(len, depths["first"])) > 0, "no grasp collides: nothing was compared"
+    for a, b in zip(depths["first"], depths["deepest"]):
+        assert len(a) == len(b) and all(y >= x for x, y in zip(a, b))
+
+
 @pytest.mark.parametrize(
     ("args", "needle"),
     [

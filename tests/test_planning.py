@@ -221,6 +221,28 @@ def test_plan_places_contacts_with_the_object_pose_and_is_deterministic() -> Non
     assert keys == sorted(keys)
 
 
+def test_plan_reports_the_deepest_collision_depths_when_asked() -> None:
+    """``collision_depth="deepest"``: the same grasps in the same order, each collision no
+    shallower than the default's; an unknown mode is an OptionError."""
+    from pinchgrasp.examples import example_mesh
+    from pinchgrasp.planning import plan
+
+    hand, mesh = pg.Hand.dlr_hand2(), example_mesh("phone")
+    a = plan(mesh, hand, ["thumb", "index"], candidates=8, seed=3, top=8)
+    b = plan(mesh, hand, ["thumb", "index"], candidates=8, seed=3, top=8, collision_depth="deepest")
+    assert len(a.grasps) == len(b.grasps) > 0
+    hits = 0
+    for g, h in zip(a.grasps, b.grasps):
+        np.testing.assert_array_equal(g.solution.wrist, h.solution.wrist)
+        names = [(c.link, c.other) for c in g.collisions]
+        assert names == [(c.link, c.other) for c in h.collisions]
+        assert all(d.depth >= c.depth for c, d in zip(g.collisions, h.collisions))
+        hits += len(g.collisions)
+    assert hits > 0, "no grasp collides: nothing was compared"
+    with pytest.raises(pg.OptionError, match="collision_depth"):
+        plan(mesh, hand, ["thumb", "index"], candidates=2, collision_depth="max")
+
+
 def test_plan_rejects_bad_input() -> None:
     from pinchgrasp.examples import example_mesh
     from pinchgrasp.planning import plan

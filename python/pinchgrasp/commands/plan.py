@@ -42,7 +42,14 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--avoid-collisions",
         action="store_true",
-        help="push the hand out of the object while solving (slow; default: check only)",
+        help="push the hand out of the object while solving (slower; default: check only)",
+    )
+    p.add_argument(
+        "--collision-depth",
+        choices=("first", "deepest"),
+        default="first",
+        help="depth reported per colliding link: the first penetration found (a lower bound, "
+        "default) or the deepest (dearer)",
     )
     p.add_argument("--out", default=None, help="write the JSON result here")
     p.add_argument("--render", default=None, help="write a PNG of the best grasp here")
@@ -71,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
             friction=args.friction,
             threads=args.threads,
             avoid_collisions=args.avoid_collisions,
+            collision_depth=args.collision_depth,
             progress=bar,
         )
     finally:

@@ -239,6 +239,7 @@ def plan(
     samples: int = 2000,
     options: SolveOptions | None = None,
     avoid_collisions: bool = False,
+    collision_depth: str = "first",
     threads: int | None = None,
     progress: Progress | None = None,
 ) -> PlanResult:
@@ -272,9 +273,16 @@ def plan(
     options : SolveOptions, optional
         Solver settings.
     avoid_collisions : bool
-        Ask the solver to push the hand out of the object (when the build checks
-        collisions; much slower: seconds per problem on a 16k-triangle scan).
-        Without it collisions are only checked, and the verdict ranks the grasps.
+        Ask the solver to push the hand out of the object (slower: on the YCB
+        scans, a median 1-6 times the check-only solve for the DLR Hand II's
+        thumb-index pinches, up to 18 times for the URDF hands' meshes; see
+        README). Without it collisions are only checked, and the verdict ranks
+        the grasps; either way a collision-free grasp ranks first.
+    collision_depth : str
+        ``"first"`` or ``"deepest"``: the depth (m) each grasp's collisions
+        report, as in ``pinchgrasp.solve`` (the first penetration found in each
+        link shape, a lower bound, or the deepest, dearer). The grasps found and
+        their ranking do not depend on it.
     threads : int, optional
         Solver threads; None uses every core. The result does not depend on it.
     progress : callable, optional
@@ -321,7 +329,11 @@ def plan(
     t_contacts = time.perf_counter()
     points_w = transform_points(x_wo, points_o)
     normals_w = transform_directions(x_wo, normals_o)
-    extra: dict[str, Any] = {"obstacles": [(mesh, x_wo)], "avoid_collisions": avoid_collisions}
+    extra: dict[str, Any] = {
+        "obstacles": [(mesh, x_wo)],
+        "avoid_collisions": avoid_collisions,
+        "collision_depth": collision_depth,
+    }
     batch = solve_batch(
         hand,
         points_w,
