@@ -205,3 +205,64 @@ def test_bench_prints_rates(capsys: pytest.CaptureFixture[str]) -> None:
     out = capsys.readouterr().out
     assert "problems/s" in out and "median" in out and "p90" in out
     assert "benchmarks/run.py" in out
+
+
+def _phone_problem(tmp_path: Path, count: int) -> Path:
+    """Thumb-index pinches of the ``phone`` example's contact sets, the phone as object."""
+    from pinchgrasp.examples import example_mesh
+    from pinchgrasp.planning.contacts import candidate_contact_sets
+
+    sets = candidate_contact_sets(example_mesh("phone"), 2, count, seed=3)
+    doc = {
+        "hand": "dlr2",
+        "grasp": "pinch",
+        "fingers": ["thumb", "index"],
+        "object": {"mesh": "phone"},
+        "problems": [
+            {"points": p.tolist(), "normals": n.tolist()} for p, n in zip(sets.points, sets.normals)
+        ],
+    }
+    jsonschema.validate(doc, problem_schema())
+    return _problem(tmp_path, doc)
+
+
+def test_solve_avoids_collisions_and_reports_deepest_depths_when_asked(tmp_path: Path) -> None:
+    """``solve --avoid-collisions`` finds more collision-free answers than the check alone;
+    ``--collision-depth deepest`` keeps the answers and deepens no depth less."""
+    path = _phone_problem(tmp_path, 8)
+    runs = {}
+    for name, flags in {
+        "check": [],
+        "deepest": ["--collision-depth", "deepest"],
+        "avoid": ["--avoid-collisions"],
+    }.items():
+        out = tmp_path / f"{name}.json"
+        status = main(["solve", str(path), *flags, "--no-progress", "--out", str(out)])
+        assert status in (0, 1)
+        result = json.loads(out.read_text())
+        jsonschema.validate(result, schema())
+        runs[name] = result["grasps"]
+    free = {k: sum(bool(g["collision"]["free"]) for g in v) for k, v in runs.items()}
+    assert free["check"] < len(runs["check"]), "every check-only answer is free: nothing compared"
+    assert free["avoid"] > free["check"]
+    assert all(g["solution"]["feasible"] for g in runs["avoid"])
+    deeper = 0
+    for a, b in zip(runs["check"], runs["deepest"]):
+        assert a["solution"]["joints"] == b["solution"]["joints"]
+        da = [c["depth"] for c in a["collision"]["collisions"]]
+        db = [c["depth"] for c in b["collision"]["collisions"]]
+        assert len(da) == len(db) and all(y >= x for x, y in zip(da, db))
+        deeper += sum(y > x for x, y in zip(da, db))
+    assert deeper > 0, "no depth changed: the deepest were not asked for"
+
+
+@pytest.mark.parametrize("flags", [["--avoid-collisions"], ["--collision-depth", "first"]])
+def test_solve_collision_flags_need_an_object(
+    tmp_path: Path, flags: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    hand = pg.Hand.dlr_hand2()
+    p = pg.generate_problem(hand, ["thumb", "index"], seed=1)
+    doc = {"hand": "dlr2", "points": p["points"].tolist(), "normals": p["normals"].tolist()}
+    assert main(["solve", str(_problem(tmp_path, doc)), *flags, "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert flags[0] in err and "'object'" in err and "Traceback" not in err

@@ -116,6 +116,22 @@ def progress_enabled(args: argparse.Namespace) -> bool:
     return not getattr(args, "no_progress", False) and not os.environ.get("PINCHGRASP_NO_PROGRESS")
 
 
+def add_collision_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--avoid-collisions`` and ``--collision-depth`` (None when not given)."""
+    parser.add_argument(
+        "--avoid-collisions",
+        action="store_true",
+        help="push the hand out of the object while solving (slower; default: check only)",
+    )
+    parser.add_argument(
+        "--collision-depth",
+        choices=("first", "deepest"),
+        default=None,
+        help="depth reported per colliding link: the first penetration found (a lower bound, "
+        "default) or the deepest (dearer)",
+    )
+
+
 def add_progress_argument(parser: argparse.ArgumentParser) -> None:
     """Add ``--no-progress``."""
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")

@@ -7,6 +7,7 @@ from typing import Any
 
 from pinchgrasp.commands.common import (
     ProgressBar,
+    add_collision_arguments,
     add_hand_arguments,
     add_progress_argument,
     load_hand,
@@ -39,18 +40,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--scale", type=float, default=1.0, help="mesh unit in metres (0.001: mm)")
     p.add_argument("--seed", type=int, default=0, help="sampling and solver seed (default 0)")
     p.add_argument("--threads", type=int, default=None, help="solver threads (default all)")
-    p.add_argument(
-        "--avoid-collisions",
-        action="store_true",
-        help="push the hand out of the object while solving (slower; default: check only)",
-    )
-    p.add_argument(
-        "--collision-depth",
-        choices=("first", "deepest"),
-        default="first",
-        help="depth reported per colliding link: the first penetration found (a lower bound, "
-        "default) or the deepest (dearer)",
-    )
+    add_collision_arguments(p)
     p.add_argument("--out", default=None, help="write the JSON result here")
     p.add_argument("--render", default=None, help="write a PNG of the best grasp here")
     p.add_argument("--html", default=None, help="write an offline 3-D HTML viewer here")
@@ -78,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
             friction=args.friction,
             threads=args.threads,
             avoid_collisions=args.avoid_collisions,
-            collision_depth=args.collision_depth,
+            collision_depth=args.collision_depth or "first",
             progress=bar,
         )
     finally:

@@ -5,7 +5,9 @@ The problem file's format is ``$defs/problem`` of the result schema
 (``points``, ``normals``, ``fingers``) at the top level or a list under
 ``problems``; optionally ``grasp``, ``seed``, ``options`` (SolveOptions keyword
 arguments) and ``object`` (``mesh`` path or example name, ``pose`` X_WO) for the
-quality and collision checks. World frame, metres.
+quality and collision checks. World frame, metres. With an object,
+``--avoid-collisions`` pushes the hand out of it while solving and
+``--collision-depth deepest`` reports each colliding link's deepest penetration.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from numpy.typing import NDArray
 from pinchgrasp._core import HandFileError, OptionError, ShapeError, SolveOptions, solve_batch
 from pinchgrasp.commands.common import (
     ProgressBar,
+    add_collision_arguments,
     add_progress_argument,
     load_hand,
     load_object,
@@ -52,6 +55,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("problem", help="the problem file (JSON)")
     p.add_argument("--out", default=None, help="result file (default: standard output)")
     p.add_argument("--threads", type=int, default=None, help="solver threads (default all)")
+    add_collision_arguments(p)
     add_progress_argument(p)
     p.set_defaults(func=run)
 
@@ -184,7 +188,23 @@ def run(args: argparse.Namespace) -> int:
     extra: dict[str, Any] = {}
     checked = mesh is not None
     if checked:
-        extra = {"obstacles": [(mesh, x_wo)]}
+        extra = {
+            "obstacles": [(mesh, x_wo)],
+            "avoid_collisions": args.avoid_collisions,
+            "collision_depth": args.collision_depth or "first",
+        }
+    else:
+        given = [
+            flag
+            for flag, on in (
+                ("--avoid-collisions", args.avoid_collisions),
+                ("--collision-depth", args.collision_depth is not None),
+            )
+            if on
+        ]
+        if given:
+            verb = "need" if len(given) > 1 else "needs"
+            raise OptionError(f"{path}: {' and '.join(given)} {verb} an 'object' in the file")
     bar = ProgressBar("solving", progress_enabled(args))
     try:
         batch = solve_batch(
