@@ -12,6 +12,7 @@ root link), ``L`` a link. ``X_AB`` is the (4, 4) pose of frame ``B`` in frame ``
 from __future__ import annotations
 
 import os
+import threading
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Mapping, Sequence
@@ -371,6 +372,31 @@ def timed(fn: Callable[..., T], *args: Any, **kwargs: Any) -> tuple[T, float]:
     t0 = time.perf_counter()
     out = fn(*args, **kwargs)
     return out, time.perf_counter() - t0
+
+
+def pair_wall(batch: Callable[[int, int, int | None], Any], b: int) -> float:
+    """Wall time (s) of two ``batch(0, b, 1)`` calls run at once, each on its own thread.
+
+    The two calls share nothing but the machine (``solve_batch`` releases the GIL, and each
+    ``threads=1`` call has its own pool) and do the same work, so ``2 * one-thread wall /
+    this`` is what two cores give this very work with nothing shared and no imbalance: the
+    ceiling of the all-threads ratio on this machine at this moment (on a shared VM it is
+    often below 2).
+    """
+    start = threading.Barrier(3)
+
+    def run() -> None:
+        start.wait()
+        batch(0, b, 1)
+
+    workers = [threading.Thread(target=run) for _ in range(2)]
+    for w in workers:
+        w.start()
+    start.wait()
+    t0 = time.perf_counter()
+    for w in workers:
+        w.join()
+    return time.perf_counter() - t0
 
 
 def rss_mib() -> float:

@@ -14,9 +14,8 @@ import json
 import os
 import platform
 import sys
-import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -155,7 +154,7 @@ def time_batches(
     falls on the all-threads run more than on the other. Returns, per method of
     ``BATCH_METHODS``, its result and that wall time; and, timed in the same turns, the
     fastest wall time (s) of the reference for the thread scaling: the whole batch solved
-    twice at once by two independent one-thread calls (``pair_wall``).
+    twice at once by two independent one-thread calls (``common.pair_wall``).
     """
     P = np.stack([p.points for p in problems])
     N = np.stack([p.normals for p in problems])
@@ -174,33 +173,8 @@ def time_batches(
             res, dt = common.timed(batch, 0, b, threads)
             if method not in best or dt < best[method][1]:
                 best[method] = (res, dt)
-        pair = min(pair, pair_wall(batch, b))
+        pair = min(pair, common.pair_wall(batch, b))
     return best, pair
-
-
-def pair_wall(batch: Callable[[int, int, int | None], Any], b: int) -> float:
-    """Wall time (s) of two ``batch(0, b, 1)`` calls run at once, each on its own thread.
-
-    The two calls share nothing but the machine (``solve_batch`` releases the GIL, and each
-    ``threads=1`` call has its own pool) and do the same work, so ``2 * one-thread wall /
-    this`` is what two cores give this very work with nothing shared and no imbalance: the
-    ceiling of the all-threads ratio on this machine at this moment (on a shared VM it is
-    often below 2).
-    """
-    start = threading.Barrier(3)
-
-    def run() -> None:
-        start.wait()
-        batch(0, b, 1)
-
-    workers = [threading.Thread(target=run) for _ in range(2)]
-    for w in workers:
-        w.start()
-    start.wait()
-    t0 = time.perf_counter()
-    for w in workers:
-        w.join()
-    return time.perf_counter() - t0
 
 
 def batch_record(hc: HandCase, problems: Sequence[Problem], res: Any, wall: float) -> Record:
