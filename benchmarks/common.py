@@ -374,6 +374,26 @@ def timed(fn: Callable[..., T], *args: Any, **kwargs: Any) -> tuple[T, float]:
     return out, time.perf_counter() - t0
 
 
+def batch_runner(
+    hc: HandCase, problems: Sequence[Problem]
+) -> Callable[[int, int, int | None], Any]:
+    """Return ``batch(lo, hi, threads)``: ``pg.solve_batch`` of ``problems[lo:hi]``.
+
+    The problems are stacked once (one case: equal fingers and grasp); problem ``i`` is
+    solved with seed ``i``, as ``pg.solve(..., seed=i)`` in a loop would be.
+    """
+    P = np.stack([p.points for p in problems])
+    N = np.stack([p.normals for p in problems])
+    fingers, grasp = problems[0].fingers, problems[0].grasp
+
+    def batch(lo: int, hi: int, threads: int | None) -> Any:
+        return pg.solve_batch(
+            hc.hand, P[lo:hi], N[lo:hi], fingers=fingers, grasp=grasp, seed=lo, threads=threads
+        )
+
+    return batch
+
+
 def pair_wall(batch: Callable[[int, int, int | None], Any], b: int) -> float:
     """Wall time (s) of two ``batch(0, b, 1)`` calls run at once, each on its own thread.
 

@@ -156,15 +156,7 @@ def time_batches(
     fastest wall time (s) of the reference for the thread scaling: the whole batch solved
     twice at once by two independent one-thread calls (``common.pair_wall``).
     """
-    P = np.stack([p.points for p in problems])
-    N = np.stack([p.normals for p in problems])
-    fingers, grasp = problems[0].fingers, problems[0].grasp
-
-    def batch(lo: int, hi: int, threads: int | None) -> Any:
-        return pg.solve_batch(
-            hc.hand, P[lo:hi], N[lo:hi], fingers=fingers, grasp=grasp, seed=lo, threads=threads
-        )
-
+    batch = common.batch_runner(hc, problems)
     best: dict[str, tuple[Any, float]] = {}
     pair = float("inf")
     b = len(problems)

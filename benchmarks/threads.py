@@ -19,12 +19,10 @@ import os
 import statistics
 import sys
 from pathlib import Path
-from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import common  # noqa: E402
-import numpy as np  # noqa: E402
 from common import REPO, Case, HandCase  # noqa: E402
 
 import pinchgrasp as pg  # noqa: E402
@@ -36,15 +34,7 @@ KNOWN = (*HANDS, "shadow")
 def turns(hc: HandCase, case: Case, problems: int, repeats: int) -> dict[str, float]:
     """Median wall times (s) of one thread, all threads and two at once over ``repeats`` turns."""
     probs = common.make_problems(hc, case, problems)
-    P = np.stack([p.points for p in probs])
-    N = np.stack([p.normals for p in probs])
-    fingers, grasp = probs[0].fingers, probs[0].grasp
-
-    def batch(lo: int, hi: int, threads: int | None) -> Any:
-        return pg.solve_batch(
-            hc.hand, P[lo:hi], N[lo:hi], fingers=fingers, grasp=grasp, seed=lo, threads=threads
-        )
-
+    batch = common.batch_runner(hc, probs)
     b = len(probs)
     batch(0, b, None)  # warm-up: the thread pool and the per-thread buffers
     times: dict[str, list[float]] = {"one": [], "all": [], "pair": []}
