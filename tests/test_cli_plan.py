@@ -228,7 +228,7 @@ def _phone_problem(tmp_path: Path, count: int) -> Path:
 
 def test_solve_avoids_collisions_and_reports_deepest_depths_when_asked(tmp_path: Path) -> None:
     """``solve --avoid-collisions`` finds more collision-free answers than the check alone;
-    ``--collision-depth deepest`` keeps the answers and deepens no depth less."""
+    ``--collision-depth deepest`` keeps the answers and makes no depth shallower."""
     path = _phone_problem(tmp_path, 8)
     runs = {}
     for name, flags in {
