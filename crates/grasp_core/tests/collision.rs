@@ -525,7 +525,11 @@ proptest! {
         far in prop::array::uniform3(0.0f64..1.0),
     ) {
         let meshes = ycb_meshes();
-        prop_assume!(!meshes.is_empty());
+        if meshes.is_empty() {
+            // Without the shared assets there is nothing to test, as in the
+            // tests above (a rejected case would abort the run instead).
+            return Ok(());
+        }
         let mesh = &meshes[which];
         let x_wo = Isometry3::from_parts(
             Translation3::new(0.3, -0.1, 0.05),
