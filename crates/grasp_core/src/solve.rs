@@ -169,11 +169,11 @@ const MAX_REPAIRS: usize = 10;
 /// A colliding start deeper than this (m) is not repaired; one no deeper is
 /// repaired at once. On 32 thumb-index pinches of the YCB mug, 96 of 174
 /// repairs started deeper than 12 mm and none of them succeeded, against 19
-/// of the other 78; they took 62 % of the repairs' iterations. Skipped (with [`MAX_COLLIDING_STARTS`] at 32), the freed
-/// repairs go to shallower later starts: collision-free answers (marker, mug,
-/// sponge) went from 31, 19, 27 to 31, 22, 28 on those sets and from 60, 32, 52
-/// to 60, 33, 52 and 61, 36, 57 to 61, 37, 58 on 64 other sets each (seeds 7
-/// and 3), while the mug's mean time per solve fell by 18-36 % and the
+/// of the other 78; they took 62 % of the repairs' iterations. Skipped (with
+/// [`MAX_COLLIDING_STARTS`] at 32), the freed repairs go to shallower later
+/// starts: collision-free answers (marker, mug, sponge) went from 31, 19, 27
+/// to 31, 22, 28 on those sets and from 60, 32, 52 to 60, 33, 52 and 61, 36,
+/// 57 to 61, 37, 58 on 64 other sets each (seeds 7 and 3), while the mug's mean time per solve fell by 18-36 % and the
 /// sponge's by 16-26 %.
 ///
 /// Starts deeper than 8 mm used to wait until six of them did and then go
