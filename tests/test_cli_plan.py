@@ -124,11 +124,12 @@ def test_plan_on_an_example_by_name(tmp_path: Path, capsys: pytest.CaptureFixtur
 
 
 def test_plan_reports_the_deepest_depths_when_asked(tmp_path: Path) -> None:
-    """``--collision-depth deepest``: the same grasps, no collision depth shallower."""
+    """``--collision-depth deepest``: the same grasps, no collision depth shallower (checked
+    only, so that some collide)."""
     runs = {}
     for mode in ("first", "deepest"):
         out = tmp_path / f"{mode}.json"
-        argv = ["plan", "phone", "--candidates", "8", "--top", "8", "--seed", "3"]
+        argv = ["plan", "phone", "--candidates", "8", "--top", "8", "--seed", "3", "--check-only"]
         assert main([*argv, "--collision-depth", mode, "--no-progress", "--out", str(out)]) == 0
         runs[mode] = json.loads(out.read_text())["grasps"]
     depths = {
@@ -227,14 +228,16 @@ def _phone_problem(tmp_path: Path, count: int) -> Path:
 
 
 def test_solve_avoids_collisions_and_reports_deepest_depths_when_asked(tmp_path: Path) -> None:
-    """``solve --avoid-collisions`` finds more collision-free answers than the check alone;
-    ``--collision-depth deepest`` keeps the answers and makes no depth shallower."""
+    """``solve`` with an object avoids collisions by default (``--avoid-collisions`` says the
+    same), finding more collision-free answers than ``--check-only``; ``--collision-depth
+    deepest`` keeps the answers and makes no depth shallower."""
     path = _phone_problem(tmp_path, 8)
     runs = {}
     for name, flags in {
-        "check": [],
-        "deepest": ["--collision-depth", "deepest"],
+        "check": ["--check-only"],
+        "deepest": ["--check-only", "--collision-depth", "deepest"],
         "avoid": ["--avoid-collisions"],
+        "default": [],
     }.items():
         out = tmp_path / f"{name}.json"
         status = main(["solve", str(path), *flags, "--no-progress", "--out", str(out)])
@@ -246,6 +249,7 @@ def test_solve_avoids_collisions_and_reports_deepest_depths_when_asked(tmp_path:
     assert free["check"] < len(runs["check"]), "every check-only answer is free: nothing compared"
     assert free["avoid"] > free["check"]
     assert all(g["solution"]["feasible"] for g in runs["avoid"])
+    assert runs["default"] == runs["avoid"]
     deeper = 0
     for a, b in zip(runs["check"], runs["deepest"]):
         assert a["solution"]["joints"] == b["solution"]["joints"]
@@ -256,7 +260,9 @@ def test_solve_avoids_collisions_and_reports_deepest_depths_when_asked(tmp_path:
     assert deeper > 0, "no depth changed: the deepest were not asked for"
 
 
-@pytest.mark.parametrize("flags", [["--avoid-collisions"], ["--collision-depth", "first"]])
+@pytest.mark.parametrize(
+    "flags", [["--avoid-collisions"], ["--check-only"], ["--collision-depth", "first"]]
+)
 def test_solve_collision_flags_need_an_object(
     tmp_path: Path, flags: list[str], capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -266,3 +272,31 @@ def test_solve_collision_flags_need_an_object(
     assert main(["solve", str(_problem(tmp_path, doc)), *flags, "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert flags[0] in err and "'object'" in err and "Traceback" not in err
+
+
+def test_plan_avoids_collisions_by_default_and_says_so_per_stage(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """With no flag, the hand avoids the object: the top grasp is collision free, the
+    summary line counts every stage, and ``--avoid-collisions`` gives the same answer."""
+    runs = {}
+    for name, flags in {"default": [], "avoid": ["--avoid-collisions"]}.items():
+        out = tmp_path / f"{name}.json"
+        argv = ["plan", "phone", "--candidates", "8", "--top", "3", "--seed", "3", *flags]
+        assert main([*argv, "--no-progress", "--out", str(out)]) == 0
+        runs[name] = json.loads(out.read_text())["grasps"]
+        line = capsys.readouterr().out.splitlines()[0]
+        assert re.search(
+            r"\d+ contact sets, \d+ force closure, \d+ verified, \d+ collision free "
+            r"\(collisions avoided\)",
+            line,
+        ), line
+    assert runs["default"] == runs["avoid"]
+    assert runs["default"][0]["collision"]["free"] is True
+
+
+def test_plan_refuses_both_collision_modes(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["plan", "pen", "--avoid-collisions", "--check-only", "--no-progress"])
+    assert exit_info.value.code == 2
+    assert "not allowed with" in capsys.readouterr().err

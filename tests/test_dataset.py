@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import os
 import signal
 import subprocess
@@ -30,7 +29,6 @@ from pinchgrasp.dataset import (  # noqa: E402
     find_objects,
     read_dataset,
 )
-from pinchgrasp.dataset import cli as dataset_cli  # noqa: E402
 from pinchgrasp.dataset.store import MANIFEST  # noqa: E402
 from pinchgrasp.mesh import Mesh  # noqa: E402
 from pinchgrasp.planning.contacts import candidate_contact_sets  # noqa: E402
@@ -147,7 +145,7 @@ def test_with_collision_checks_only_collision_free_grasps_are_kept(
     objects: Path, tmp_path: Path
 ) -> None:
     out = tmp_path / "checked"
-    report = _build(objects, out, check_collisions=True)
+    report = _build(objects, out, check_collisions=True, avoid_collisions=False)
     assert report.collisions_checked
     data = rows(out)
     assert all(r["collision_free"] is True for r in data)
@@ -247,6 +245,46 @@ def test_other_settings_on_an_existing_folder_are_refused(objects: Path, tmp_pat
 # Bad input -------------------------------------------------------------------------------
 
 
+def test_by_default_collisions_are_avoided_and_colliding_grasps_not_written(
+    objects: Path, tmp_path: Path
+) -> None:
+    """No collision argument: the solver avoids the object, every row is collision free,
+    and each row is the answer of an avoiding solve of its contacts with its seed."""
+    out = tmp_path / "default"
+    report = build_dataset(
+        objects, pg.Hand.dlr_hand2(), FINGERS, per_object=PER_OBJECT, chunk_size=CHUNK,
+        out=out, progress=False,
+    )  # fmt: skip
+    data = rows(out)
+    assert report.collisions_checked and report.grasps == len(data) > 0
+    assert all(r["collision_free"] is True for r in data)
+    assert report.stages.collision_free == report.grasps
+    hand = pg.Hand.dlr_hand2()
+    meshes = {s.name: Mesh.load(s.path) for s in find_objects(objects)}
+    for row in data[:6]:
+        sol = pg.solve(
+            hand, np.array(row["points"]), np.array(row["normals"]), fingers=row["fingers"],
+            grasp=row["grasp"], seed=row["seed"], obstacles=[meshes[row["object"]]],
+            avoid_collisions=True,
+        )  # fmt: skip
+        assert sol.feasible and sol.collision_free is True
+        np.testing.assert_array_equal(sol.wrist.reshape(16), row["wrist"])
+
+
+def test_keep_colliding_writes_the_colliding_grasps_too(objects: Path, tmp_path: Path) -> None:
+    """Checked only and ``keep_colliding``: every verified grasp is a row, the colliding
+    ones marked; without it they are left out."""
+    kept = _build(
+        objects, tmp_path / "kept", check_collisions=True, avoid_collisions=False,
+        keep_colliding=True,
+    )  # fmt: skip
+    dropped = _build(objects, tmp_path / "dropped", check_collisions=True, avoid_collisions=False)
+    data = rows(tmp_path / "kept")
+    assert kept.grasps == kept.feasible == len(data)
+    assert sum(r["collision_free"] is False for r in data) == kept.colliding > 0
+    assert dropped.grasps == kept.grasps - kept.colliding
+
+
 @pytest.mark.parametrize(
     ("kwargs", "error"),
     [
@@ -261,6 +299,7 @@ def test_other_settings_on_an_existing_folder_are_refused(objects: Path, tmp_pat
         ({"grasp": ["pinch"]}, pg.OptionError),
         ({"hand": "no_such_hand"}, pg.UnknownNameError),
         ({"avoid_collisions": True}, pg.OptionError),  # without the collision check
+        ({"keep_colliding": True}, pg.OptionError),  # without the collision check
     ],
 )
 def test_bad_arguments_raise_the_package_errors(
@@ -289,11 +328,9 @@ def test_a_broken_mesh_raises(tmp_path: Path) -> None:
 
 
 def _cli(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="pinchgrasp")
-    dataset_cli.add_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    status: int = args.func(args)
-    return status
+    from pinchgrasp.cli import main
+
+    return main(argv)
 
 
 def test_cli_builds_the_same_dataset(
@@ -334,4 +371,4 @@ def test_progress_bar_shows_grasps_per_second(
     report = _build(objects, tmp_path / "bar", progress=True)
     err = capsys.readouterr().err
     assert f"{3 * PER_OBJECT}/{3 * PER_OBJECT}" in err
-    assert f"grasps={report.grasps}" in err and "grasps_per_s=" in err
+    assert f"grasps={report.grasps}" in err and "grasps/s=" in err

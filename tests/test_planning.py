@@ -223,13 +223,15 @@ def test_plan_places_contacts_with_the_object_pose_and_is_deterministic() -> Non
 
 def test_plan_reports_the_deepest_collision_depths_when_asked() -> None:
     """``collision_depth="deepest"``: the same grasps in the same order, each collision no
-    shallower than the default's; an unknown mode is an OptionError."""
+    shallower than the default's (check only, so that some collide); an unknown mode is an
+    OptionError."""
     from pinchgrasp.examples import example_mesh
     from pinchgrasp.planning import plan
 
     hand, mesh = pg.Hand.dlr_hand2(), example_mesh("phone")
-    a = plan(mesh, hand, ["thumb", "index"], candidates=8, seed=3, top=8)
-    b = plan(mesh, hand, ["thumb", "index"], candidates=8, seed=3, top=8, collision_depth="deepest")
+    kw: dict = {"candidates": 8, "seed": 3, "top": 8, "avoid_collisions": False}
+    a = plan(mesh, hand, ["thumb", "index"], **kw)
+    b = plan(mesh, hand, ["thumb", "index"], **kw, collision_depth="deepest")
     assert len(a.grasps) == len(b.grasps) > 0
     hits = 0
     for g, h in zip(a.grasps, b.grasps):

@@ -30,6 +30,7 @@ __all__ = [
     "InternalError",
     "JointLimitsError",
     "MimicError",
+    "MissingDependencyError",
     "NonFiniteError",
     "NormalError",
     "OptionError",
@@ -116,6 +117,9 @@ class JointValueError(PinchGraspError):
 
 class CancelledError(PinchGraspError):
     """The batch was cancelled (Ctrl-C) before this problem started."""
+
+class MissingDependencyError(PinchGraspError):
+    """An optional package that this feature needs is not installed; the message names the extra."""
 
 class InternalError(PinchGraspError):
     """A bug in pinchgrasp (a caught Rust panic); please report it."""

@@ -11,12 +11,13 @@ plan
     Ranked, verified grasps of an object mesh; JSON result, PNG and HTML pictures.
 solve
     The contact sets of a problem file in, a JSON result out.
+dataset
+    Verified collision-free grasps over a folder of meshes, to Parquet.
 bench
     A quick solver throughput run on generated problems.
 
-Other packages can add subcommands: a module ``pinchgrasp.dataset.cli`` with
-``add_parser(subparsers)`` (registering its parser with
-``set_defaults(func=run)``, ``run(args) -> int``) is picked up when it imports.
+Each subcommand of :mod:`pinchgrasp.commands` has ``add_parser(subparsers)``
+(registering its parser with ``set_defaults(func=run)``, ``run(args) -> int``).
 Errors of bad input (any :class:`pinchgrasp.PinchGraspError`, unreadable files)
 are printed as one line on stderr with exit status 2, without a traceback.
 """
@@ -24,7 +25,6 @@ are printed as one line on stderr with exit status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
-import importlib
 import math
 import sys
 from collections.abc import Sequence
@@ -32,9 +32,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from pinchgrasp._core import Hand, PinchGraspError, Solution, generate_problem, solve
-
-#: Modules that may add subcommands (``add_parser(subparsers)``), if they import.
-PLUGIN_MODULES = ("pinchgrasp.dataset.cli",)
 
 #: Exit status for bad input (as argparse uses for bad arguments).
 EXIT_BAD_INPUT = 2
@@ -105,16 +102,10 @@ def _parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=_demo)
     hands = sub.add_parser("hands", help="list the built-in hands")
     hands.set_defaults(func=_hands)
-    from pinchgrasp.commands import bench, plan, solve
+    from pinchgrasp.commands import bench, dataset, plan, solve
 
-    for command in (plan, solve, bench):
+    for command in (plan, solve, dataset, bench):
         command.add_parser(sub)
-    for name in PLUGIN_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ImportError:  # not installed, or its optional dependencies are missing
-            continue
-        module.add_parser(sub)
     return parser
 
 

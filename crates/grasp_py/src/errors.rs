@@ -122,6 +122,12 @@ create_exception!(
 );
 create_exception!(
     pinchgrasp,
+    MissingDependencyError,
+    PinchGraspError,
+    "An optional package that this feature needs is not installed; the message names the extra."
+);
+create_exception!(
+    pinchgrasp,
     InternalError,
     PinchGraspError,
     "A bug in pinchgrasp (a caught Rust panic); please report it."

@@ -35,9 +35,9 @@ mod _core {
     #[pymodule_export]
     use super::errors::{
         CancelledError, FingerSpecError, HandFileError, HandTreeError, InternalError,
-        JointLimitsError, JointValueError, MeshError, MimicError, NonFiniteError, NormalError,
-        OptionError, PinchGraspError, RepeatedFingerError, ShapeError, SidecarError,
-        TransformError, UnknownNameError, UrdfError,
+        JointLimitsError, JointValueError, MeshError, MimicError, MissingDependencyError,
+        NonFiniteError, NormalError, OptionError, PinchGraspError, RepeatedFingerError, ShapeError,
+        SidecarError, TransformError, UnknownNameError, UrdfError,
     };
     #[pymodule_export]
     use super::finger::PyFingerSpec;

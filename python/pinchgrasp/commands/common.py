@@ -4,13 +4,27 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
-from pinchgrasp._core import Hand, HandFileError, OptionError, UnknownNameError
+from pinchgrasp._core import HandFileError, OptionError
+from pinchgrasp.hands import load_hand, parse_names
 from pinchgrasp.mesh import Mesh
+from pinchgrasp.progress import ProgressBar
+
+__all__ = [
+    "ProgressBar",
+    "add_collision_arguments",
+    "add_collision_mode_arguments",
+    "add_hand_arguments",
+    "add_progress_argument",
+    "avoid_collisions",
+    "load_hand",
+    "load_object",
+    "parse_fingers",
+    "parse_grasp",
+    "progress_enabled",
+]
 
 
 def add_hand_arguments(parser: argparse.ArgumentParser) -> None:
@@ -23,30 +37,6 @@ def add_hand_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--sidecar", default=None, help="finger specs (TOML) for a URDF given to --hand"
-    )
-
-
-def load_hand(spec: str, sidecar: str | None = None) -> Hand:
-    """Return the hand named by ``--hand`` (built-in name, URDF or sidecar path).
-
-    Raises
-    ------
-    UnknownNameError
-        Neither a built-in name nor an existing file.
-    HandFileError, UrdfError, SidecarError, ...
-        From loading the files.
-    """
-    path = Path(spec)
-    if sidecar is not None and not path.is_file():
-        raise HandFileError(f"--hand {spec!r}: URDF file not found (with --sidecar {sidecar})")
-    if path.is_file():
-        if path.name.endswith(".toml"):
-            return Hand.from_sidecar(path)
-        return Hand.from_urdf(path, sidecar=sidecar)
-    if spec in Hand.builtin_names():
-        return Hand.builtin(spec)
-    raise UnknownNameError(
-        f"--hand {spec!r}: not a built-in hand ({', '.join(Hand.builtin_names())}) and no such file"
     )
 
 
@@ -72,7 +62,7 @@ def load_object(spec: str, scale: float = 1.0) -> Mesh:
 
 def parse_fingers(text: str) -> list[str]:
     """Split ``thumb,index`` into finger names."""
-    names = [f.strip() for f in text.split(",") if f.strip()]
+    names = list(parse_names(text))
     if not names:
         raise OptionError(f"--fingers {text!r}: give finger names separated by commas")
     return names
@@ -84,45 +74,18 @@ def parse_grasp(text: str) -> str | list[str]:
     return parts[0] if len(parts) == 1 else parts
 
 
-class ProgressBar:
-    """A tqdm bar on stderr driven by ``(done, total)`` callbacks; silent when disabled."""
-
-    def __init__(self, description: str, enabled: bool = True) -> None:
-        self._description = description
-        self._enabled = enabled
-        self._bar: Any = None
-
-    def __call__(self, done: int, total: int) -> None:
-        """Advance the bar to `done` of `total`."""
-        if not self._enabled:
-            return
-        if self._bar is None:
-            from tqdm import tqdm
-
-            self._bar = tqdm(
-                total=total, desc=self._description, file=sys.stderr, unit="problem", leave=False
-            )
-        self._bar.update(done - self._bar.n)
-
-    def close(self) -> None:
-        """Remove the bar."""
-        if self._bar is not None:
-            self._bar.close()
-            self._bar = None
-
-
 def progress_enabled(args: argparse.Namespace) -> bool:
     """Bars unless ``--no-progress`` or ``PINCHGRASP_NO_PROGRESS`` is set."""
     return not getattr(args, "no_progress", False) and not os.environ.get("PINCHGRASP_NO_PROGRESS")
 
 
 def add_collision_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--avoid-collisions`` and ``--collision-depth`` (None when not given)."""
-    parser.add_argument(
-        "--avoid-collisions",
-        action="store_true",
-        help="push the hand out of the object while solving (slower; default: check only)",
-    )
+    """Add ``--avoid-collisions`` / ``--check-only`` and ``--collision-depth``.
+
+    Neither of the first two given means avoid (:func:`avoid_collisions` reads them);
+    ``--collision-depth`` is None when not given.
+    """
+    add_collision_mode_arguments(parser)
     parser.add_argument(
         "--collision-depth",
         choices=("first", "deepest"),
@@ -130,6 +93,31 @@ def add_collision_arguments(parser: argparse.ArgumentParser) -> None:
         help="depth reported per colliding link: the first penetration found (a lower bound, "
         "default) or the deepest (dearer)",
     )
+
+
+def add_collision_mode_arguments(parser: argparse.ArgumentParser) -> argparse._ActionsContainer:
+    """Add the exclusive ``--avoid-collisions`` / ``--check-only`` and return their group.
+
+    A caller may add further exclusive modes to the group (``dataset --no-collisions``).
+    """
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument(
+        "--avoid-collisions",
+        action="store_true",
+        help="push the hand out of the object while solving (the default with an object)",
+    )
+    mode.add_argument(
+        "--check-only",
+        action="store_true",
+        help="only check the answers for collisions, do not avoid them (faster; most pinches "
+        "then collide)",
+    )
+    return mode
+
+
+def avoid_collisions(args: argparse.Namespace) -> bool:
+    """Whether the parsed arguments ask to avoid collisions: yes unless ``--check-only``."""
+    return not args.check_only
 
 
 def add_progress_argument(parser: argparse.ArgumentParser) -> None:

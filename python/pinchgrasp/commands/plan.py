@@ -10,6 +10,7 @@ from pinchgrasp.commands.common import (
     add_collision_arguments,
     add_hand_arguments,
     add_progress_argument,
+    avoid_collisions,
     load_hand,
     load_object,
     parse_fingers,
@@ -67,21 +68,16 @@ def run(args: argparse.Namespace) -> int:
             candidates=DEFAULT_CANDIDATES if args.candidates is None else args.candidates,
             friction=args.friction,
             threads=args.threads,
-            avoid_collisions=args.avoid_collisions,
+            avoid_collisions=avoid_collisions(args),
             collision_depth=args.collision_depth or "first",
             progress=bar,
         )
     finally:
         bar.close()
+    avoided = "avoided" if result.collisions_avoided else "checked only"
     print(
-        f"{hand.name} on {mesh.name}: {result.candidates} contact sets "
-        f"({result.force_closure} force closure), {result.feasible} verified, "
-        + (
-            f"{result.collision_free} collision free"
-            if result.collision_checked
-            else "collisions not checked (this build has no collision check)"
-        )
-        + f"; {result.timings['total']:.2f} s"
+        f"{hand.name} on {mesh.name}: {result.stages.summary()} (collisions {avoided}); "
+        f"{result.timings['total']:.2f} s"
     )
     for g in result.grasps:
         sol = g.solution

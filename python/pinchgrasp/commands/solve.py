@@ -5,8 +5,8 @@ The problem file's format is ``$defs/problem`` of the result schema
 (``points``, ``normals``, ``fingers``) at the top level or a list under
 ``problems``; optionally ``grasp``, ``seed``, ``options`` (SolveOptions keyword
 arguments) and ``object`` (``mesh`` path or example name, ``pose`` X_WO) for the
-quality and collision checks. World frame, metres. With an object,
-``--avoid-collisions`` pushes the hand out of it while solving and
+quality and collisions. World frame, metres. With an object, the solver pushes the
+hand out of it while solving (``--check-only``: the answers are only checked) and
 ``--collision-depth deepest`` reports each colliding link's deepest penetration.
 """
 
@@ -26,6 +26,7 @@ from pinchgrasp.commands.common import (
     ProgressBar,
     add_collision_arguments,
     add_progress_argument,
+    avoid_collisions,
     load_hand,
     load_object,
     progress_enabled,
@@ -190,7 +191,7 @@ def run(args: argparse.Namespace) -> int:
     if checked:
         extra = {
             "obstacles": [(mesh, x_wo)],
-            "avoid_collisions": args.avoid_collisions,
+            "avoid_collisions": avoid_collisions(args),
             "collision_depth": args.collision_depth or "first",
         }
     else:
@@ -198,6 +199,7 @@ def run(args: argparse.Namespace) -> int:
             flag
             for flag, on in (
                 ("--avoid-collisions", args.avoid_collisions),
+                ("--check-only", args.check_only),
                 ("--collision-depth", args.collision_depth is not None),
             )
             if on

@@ -17,7 +17,6 @@ from pinchgrasp._core import (
     UnknownNameError,
 )
 from pinchgrasp.dataset.chunk import chunk_counts
-from pinchgrasp.dataset.hands import load_hand, parse_names
 from pinchgrasp.dataset.local import run_local
 from pinchgrasp.dataset.objects import find_objects
 from pinchgrasp.dataset.plan import (
@@ -28,9 +27,11 @@ from pinchgrasp.dataset.plan import (
     WorkUnit,
     plan_units,
 )
-from pinchgrasp.dataset.progress import Progress
 from pinchgrasp.dataset.ray_engine import run_ray
 from pinchgrasp.dataset.store import ChunkStore
+from pinchgrasp.hands import load_hand, parse_names
+from pinchgrasp.planning.pipeline import StageCounts
+from pinchgrasp.progress import ProgressBar
 
 __all__ = ["DatasetReport", "build_dataset"]
 
@@ -55,10 +56,13 @@ class DatasetReport:
         Units this run computed and wrote.
     candidates : int
         Contact sets this run solved.
+    force_closure : int
+        Of those, the force-closure ones.
     feasible : int
         Of those, the ones the solver verified (before the collision check).
     colliding : int
-        Of those, the ones rejected by the collision check.
+        Of those, the ones the collision check found colliding (not written unless
+        ``keep_colliding``).
     grasps : int
         Verified grasps (rows) this run wrote.
     rows : int
@@ -77,6 +81,7 @@ class DatasetReport:
     chunks_skipped: int
     chunks_written: int
     candidates: int
+    force_closure: int
     feasible: int
     colliding: int
     grasps: int
@@ -88,6 +93,16 @@ class DatasetReport:
     def complete(self) -> bool:
         """True when every unit of the dataset is on disk."""
         return self.chunks_skipped + self.chunks_written == self.chunks
+
+    @property
+    def stages(self) -> StageCounts:
+        """Counts of each stage in this run (candidates, force closure, verified, free).
+
+        Without the collision check, every verified grasp counts as collision free.
+        """
+        return StageCounts(
+            self.candidates, self.force_closure, self.feasible, self.feasible - self.colliding
+        )
 
     @property
     def grasps_per_second(self) -> float:
@@ -111,7 +126,8 @@ def build_dataset(
     friction: float = 0.5,
     samples: int = 2000,
     check_collisions: bool = True,
-    avoid_collisions: bool = False,
+    avoid_collisions: bool | None = None,
+    keep_colliding: bool = False,
     threads: int | None = None,
     cpus_per_task: int = 1,
     max_retries: int = 3,
@@ -121,9 +137,10 @@ def build_dataset(
     """Build (or resume) a dataset of verified grasps over a set of object meshes.
 
     For every object, ``per_object`` candidate contact sets are sampled on its surface
-    (:func:`pinchgrasp.planning.contacts.candidate_contact_sets`, in chunks of
-    ``chunk_size``), solved with :func:`pinchgrasp.solve_batch`, checked for collisions
-    with the object (when the build has collisions), and every verified grasp becomes one
+    and solved in chunks of ``chunk_size`` by the pipeline that :func:`pinchgrasp.planning.plan`
+    runs too (:mod:`pinchgrasp.planning.pipeline`: for three or more fingers each set
+    in both orders of its side-by-side contacts), the object an obstacle whose
+    collisions the solver avoids, and every verified collision-free grasp becomes one
     row (columns in :mod:`pinchgrasp.dataset.schema`; frames: the object frame ``O`` is
     the world frame, the wrist pose is ``X_OH``; metres and radians). Each (object, chunk)
     is one work unit with its own seed and its own Parquet file in `out`, written whole
@@ -165,10 +182,15 @@ def build_dataset(
     samples : int
         Surface points sampled per chunk.
     check_collisions : bool
-        Keep only grasps whose hand collides neither with the object nor with itself.
-    avoid_collisions : bool
+        Check every grasp for collisions of the hand with the object and with itself,
+        and keep only collision-free ones (unless `keep_colliding`). False: no check,
+        no avoidance, every verified grasp is a row (``collision_free`` None).
+    avoid_collisions : bool, optional
         Let the solver push the hand out of the object (``avoid_collisions`` of
-        :func:`pinchgrasp.solve_batch`; much slower); needs the collision check.
+        :func:`pinchgrasp.solve_batch`); None (the default): whenever collisions are
+        checked. False: only check the answers (faster, but most pinches then collide).
+    keep_colliding : bool
+        Also write colliding grasps as rows (``collision_free`` False).
     threads : int, optional
         Solver threads of the local engine; None uses every core.
     cpus_per_task : int
@@ -215,7 +237,8 @@ def build_dataset(
         friction=friction,
         samples=samples,
         check_collisions=check_collisions,
-        avoid_collisions=avoid_collisions,
+        avoid_collisions=check_collisions if avoid_collisions is None else avoid_collisions,
+        keep_colliding=keep_colliding,
     )
     sources = find_objects(objects)
     units = plan_units(spec, sources)
@@ -224,18 +247,21 @@ def build_dataset(
     skipped = len(units) - len(todo)
     if max_chunks is not None:
         todo = todo[:max_chunks]
-    bar = Progress(sum(u.count for u in todo), progress)
-    tally = {"chunks": 0, "candidates": 0, "feasible": 0, "colliding": 0, "grasps": 0}
+    bar = ProgressBar("dataset", progress, unit="cand", total=sum(u.count for u in todo))
+    tally = dict.fromkeys(
+        ("chunks", "candidates", "force_closure", "feasible", "colliding", "grasps"), 0
+    )
 
     def sink(unit: WorkUnit, table: Any) -> None:
         store.write(unit, table)
         counts = chunk_counts(table)
         tally["chunks"] += 1
         tally["candidates"] += counts["candidates"]
+        tally["force_closure"] += counts.get("force_closure", 0)
         tally["feasible"] += counts["feasible"]
         tally["colliding"] += counts["colliding"]
         tally["grasps"] += table.num_rows
-        bar.update(unit.count, table.num_rows)
+        bar.advance(unit.count, grasps=tally["grasps"])
 
     start = time.perf_counter()
     try:
@@ -261,6 +287,7 @@ def build_dataset(
         chunks_skipped=skipped,
         chunks_written=tally["chunks"],
         candidates=tally["candidates"],
+        force_closure=tally["force_closure"],
         feasible=tally["feasible"],
         colliding=tally["colliding"],
         grasps=tally["grasps"],

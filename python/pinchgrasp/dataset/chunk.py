@@ -2,7 +2,7 @@
 
 This is the function every engine runs, in the driver (``engine="local"``) or in a Ray
 worker (``engine="ray"``); its rows depend on the unit and the spec alone. pyarrow and
-the planning module (scipy) are imported on first use, so that importing
+the planning modules are imported on first use, so that importing
 :mod:`pinchgrasp.dataset` (the command line does) stays light.
 """
 
@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 
-from pinchgrasp._core import solve_batch
 from pinchgrasp.dataset.plan import DatasetSpec, WorkUnit
 from pinchgrasp.dataset.schema import grasp_schema
 from pinchgrasp.mesh import Mesh
@@ -21,8 +20,12 @@ from pinchgrasp.mesh import Mesh
 __all__ = ["CHUNK_COUNTS", "chunk_counts", "solve_chunk"]
 
 
-#: Schema metadata key of a chunk's counts (JSON: candidates, feasible, colliding).
+#: Schema metadata key of a chunk's counts (JSON: candidates, force_closure, feasible,
+#: colliding).
 CHUNK_COUNTS = b"pinchgrasp.chunk"
+
+#: The counts of a chunk, in the order of the pipeline's stages.
+_COUNT_KEYS = ("candidates", "force_closure", "feasible", "colliding")
 
 
 def chunk_counts(table: Any) -> dict[str, int]:
@@ -31,12 +34,13 @@ def chunk_counts(table: Any) -> dict[str, int]:
     Returns
     -------
     dict
-        ``candidates`` (contact sets solved), ``feasible`` (verified by the solver) and
-        ``colliding`` (of those, rejected by the collision check).
+        ``candidates`` (contact sets solved), ``force_closure`` (of those, force
+        closure), ``feasible`` (verified by the solver) and ``colliding`` (of those,
+        found colliding by the collision check).
     """
     raw = (table.schema.metadata or {}).get(CHUNK_COUNTS)
     if raw is None:
-        return {"candidates": 0, "feasible": table.num_rows, "colliding": 0}
+        return {"candidates": 0, "force_closure": 0, "feasible": table.num_rows, "colliding": 0}
     counts: dict[str, int] = json.loads(raw)
     return counts
 
@@ -60,7 +64,7 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
     -------
     pyarrow.Table
         One row per verified grasp (feasible, and collision free when
-        ``spec.check_collisions``), in candidate order;
+        ``spec.check_collisions`` unless ``spec.keep_colliding``), in candidate order;
         :func:`~pinchgrasp.dataset.schema.grasp_schema`, with the chunk's counts in the
         schema metadata (:func:`chunk_counts`).
 
@@ -71,12 +75,14 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
     """
     import pyarrow as pa
 
-    from pinchgrasp.planning.contacts import candidate_contact_sets  # scipy: imported on use
+    from pinchgrasp.planning._mesh import triangles
+    from pinchgrasp.planning.pipeline import sample_candidates, solve_candidates
 
     hand = spec.hand
-    sets = candidate_contact_sets(
-        mesh,
-        len(spec.fingers),
+    sets = sample_candidates(
+        triangles(mesh),
+        hand,
+        spec.fingers,
         unit.count,
         seed=unit.seed,
         friction=spec.friction,
@@ -84,20 +90,18 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
     )
     schema = grasp_schema(hand.joint_names)
     if len(sets) == 0:
-        return _with_counts(schema.empty_table(), 0, 0, 0)
-    extra: dict[str, Any] = {}
-    if spec.check_collisions:
-        extra = {"obstacles": [(mesh, np.eye(4))], "avoid_collisions": spec.avoid_collisions}
-    result = solve_batch(
+        return _with_counts(schema.empty_table(), {})
+    result = solve_candidates(
         hand,
-        sets.points,
-        sets.normals,
-        fingers=list(spec.fingers),
-        grasp=list(spec.grasp),
+        sets,
+        mesh if spec.check_collisions else None,
+        np.eye(4),
+        spec.fingers,
+        spec.grasp,
         seed=unit.seed,
-        threads=threads,
         options=spec.options,
-        **extra,
+        avoid_collisions=spec.avoid_collisions,
+        threads=threads,
     )
     for error in result.errors:
         if error is not None:  # sampled sets are valid input: this is misuse or a bug
@@ -112,7 +116,8 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         feasible += 1
         if spec.check_collisions and sol.collision_free is not True:
             colliding += 1
-            continue
+            if not spec.keep_colliding:
+                continue
         contacts = sol.contacts
         criteria = sol.criteria
         rows["object"].append(unit.source.name)
@@ -137,15 +142,22 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         rows["min_joint_margin"].append(criteria["min_joint_margin"])
         rows["mean_joint_margin"].append(criteria["mean_joint_margin"])
         rows["max_normal_force"].append(list(criteria["max_normal_force"]))
-        rows["collision_free"].append(sol.collision_free if spec.check_collisions else None)
+        rows["collision_free"].append(sol.collision_free)
     table = pa.Table.from_pydict(rows, schema=schema)
-    return _with_counts(table, len(sets), feasible, colliding)
+    counts = {
+        "candidates": len(sets),
+        "force_closure": int((sets.quality > 0.0).sum()),
+        "feasible": feasible,
+        "colliding": colliding,
+    }
+    return _with_counts(table, counts)
 
 
-def _with_counts(table: Any, candidates: int, feasible: int, colliding: int) -> Any:
-    """Attach a chunk's counts to its table's schema metadata."""
+def _with_counts(table: Any, counts: dict[str, int]) -> Any:
+    """Attach a chunk's counts (:func:`chunk_counts`; zeros where missing) to its table."""
+    full = {
+        key: counts.get(key, 0) for key in ("candidates", "force_closure", "feasible", "colliding")
+    }
     meta = dict(table.schema.metadata or {})
-    meta[CHUNK_COUNTS] = json.dumps(
-        {"candidates": candidates, "feasible": feasible, "colliding": colliding}
-    ).encode()
+    meta[CHUNK_COUNTS] = json.dumps(full).encode()
     return table.replace_schema_metadata(meta)

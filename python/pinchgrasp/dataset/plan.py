@@ -32,7 +32,7 @@ __all__ = [
 _SEED_BITS = 62
 
 #: Version of the chunk-file layout and row schema.
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 #: Candidate contact sets per work unit by default (a few hundred milliseconds of work).
 DEFAULT_CHUNK_SIZE = 64
@@ -92,10 +92,12 @@ class DatasetSpec:
     samples : int
         Surface points sampled per chunk to form contact sets from.
     check_collisions : bool
-        Keep only grasps whose hand collides neither with the object nor with itself
-        (the driver decides, from what its build offers; workers must offer it too).
+        Check every grasp for collisions of the hand with the object and with itself.
     avoid_collisions : bool
-        Let the solver push the hand out of the object (slow; needs `check_collisions`).
+        Let the solver push the hand out of the object (needs `check_collisions`).
+    keep_colliding : bool
+        Write colliding grasps as rows too (``collision_free`` False); else only
+        collision-free ones (needs `check_collisions`).
     """
 
     hand: Hand
@@ -107,8 +109,9 @@ class DatasetSpec:
     options: SolveOptions
     friction: float = 0.5
     samples: int = 2000
-    check_collisions: bool = False
-    avoid_collisions: bool = False
+    check_collisions: bool = True
+    avoid_collisions: bool = True
+    keep_colliding: bool = False
 
     def __post_init__(self) -> None:
         """Check the numbers (the solver checks fingers and grasp types)."""
@@ -127,8 +130,8 @@ class DatasetSpec:
             raise OptionError(f"seed must be in [0, 2**{_SEED_BITS}), got {self.seed}")
         if not self.friction >= 0.0:
             raise OptionError(f"friction must be >= 0, got {self.friction}")
-        if self.avoid_collisions and not self.check_collisions:
-            raise OptionError("avoid_collisions needs check_collisions")
+        if (self.avoid_collisions or self.keep_colliding) and not self.check_collisions:
+            raise OptionError("avoid_collisions and keep_colliding need check_collisions")
 
     @property
     def chunks_per_object(self) -> int:
@@ -162,6 +165,7 @@ class DatasetSpec:
             "samples": self.samples,
             "check_collisions": self.check_collisions,
             "avoid_collisions": self.avoid_collisions,
+            "keep_colliding": self.keep_colliding,
         }
 
 

@@ -16,6 +16,7 @@ from collections import Counter
 from collections.abc import Sequence
 from typing import Any
 
+from pinchgrasp._extras import require
 from pinchgrasp.dataset.chunk import solve_chunk
 from pinchgrasp.dataset.local import Sink, load_mesh
 from pinchgrasp.dataset.plan import DatasetSpec, WorkUnit
@@ -87,10 +88,10 @@ def run_ray(
 
     Raises
     ------
-    ImportError
+    MissingDependencyError
         Ray is not installed (``pip install pinchgrasp[ray]``).
     """
-    import ray
+    ray = require("ray", "ray", "--engine ray")
 
     import pinchgrasp.pickling  # noqa: F401  (the spec's hand and options pickle by value)
 

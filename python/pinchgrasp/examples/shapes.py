@@ -1,6 +1,6 @@
 """Small object meshes after the paper's figures 11-13: a pen, a cocktail glass, a phone.
 
-Each is built with trimesh from a few dimensions (metres), in its own object frame
+Each is built with numpy from a few dimensions (metres), in its own object frame
 ``O``: the symmetry axis or the long side along ``z`` (pen, glass) or ``y``
 (phone), resting on or centred at the origin as documented per shape. The meshes
 are closed, outward-wound and a few hundred triangles each.
@@ -8,9 +8,8 @@ are closed, outward-wound and a few hundred triangles each.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+from numpy.typing import NDArray
 
 from pinchgrasp.mesh import Mesh
 
@@ -18,11 +17,64 @@ from pinchgrasp.mesh import Mesh
 SECTIONS = 32
 
 
-def _mesh(tm: Any, name: str) -> Mesh:
-    """Convert a trimesh to a :class:`pinchgrasp.Mesh`, outward-wound."""
-    if tm.volume < 0.0:
-        tm.invert()
-    return Mesh(np.asarray(tm.vertices, dtype=np.float64), np.asarray(tm.faces), name=name)
+def _outward(vertices: NDArray[np.float64], faces: NDArray[np.int64], name: str) -> Mesh:
+    """Return the mesh, its faces flipped if they enclose a negative volume (inside out)."""
+    corners = vertices[faces]
+    signed = float(np.einsum("ij,ij->", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])))
+    if signed < 0.0:
+        faces = faces[:, ::-1]
+    return Mesh(vertices, np.ascontiguousarray(faces), name=name)
+
+
+def _revolve(profile: list[tuple[float, float]], name: str) -> Mesh:
+    """Sweep a profile ``(radius, z)`` (metres) about ``z`` into a closed mesh.
+
+    The profile runs from the axis back to the axis (first and last radius 0); a point
+    on the axis is one vertex, every other point a ring of :data:`SECTIONS` vertices.
+    """
+    angles = 2.0 * np.pi * np.arange(SECTIONS) / SECTIONS
+    ring_xy = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    vertices: list[NDArray[np.float64]] = []
+    starts = []
+    for radius, z in profile:
+        starts.append(sum(len(v) for v in vertices))
+        if radius == 0.0:
+            vertices.append(np.array([[0.0, 0.0, z]]))
+        else:
+            vertices.append(np.column_stack([radius * ring_xy, np.full(SECTIONS, z)]))
+    j = np.arange(SECTIONS)
+    k = (j + 1) % SECTIONS
+    faces = []
+    for (r0, _), (r1, _), a, b in zip(profile, profile[1:], starts, starts[1:]):
+        if r0 == 0.0 and r1 != 0.0:
+            faces.append(np.column_stack([np.full(SECTIONS, a), b + k, b + j]))
+        elif r0 != 0.0 and r1 == 0.0:
+            faces.append(np.column_stack([a + j, a + k, np.full(SECTIONS, b)]))
+        elif r0 != 0.0:
+            faces.append(np.column_stack([a + j, a + k, b + k]))
+            faces.append(np.column_stack([a + j, b + k, b + j]))
+    return _outward(np.concatenate(vertices), np.concatenate(faces).astype(np.int64), name)
+
+
+def _prism(outline: NDArray[np.float64], z0: float, z1: float, name: str) -> Mesh:
+    """Extrude a convex counter-clockwise outline ``(k, 2)`` from ``z0`` to ``z1`` (metres)."""
+    n = len(outline)
+    vertices = np.concatenate(
+        [np.column_stack([outline, np.full(n, z)]) for z in (z0, z1)]
+        + [np.array([[*outline.mean(axis=0), z0], [*outline.mean(axis=0), z1]])]
+    )
+    j = np.arange(n)
+    k = (j + 1) % n
+    bottom, top = 2 * n, 2 * n + 1
+    faces = np.concatenate(
+        [
+            np.column_stack([j, k, n + k]),
+            np.column_stack([j, n + k, n + j]),
+            np.column_stack([np.full(n, bottom), k, j]),
+            np.column_stack([np.full(n, top), n + j, n + k]),
+        ]
+    )
+    return _outward(vertices, faces.astype(np.int64), name)
 
 
 def pen(
@@ -49,8 +101,6 @@ def pen(
     Mesh
         Axis along ``+z``: the flat end at ``z = 0``, the tip at ``z = length``.
     """
-    import trimesh
-
     barrel = length - tip_length
     profile = [
         (0.0, 0.0),
@@ -59,7 +109,7 @@ def pen(
         (tip_radius, length),
         (0.0, length),
     ]
-    return _mesh(trimesh.creation.revolve(profile, sections=SECTIONS), "pen")
+    return _revolve(profile, "pen")
 
 
 def cocktail_glass(
@@ -89,8 +139,6 @@ def cocktail_glass(
     Mesh
         Axis along ``+z``, standing on ``z = 0``.
     """
-    import trimesh
-
     stem_top = foot_height + stem_height
     rim = stem_top + bowl_height
     profile = [
@@ -104,7 +152,7 @@ def cocktail_glass(
         (wall, stem_top + wall),
         (0.0, stem_top + wall),
     ]
-    return _mesh(trimesh.creation.revolve(profile, sections=SECTIONS), "cocktail_glass")
+    return _revolve(profile, "cocktail_glass")
 
 
 def mobile_phone(
@@ -127,16 +175,11 @@ def mobile_phone(
     Mesh
         Centred at the origin, the screen facing ``+z``.
     """
-    import trimesh
-
-    angles = np.linspace(0.0, 0.5 * np.pi, SECTIONS // 4 + 1)
-    arc = corner_radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    quarter = np.linspace(0.0, 0.5 * np.pi, SECTIONS // 4 + 1)
     half = np.array([width / 2 - corner_radius, height / 2 - corner_radius])
-    outline = []
-    for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1)):
-        outline.append(np.array([sx, sy]) * (half + np.abs(arc)))
-    ring = np.concatenate(outline)
-    points = np.concatenate(
-        [np.column_stack([ring, np.full(len(ring), z)]) for z in (-depth / 2, depth / 2)]
-    )
-    return _mesh(trimesh.convex.convex_hull(points), "mobile_phone")
+    arcs = []
+    for q, sign in enumerate(((1, 1), (-1, 1), (-1, -1), (1, -1))):
+        angles = quarter + 0.5 * np.pi * q
+        centre = np.asarray(sign) * half
+        arcs.append(centre + corner_radius * np.stack([np.cos(angles), np.sin(angles)], axis=1))
+    return _prism(np.concatenate(arcs), -depth / 2, depth / 2, "mobile_phone")

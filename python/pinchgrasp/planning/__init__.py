@@ -4,8 +4,9 @@ Frames: ``O`` the object (mesh) frame, ``W`` the world, ``H`` the hand (URDF roo
 link). Units: metres and radians.
 """
 
+from pinchgrasp._core import Collision
 from pinchgrasp.planning.contacts import ContactSets, candidate_contact_sets
-from pinchgrasp.planning.plan import Collision, PlannedGrasp, PlanResult, plan
+from pinchgrasp.planning.plan import PlannedGrasp, PlanResult, plan
 from pinchgrasp.planning.quality import contact_wrenches, ferrari_canny, is_force_closure
 
 __all__ = [

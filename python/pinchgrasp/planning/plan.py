@@ -1,17 +1,11 @@
-"""From an object mesh to ranked, verified grasps: sample, solve, check collisions, rank.
+"""From an object mesh to ranked, verified grasps: sample, solve, rank.
 
-Steps of :func:`plan`:
-
-1. candidate contact sets on the mesh (:func:`~pinchgrasp.planning.contacts.contact_sets_on`,
-   object frame ``O``), scored by the Ferrari-Canny epsilon; for three or more
-   fingers each set is also tried with its side-by-side contacts in reverse order;
-2. placed in the world with ``object_pose`` ``X_WO``;
-3. solved in one :func:`pinchgrasp.solve_batch` (all cores, candidate ``i`` with
-   seed ``seed + i``), with the object as an obstacle when the build checks
-   collisions;
-4. the verified solutions (``Solution.feasible``) ranked: collision free first
-   (then unknown, then colliding), then higher quality, then larger smallest
-   joint margin; the first ``top`` are returned.
+:func:`plan` runs the pipeline of :mod:`pinchgrasp.planning.pipeline` (contact sets
+on the mesh, placed in the world with ``object_pose`` ``X_WO``, solved in one batch
+with the object as an obstacle, collisions avoided unless ``avoid_collisions`` is
+False) and ranks the verified solutions (``Solution.feasible``): collision free
+first, then higher quality, then larger smallest joint margin; the first ``top``
+are returned. A colliding grasp never ranks above a collision-free one.
 """
 
 from __future__ import annotations
@@ -19,27 +13,28 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pinchgrasp._core import (
+    Collision,
     Hand,
     OptionError,
     RepeatedFingerError,
     Solution,
     SolveOptions,
     UnknownNameError,
-    solve_batch,
 )
-from pinchgrasp.planning._mesh import SurfaceMesh, triangles
-from pinchgrasp.planning.contacts import (
-    DEFAULT_MIN_SEPARATION,
-    MAX_CONTACTS,
-    MIN_CONTACTS,
-    ContactSets,
-    contact_sets_on,
+from pinchgrasp.mesh import Mesh
+from pinchgrasp.planning._mesh import triangles
+from pinchgrasp.planning.contacts import MAX_CONTACTS, MIN_CONTACTS
+from pinchgrasp.planning.pipeline import (
+    COLLISION_DEPTHS,
+    StageCounts,
+    sample_candidates,
+    solve_candidates,
+    stage_counts,
 )
 from pinchgrasp.planning.transforms import rigid_transform, transform_directions, transform_points
 
@@ -52,29 +47,10 @@ GRASP_TYPES = ("pinch", "precision")
 #: Order of the collision verdicts in the ranking: free, unknown (no check), colliding.
 _COLLISION_RANK = {True: 0, None: 1, False: 2}
 
+#: The key a verified solution is ranked by (smallest first) and its candidate index.
+_RankKey = tuple[int, float, float, int]
+
 Progress = Callable[[int, int], object]
-
-
-@dataclass(frozen=True)
-class Collision:
-    """One contact between a hand link and something else, world frame.
-
-    Attributes
-    ----------
-    link : str
-        The hand link.
-    other : str
-        The other link or the object's name.
-    depth : float
-        Penetration depth, metres.
-    point : tuple of float
-        A point of the contact, world frame, metres.
-    """
-
-    link: str
-    other: str
-    depth: float
-    point: tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -148,16 +124,19 @@ class PlanResult:
     feasible : int
         How many solved to a verified configuration.
     collision_checked : bool
-        Whether collisions were checked.
+        Whether collisions were checked (always, since the object is an obstacle).
     collision_free : int
-        How many verified configurations are collision free (0 if not checked).
+        How many verified configurations are collision free.
+    collisions_avoided : bool
+        Whether the solver pushed the hand out of the object (``avoid_collisions``), or
+        only checked its answers.
     timings : dict of str to float
         Seconds spent: ``"contacts"``, ``"solve"``, ``"total"``.
     """
 
     grasps: list[PlannedGrasp]
     hand: Hand
-    mesh: SurfaceMesh
+    mesh: Mesh
     object_pose: NDArray[np.float64]
     fingers: list[str]
     grasp: list[str]
@@ -168,7 +147,13 @@ class PlanResult:
     feasible: int
     collision_checked: bool
     collision_free: int
+    collisions_avoided: bool
     timings: dict[str, float]
+
+    @property
+    def stages(self) -> StageCounts:
+        """The counts of each stage (candidates, force closure, verified, collision free)."""
+        return StageCounts(self.candidates, self.force_closure, self.feasible, self.collision_free)
 
 
 def _check_fingers(hand: Hand, fingers: Sequence[str]) -> list[str]:
@@ -198,35 +183,13 @@ def _check_grasp(grasp: str | Sequence[str], n: int) -> list[str]:
     return kinds
 
 
-def _with_reversed_rows(sets: ContactSets) -> tuple[NDArray[np.float64], ...]:
-    """Interleave each set with its contacts 1..n-1 reversed (the fingers' order is unknown)."""
-    order = [0, *range(sets.points.shape[1] - 1, 0, -1)]
-    points = np.stack([sets.points, sets.points[:, order]], axis=1).reshape(
-        -1, *sets.points.shape[1:]
-    )
-    normals = np.stack([sets.normals, sets.normals[:, order]], axis=1).reshape(
-        -1, *sets.normals.shape[1:]
-    )
-    return points, normals, np.repeat(sets.quality, 2)
-
-
 def solution_collisions(sol: Solution) -> tuple[bool | None, list[Collision]]:
     """Return a solution's collision verdict (None: not checked) and its collisions."""
-    verdict = sol.collision_free
-    found = [
-        Collision(
-            link=str(c.link),
-            other=str(c.other),
-            depth=float(c.depth),
-            point=(float(c.point[0]), float(c.point[1]), float(c.point[2])),
-        )
-        for c in sol.collisions
-    ]
-    return verdict, found
+    return sol.collision_free, list(sol.collisions)
 
 
 def plan(
-    mesh: SurfaceMesh,
+    mesh: Mesh,
     hand: Hand,
     fingers: Sequence[str],
     grasp: str | Sequence[str] = "pinch",
@@ -238,7 +201,7 @@ def plan(
     friction: float = 0.5,
     samples: int = 2000,
     options: SolveOptions | None = None,
-    avoid_collisions: bool = False,
+    avoid_collisions: bool = True,
     collision_depth: str = "first",
     threads: int | None = None,
     progress: Progress | None = None,
@@ -273,11 +236,10 @@ def plan(
     options : SolveOptions, optional
         Solver settings.
     avoid_collisions : bool
-        Ask the solver to push the hand out of the object (slower: on the YCB
-        scans, a median 1-6 times the check-only solve for the DLR Hand II's
-        thumb-index pinches, up to 18 times for the URDF hands' meshes; see
-        README). Without it collisions are only checked, and the verdict ranks
-        the grasps; either way a collision-free grasp ranks first.
+        Push the hand out of the object (and its links apart) while solving, the
+        default; False only checks the answers for collisions (faster, but on most
+        objects every pinch then collides). Either way a collision-free grasp ranks
+        above a colliding one.
     collision_depth : str
         ``"first"`` or ``"deepest"``: the depth (m) each grasp's collisions
         report, as in ``pinchgrasp.solve`` (the first penetration found in each
@@ -308,58 +270,38 @@ def plan(
     kinds = _check_grasp(grasp, len(names))
     if top < 1 or candidates < 1:
         raise OptionError(f"top and candidates must be >= 1, got {top} and {candidates}")
+    if collision_depth not in COLLISION_DEPTHS:
+        raise OptionError(
+            f"collision_depth must be one of {COLLISION_DEPTHS}, got {collision_depth!r}"
+        )
     x_wo = rigid_transform(object_pose)
-    tris = triangles(mesh)
-    radii = {s.name: s.radius for s in hand.finger_specs}
-    side_by_side = 2.0 * max(radii[f] for f in names[1:])
-    sets = contact_sets_on(
-        tris,
-        len(names),
-        candidates,
-        seed=seed,
-        friction=friction,
-        samples=samples,
-        min_separation=DEFAULT_MIN_SEPARATION,
-        side_spacing=side_by_side,
+    sets = sample_candidates(
+        triangles(mesh), hand, names, candidates, seed=seed, friction=friction, samples=samples
     )
-    if len(names) > MIN_CONTACTS:
-        points_o, normals_o, quality = _with_reversed_rows(sets)
-    else:
-        points_o, normals_o, quality = sets.points, sets.normals, sets.quality
     t_contacts = time.perf_counter()
-    points_w = transform_points(x_wo, points_o)
-    normals_w = transform_directions(x_wo, normals_o)
-    extra: dict[str, Any] = {
-        "obstacles": [(mesh, x_wo)],
-        "avoid_collisions": avoid_collisions,
-        "collision_depth": collision_depth,
-    }
-    batch = solve_batch(
+    batch = solve_candidates(
         hand,
-        points_w,
-        normals_w,
-        fingers=names,
-        grasp=kinds,
+        sets,
+        mesh,
+        x_wo,
+        names,
+        kinds,
         seed=seed,
-        threads=threads,
         options=options,
+        avoid_collisions=avoid_collisions,
+        collision_depth=collision_depth,
+        threads=threads,
         progress=progress,
-        **extra,
     )
     t_solve = time.perf_counter()
-    found: list[tuple[tuple[int, float, float, int], int, bool | None, list[Collision]]] = []
-    for i, sol in enumerate(batch.solutions):
-        if sol is None or not sol.feasible:
-            continue
-        verdict, hits = solution_collisions(sol)
-        margin = float(sol.criteria.get("min_joint_margin", 0.0))
-        key = (_COLLISION_RANK[verdict], -float(quality[i]), -margin, i)
-        found.append((key, i, verdict, hits))
-    found.sort(key=lambda item: item[0])
+    ranked = _ranked(batch.solutions, sets.quality)
+    points_w = transform_points(x_wo, sets.points)
+    normals_w = transform_directions(x_wo, sets.normals)
     grasps = []
-    for rank, (_, i, verdict, hits) in enumerate(found[:top]):
+    for rank, (_, i) in enumerate(ranked[:top]):
         sol = batch.solutions[i]
-        assert sol is not None  # filtered above
+        assert sol is not None  # _ranked keeps verified solutions only
+        verdict, hits = solution_collisions(sol)
         grasps.append(
             PlannedGrasp(
                 rank=rank,
@@ -368,14 +310,15 @@ def plan(
                 grasp=kinds,
                 points=points_w[i],
                 normals=normals_w[i],
-                points_object=points_o[i],
-                normals_object=normals_o[i],
-                quality=float(quality[i]),
+                points_object=sets.points[i],
+                normals_object=sets.normals[i],
+                quality=float(sets.quality[i]),
                 solution=sol,
                 collision_free=verdict,
                 collisions=hits,
             )
         )
+    counts = stage_counts(sets, batch)
     t_end = time.perf_counter()
     return PlanResult(
         grasps=grasps,
@@ -386,14 +329,34 @@ def plan(
         grasp=kinds,
         seed=seed,
         friction=friction,
-        candidates=len(quality),
-        force_closure=int((quality > 0.0).sum()),
-        feasible=len(found),
+        candidates=counts.candidates,
+        force_closure=counts.force_closure,
+        feasible=counts.verified,
         collision_checked=True,
-        collision_free=sum(1 for item in found if item[2] is True),
+        collision_free=counts.collision_free,
+        collisions_avoided=avoid_collisions,
         timings={
             "contacts": t_contacts - t0,
             "solve": t_solve - t_contacts,
             "total": t_end - t0,
         },
     )
+
+
+def _ranked(
+    solutions: Sequence[Solution | None], quality: NDArray[np.float64]
+) -> list[tuple[_RankKey, int]]:
+    """Return the verified solutions' rank keys and indices, best first.
+
+    Collision free before unknown before colliding, then higher quality, then larger
+    smallest joint margin, then lower candidate index.
+    """
+    found = []
+    for i, sol in enumerate(solutions):
+        if sol is None or not sol.feasible:
+            continue
+        margin = float(sol.criteria.get("min_joint_margin", 0.0))
+        key = (_COLLISION_RANK[sol.collision_free], -float(quality[i]), -margin, i)
+        found.append((key, i))
+    found.sort()
+    return found

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pinchgrasp._extras import require
 from pinchgrasp.render.decimate import cluster_decimate
 from pinchgrasp.render.hand_geometry import hand_meshes
 from pinchgrasp.render.png import ARROW_SHARE
@@ -77,6 +78,8 @@ def render_html(scene: Scene, path: str | os.PathLike[str]) -> Path:
     pathlib.Path
         The file written.
     """
+    require("plotly", "render", "the HTML viewer (--html)")
+    require("trimesh", "render", "the HTML viewer (--html)")
     import plotly.graph_objects as go
 
     verts, faces = cluster_decimate(

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pinchgrasp._extras import require
 from pinchgrasp.render.decimate import cluster_decimate
 from pinchgrasp.render.hand_geometry import hand_meshes
 from pinchgrasp.render.scene import (
@@ -85,8 +86,8 @@ def render_png(
     pathlib.Path
         The file written.
     """
-    import matplotlib
-
+    matplotlib = require("matplotlib", "render", "PNG pictures (--render)")
+    require("trimesh", "render", "PNG pictures (--render)")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
