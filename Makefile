@@ -16,8 +16,8 @@ test: ## Rust tests (core) and Python tests
 lint: ## formatters, clippy, ruff, mypy
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	ruff check python tests benchmarks
-	ruff format --check python tests benchmarks
+	ruff check python tests benchmarks tools
+	ruff format --check python tests benchmarks tools
 	mypy --strict python/pinchgrasp
 
 bench: ## criterion benches of the core

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Check a pinchgrasp hand sidecar (``*.hand.toml``) against its URDF.
+r"""Check a pinchgrasp hand sidecar (``*.hand.toml``) against its URDF.
 
 The sidecar names, for every finger, the URDF link its distal segment is fixed
 to, the segment end points and pad direction in that link's frame, and the
@@ -12,6 +12,15 @@ own forward kinematics (numpy only, mimic joints followed) and prints, at
 * whether flexing the finger's last non-fixed joint (or, if that joint is a
   mimic joint, its master) in the closing direction moves the fingertip
   towards the pad direction.
+
+Why it has its own URDF parser and kinematics: it is an independent check of
+the sidecars, so it deliberately shares no code path with the package.  A
+sidecar checked through pinchgrasp's own URDF reader and forward kinematics
+would inherit any error in them (an ``rpy`` convention, a mimic joint's
+multiplier or offset, a frame of a fixed joint) and agree with itself; this
+script reads the URDF text a second, unrelated way.  It also runs without
+building the Rust extension (numpy and the standard library only; ``tomllib``
+needs Python 3.11 or later).
 
 The closing direction of a joint is taken as the side of its range that lies
 farther from zero (``sign(lower + upper)``); e.g. ``[-0.2, 1.6]`` closes with
@@ -30,7 +39,7 @@ Examples
 ::
 
     python tools/check_hand_sidecar.py crates/grasp_core/data/dlr_hand2/dlr_hand2.hand.toml
-    python tools/check_hand_sidecar.py tests/data/hands/allegro.hand.toml \\
+    python tools/check_hand_sidecar.py tests/data/hands/allegro.hand.toml \
         --urdf /path/to/allegro_hand_right.urdf
 """
 
@@ -395,7 +404,7 @@ def flex_joint(model: Urdf, link: str) -> tuple[Joint, Joint]:
 
 
 def closing_sign(joint: Joint) -> float:
-    """Closing direction of a joint: the side of its range farther from 0."""
+    """Return the closing direction of a joint: the side of its range farther from 0."""
     if joint.lower is None or joint.upper is None:
         return 1.0
     s = joint.lower + joint.upper
@@ -446,8 +455,10 @@ def check(
         print(f"  FAIL: {msg}")
 
     names = [f.name for f in fingers]
-    print(f"root link: {model.root}; {len(fingers)} fingers; "
-          f"{len(model.independent_joints())} independent joints")
+    print(
+        f"root link: {model.root}; {len(fingers)} fingers; "
+        f"{len(model.independent_joints())} independent joints"
+    )
     if len(set(names)) != len(names):
         fail(f"duplicate finger names {names}")
     if not fingers:
@@ -476,12 +487,15 @@ def check(
         last, driver = flex_joint(model, f.link)
         sign = closing.get(f.name, closing_sign(driver))
         via = "" if driver is last else f" (mimic of {driver.name})"
-        print(f"  flex joint: {last.name}{via}, closing sign {sign:+.0f}, "
-              f"range [{driver.lower}, {driver.upper}]")
+        print(
+            f"  flex joint: {last.name}{via}, closing sign {sign:+.0f}, "
+            f"range [{driver.lower}, {driver.upper}]"
+        )
         for label, q in configs.items():
             T = model.link_pose(f.link, q)
             a, b = to_root(T, f.segment_start), to_root(T, f.segment_end)
-            print(f"  {label:5s} start {fmt(a)}  end {fmt(b)}  |end-start| {np.linalg.norm(b - a):.5f}")
+            length = np.linalg.norm(b - a)
+            print(f"  {label:5s} start {fmt(a)}  end {fmt(b)}  |end-start| {length:.5f}")
             # finite-difference flexion test
             q2 = dict(q)
             q2[driver.name] = q.get(driver.name, 0.0) + sign * FLEX_STEP
@@ -494,7 +508,10 @@ def check(
                 continue
             c = float(d @ pad_root) / (dn * max(pad_norm, 1e-12))
             verdict = "yes" if c > 0 else "NO"
-            print(f"  {label:5s} closing {driver.name} moves tip towards pad: {verdict} (cos = {c:+.3f})")
+            print(
+                f"  {label:5s} closing {driver.name} moves tip towards pad: "
+                f"{verdict} (cos = {c:+.3f})"
+            )
             if c <= 0:
                 fail(f"{label}: closing moves the tip away from the pad")
         if f.name in expect:
@@ -534,10 +551,22 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("sidecar", type=Path, help="*.hand.toml file")
     ap.add_argument("--urdf", type=Path, help="URDF file (default: the sidecar's `urdf` key)")
-    ap.add_argument("--expect", type=_parse_vec, action="append", default=[],
-                    metavar="FINGER=x,y,z", help="reference segment end at q=0, root frame (m)")
-    ap.add_argument("--closing", type=_parse_sign, action="append", default=[],
-                    metavar="FINGER=+1|-1", help="override the closing sign of a finger's flex joint")
+    ap.add_argument(
+        "--expect",
+        type=_parse_vec,
+        action="append",
+        default=[],
+        metavar="FINGER=x,y,z",
+        help="reference segment end at q=0, root frame (m)",
+    )
+    ap.add_argument(
+        "--closing",
+        type=_parse_sign,
+        action="append",
+        default=[],
+        metavar="FINGER=+1|-1",
+        help="override the closing sign of a finger's flex joint",
+    )
     ap.add_argument("--tol", type=float, default=1e-5, help="tolerance for --expect (m)")
     args = ap.parse_args(argv)
 
