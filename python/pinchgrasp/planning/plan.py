@@ -276,7 +276,7 @@ def plan(
         Ask the solver to push the hand out of the object (slower: on the YCB
         scans, a median 1-6 times the check-only solve for the DLR Hand II's
         thumb-index pinches, up to 18 times for the URDF hands' meshes; see
-        README). Without it collisions are only checked, and the verdict ranks
+        docs/collisions.md). Without it collisions are only checked, and the verdict ranks
         the grasps; either way a collision-free grasp ranks first.
     collision_depth : str
         ``"first"`` or ``"deepest"``: the depth (m) each grasp's collisions
