@@ -239,7 +239,7 @@ def plan(
         Push the hand out of the object (and its links apart) while solving, the
         default; False only checks the answers for collisions (faster, but on most
         objects every pinch then collides). Either way a collision-free grasp ranks
-        above a colliding one.
+        above a colliding one (docs/collisions.md).
     collision_depth : str
         ``"first"`` or ``"deepest"``: the depth (m) each grasp's collisions
         report, as in ``pinchgrasp.solve`` (the first penetration found in each
