@@ -54,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
     from pinchgrasp.planning.plan import DEFAULT_CANDIDATES, plan
     from pinchgrasp.planning.result_json import plan_result_to_dict, write_json
 
+    _require_picture_packages(args)
     hand = load_hand(args.hand, args.sidecar)
     mesh = load_object(args.object, args.scale)
     bar = ProgressBar("solving", progress_enabled(args))
@@ -110,3 +111,16 @@ def run(args: argparse.Namespace) -> int:
             render_html(scene, args.html)
             print(f"wrote {args.html}")
     return 0 if result.grasps else 1
+
+
+def _require_picture_packages(args: argparse.Namespace) -> None:
+    """Fail before any work when ``--render`` or ``--html`` lacks its packages."""
+    from pinchgrasp._extras import require
+
+    for flag, value, modules in (
+        ("--render", args.render, ("matplotlib", "trimesh")),
+        ("--html", args.html, ("plotly", "trimesh")),
+    ):
+        if value:
+            for module in modules:
+                require(module, "render", f"{flag} (pictures)")

@@ -78,8 +78,8 @@ def render_html(scene: Scene, path: str | os.PathLike[str]) -> Path:
     pathlib.Path
         The file written.
     """
-    require("plotly", "render", "the HTML viewer (--html)")
-    require("trimesh", "render", "the HTML viewer (--html)")
+    require("plotly", "render", "--html (pictures)")
+    require("trimesh", "render", "--html (pictures)")
     import plotly.graph_objects as go
 
     verts, faces = cluster_decimate(

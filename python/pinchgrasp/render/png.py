@@ -86,8 +86,8 @@ def render_png(
     pathlib.Path
         The file written.
     """
-    matplotlib = require("matplotlib", "render", "PNG pictures (--render)")
-    require("trimesh", "render", "PNG pictures (--render)")
+    matplotlib = require("matplotlib", "render", "--render (pictures)")
+    require("trimesh", "render", "--render (pictures)")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
