@@ -129,8 +129,9 @@ def test_ray_resumes_a_local_run(
 
 
 def test_ray_checks_collisions_as_local_does(cluster: None, objects: Path, tmp_path: Path) -> None:
-    on_ray = _build(objects, tmp_path / "ray", engine="ray", check_collisions=True)
-    here = _build(objects, tmp_path / "local", engine="local", check_collisions=True)
+    checked = {"check_collisions": True, "avoid_collisions": False}  # so that some collide
+    on_ray = _build(objects, tmp_path / "ray", engine="ray", **checked)
+    here = _build(objects, tmp_path / "local", engine="local", **checked)
     assert on_ray.collisions_checked and here.collisions_checked
     counts = [(r.candidates, r.feasible, r.colliding, r.grasps) for r in (on_ray, here)]
     assert counts[0] == counts[1]

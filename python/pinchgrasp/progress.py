@@ -27,6 +27,8 @@ class ProgressBar:
         What is counted (``"problem"``, ``"cand"``).
     total : int, optional
         The count at the end, when known before the first callback.
+    leave : bool
+        Keep the finished bar on the terminal (a run's summary) or remove it.
     """
 
     def __init__(
@@ -35,11 +37,13 @@ class ProgressBar:
         enabled: bool = True,
         unit: str = "problem",
         total: int | None = None,
+        leave: bool = False,
     ) -> None:
         self._description = description
         self._enabled = enabled
         self._unit = unit
         self._total = total
+        self._leave = leave
         self._start = time.perf_counter()
         self._bar: Any = None
 
@@ -52,7 +56,7 @@ class ProgressBar:
                 desc=self._description,
                 file=sys.stderr,
                 unit=self._unit,
-                leave=False,
+                leave=self._leave,
                 dynamic_ncols=True,
             )
         return self._bar

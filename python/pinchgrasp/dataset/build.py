@@ -247,7 +247,8 @@ def build_dataset(
     skipped = len(units) - len(todo)
     if max_chunks is not None:
         todo = todo[:max_chunks]
-    bar = ProgressBar("dataset", progress, unit="cand", total=sum(u.count for u in todo))
+    total = sum(u.count for u in todo)
+    bar = ProgressBar("dataset", progress, unit="cand", total=total, leave=True)
     tally = dict.fromkeys(
         ("chunks", "candidates", "force_closure", "feasible", "colliding", "grasps"), 0
     )
