@@ -32,6 +32,7 @@ from pinchgrasp.dataset import (  # noqa: E402
 from pinchgrasp.dataset.store import MANIFEST  # noqa: E402
 from pinchgrasp.mesh import Mesh  # noqa: E402
 from pinchgrasp.planning.contacts import candidate_contact_sets  # noqa: E402
+from pinchgrasp.planning.pipeline import pipeline_options  # noqa: E402
 
 PER_OBJECT = 10
 CHUNK = 4  # 3 chunks per object: 4, 4, 2 candidates
@@ -265,7 +266,7 @@ def test_by_default_collisions_are_avoided_and_colliding_grasps_not_written(
         sol = pg.solve(
             hand, np.array(row["points"]), np.array(row["normals"]), fingers=row["fingers"],
             grasp=row["grasp"], seed=row["seed"], obstacles=[meshes[row["object"]]],
-            avoid_collisions=True,
+            avoid_collisions=True, options=pipeline_options(None),
         )  # fmt: skip
         assert sol.feasible and sol.collision_free is True
         np.testing.assert_array_equal(sol.wrist.reshape(16), row["wrist"])

@@ -30,7 +30,7 @@ from pinchgrasp.dataset.plan import (
 from pinchgrasp.dataset.ray_engine import run_ray
 from pinchgrasp.dataset.store import ChunkStore
 from pinchgrasp.hands import load_hand, parse_names
-from pinchgrasp.planning.pipeline import StageCounts
+from pinchgrasp.planning.pipeline import StageCounts, pipeline_options
 from pinchgrasp.progress import ProgressBar
 
 __all__ = ["DatasetReport", "build_dataset"]
@@ -176,7 +176,8 @@ def build_dataset(
     chunk_size : int
         Candidate contact sets per work unit.
     options : SolveOptions, optional
-        Solver settings; defaults if None.
+        Solver settings; None: ``SolveOptions(max_restarts=16)``, as for
+        :func:`pinchgrasp.planning.plan`.
     friction : float
         Coulomb friction coefficient of the contact sampling and its quality.
     samples : int
@@ -233,7 +234,7 @@ def build_dataset(
         per_object=per_object,
         chunk_size=chunk_size,
         seed=seed,
-        options=options if options is not None else SolveOptions(),
+        options=pipeline_options(options),
         friction=friction,
         samples=samples,
         check_collisions=check_collisions,

@@ -32,8 +32,10 @@ from pinchgrasp.planning.transforms import transform_directions, transform_point
 
 __all__ = [
     "COLLISION_DEPTHS",
+    "PIPELINE_RESTARTS",
     "Candidates",
     "StageCounts",
+    "pipeline_options",
     "sample_candidates",
     "solve_candidates",
     "stage_counts",
@@ -41,6 +43,12 @@ __all__ = [
 
 #: The depths a colliding link reports (``collision_depth`` of :func:`pinchgrasp.solve`).
 COLLISION_DEPTHS = ("first", "deepest")
+
+#: Restarts per contact set when the caller gives no options (the solver's own default
+#: is 40). A set that needs more rarely becomes collision free, and the pipeline has more
+#: sets to try: fewer restarts trade a point of yield for about twice the rate
+#: (docs/planning.md).
+PIPELINE_RESTARTS = 16
 
 Progress = Callable[[int, int], object]
 
@@ -94,6 +102,15 @@ class StageCounts:
             f"{self.candidates} contact sets, {self.force_closure} force closure, "
             f"{self.verified} verified, {self.collision_free} collision free"
         )
+
+
+def pipeline_options(options: SolveOptions | None) -> SolveOptions:
+    """Return the solver settings of a pipeline run: `options`, or the pipeline's defaults.
+
+    The defaults are :class:`~pinchgrasp.SolveOptions` with
+    ``max_restarts=PIPELINE_RESTARTS``; given options are used as they are.
+    """
+    return SolveOptions(max_restarts=PIPELINE_RESTARTS) if options is None else options
 
 
 def side_spacing(hand: Hand, fingers: Sequence[str]) -> float:
@@ -195,7 +212,7 @@ def solve_candidates(
     seed : int
         Candidate ``i`` is solved with seed ``seed + i``.
     options : SolveOptions, optional
-        Solver settings.
+        Solver settings; None: :func:`pipeline_options`'s defaults.
     avoid_collisions : bool
         Push the hand out of the object (and its links apart) while solving; else only
         check the answers. Needs `mesh`.
@@ -221,7 +238,7 @@ def solve_candidates(
         grasp=list(grasp),
         seed=seed,
         threads=threads,
-        options=options,
+        options=pipeline_options(options),
         progress=progress,
         obstacles=None if mesh is None else [(mesh, x_wo)],
         avoid_collisions=avoid_collisions,

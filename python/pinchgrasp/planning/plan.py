@@ -234,7 +234,8 @@ def plan(
     samples : int
         Surface points sampled to form contact sets from.
     options : SolveOptions, optional
-        Solver settings.
+        Solver settings; None: ``SolveOptions(max_restarts=16)``
+        (:data:`~pinchgrasp.planning.pipeline.PIPELINE_RESTARTS`).
     avoid_collisions : bool
         Push the hand out of the object (and its links apart) while solving, the
         default; False only checks the answers for collisions (faster, but on most
