@@ -134,8 +134,12 @@ class DrakeSolver:
         self.lo = self.plant.GetPositionLowerLimits()
         self.hi = self.plant.GetPositionUpperLimits()
 
+    def _new_ik(self) -> InverseKinematics:
+        """Return an empty program on the plant (a subclass may give it a scene graph)."""
+        return InverseKinematics(self.plant, with_joint_limits=True)
+
     def _program(self, problem: Problem) -> tuple[InverseKinematics, Array]:
-        ik = InverseKinematics(self.plant, with_joint_limits=True)
+        ik = self._new_ik()
         prog = ik.get_mutable_prog()
         q = ik.q()
         W = self.plant.world_frame()

@@ -1,0 +1,310 @@
+"""Collision-aware solving, pinchgrasp against Drake, on the same contact sets of YCB scans.
+
+Drake's peer: ``InverseKinematics`` with the contact constraints of :mod:`drake_ik` plus
+``AddMinimumDistanceLowerBoundConstraint`` (signed distance at least ``-TOLERANCE`` between
+every pair of collision geometries Drake does not filter) on a plant that holds the hand's
+URDF collision geometry (the DLR Hand II: boxes, cylinders, spheres) and the object as
+convex pieces (CoACD's decomposition of the scan, as Drake's proximity engine needs
+convex shapes). Each finger's distal link is filtered against the object: its contact is
+intended (pinchgrasp excludes only a 15 mm region around the contact: Drake's filter is the
+more lenient). The hand's links are filtered against each other: the URDF's joint spheres
+overlap the boxes of non-adjacent links at every configuration, and pinchgrasp's own rule
+for that differs; so Drake solves and judges hand against object only, while pinchgrasp
+also keeps its links apart (a harder problem for it). Restarts (seeded random joints)
+until an answer passes the judge or the budget is spent; the budget is the same for both.
+
+The judge, for both methods alike, is independent of pinchgrasp's collision code: the
+contact model of ``common.verify`` and Drake's own signed distances on the same plant
+(collision free when no unfiltered pair is deeper than ``TOLERANCE``). The convex pieces
+fill the scan's concavities, so an answer free against the true mesh can be judged
+colliding here; pinchgrasp's own verdict is reported beside.
+
+Timing, single thread for both: pinchgrasp's ``solve`` per set (avoidance on); Drake's
+program construction and its solves per set. Neither includes the judge; building the
+plant and the decomposition is done once per object, untimed.
+
+Run: ``python benchmarks/drake_collision.py [--objects 025_mug 026_sponge ...] [--sets N]
+[--restarts K] [--out FILE]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import statistics
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from common import REPO, HandCase, Problem, load_hands, shared_dir, verify
+from drake_ik import DrakeSolver
+from numpy.typing import NDArray
+
+import pinchgrasp as pg
+from pinchgrasp.planning._mesh import triangles
+from pinchgrasp.planning.pipeline import PIPELINE_RESTARTS, pipeline_options, sample_candidates
+
+Array = NDArray[np.float64]
+
+#: Allowed penetration (m), as pinchgrasp's collision tolerance.
+TOLERANCE = 1e-3
+
+#: Drake's distance constraint looks this far beyond the bound (m).
+INFLUENCE = 0.01
+
+#: Where the convex decompositions are kept between runs.
+CACHE = Path(tempfile.gettempdir()) / "pinchgrasp-coacd"
+
+
+def convex_pieces(mesh: pg.Mesh) -> list[Path]:
+    """Return OBJ files of the mesh's convex pieces (CoACD), cached by the mesh's bytes."""
+    import coacd
+
+    key = hashlib.sha256(mesh.vertices.tobytes() + mesh.faces.tobytes()).hexdigest()[:16]
+    folder = CACHE / key
+    if not folder.is_dir():
+        parts = coacd.run_coacd(
+            coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)), threshold=0.05
+        )
+        tmp = folder.with_suffix(".tmp")
+        tmp.mkdir(parents=True, exist_ok=True)
+        for i, (v, f) in enumerate(parts):
+            lines = [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in v]
+            lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in f]
+            (tmp / f"piece_{i:03d}.obj").write_text("\n".join(lines) + "\n")
+        tmp.rename(folder)
+    return sorted(folder.glob("piece_*.obj"))
+
+
+def collision_urdf(urdf: Path, out_dir: Path) -> Path:
+    """Write a copy of ``urdf`` with its collision geometry only (no visuals or inertias)."""
+    tree = ET.parse(urdf)
+    for link in tree.getroot().iter("link"):
+        for tag in ("visual", "inertial"):
+            for el in link.findall(tag):
+                link.remove(el)
+    for joint in tree.getroot().iter("joint"):
+        for el in joint.findall("dynamics"):
+            joint.remove(el)
+    out = out_dir / urdf.name
+    tree.write(out)
+    return out
+
+
+class DrakeCollisionSolver(DrakeSolver):
+    """:class:`drake_ik.DrakeSolver` on a plant with collision geometry and the object.
+
+    Parameters
+    ----------
+    hc : HandCase
+        The hand (its URDF with primitive collision shapes).
+    fingers : list of str
+        Finger of each contact.
+    grasp : str
+        ``"pinch"`` or ``"precision"``.
+    pieces : list of pathlib.Path
+        The object's convex pieces (OBJ), in the world frame.
+    """
+
+    def __init__(self, hc: HandCase, fingers: list[str], grasp: str, pieces: list[Path]) -> None:
+        from pydrake.geometry import CollisionFilterDeclaration, Convex, GeometrySet
+        from pydrake.math import RigidTransform
+        from pydrake.multibody.parsing import Parser
+        from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
+        from pydrake.systems.framework import DiagramBuilder
+        from scipy_paper import PaperSolver
+
+        self.hc, self.fingers, self.grasp = hc, list(fingers), grasp
+        self.paper = PaperSolver(hc, fingers, grasp)
+        builder = DiagramBuilder()
+        self.plant, self.scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+        with tempfile.TemporaryDirectory() as tmp:
+            self.model = Parser(self.plant).AddModels(str(collision_urdf(hc.urdf, Path(tmp))))[0]
+        world = self.plant.world_body()
+        friction = CoulombFriction(0.5, 0.5)
+        for i, piece in enumerate(pieces):
+            self.plant.RegisterCollisionGeometry(
+                world, RigidTransform(), Convex(str(piece)), f"object_{i}", friction
+            )
+        self.plant.Finalize()
+        self.diagram = builder.Build()
+        self.diagram_context = self.diagram.CreateDefaultContext()
+        self.context = self.plant.GetMyMutableContextFromRoot(self.diagram_context)
+        inspector = self.scene_graph.model_inspector()
+        object_ids = [
+            g for g in inspector.GetAllGeometryIds() if inspector.GetName(g).startswith("object_")
+        ]
+        distal = []
+        for finger in fingers:
+            body = self.plant.GetBodyByName(hc.specs[finger].link, self.model)
+            distal += self.plant.GetCollisionGeometriesForBody(body)
+        hand_ids = [g for g in inspector.GetAllGeometryIds() if g not in set(object_ids)]
+        self.scene_graph.collision_filter_manager(
+            self.scene_graph.GetMyMutableContextFromRoot(self.diagram_context)
+        ).Apply(
+            CollisionFilterDeclaration()
+            .ExcludeBetween(GeometrySet(distal), GeometrySet(object_ids))
+            .ExcludeWithin(GeometrySet(hand_ids))
+        )
+        kin = self.paper.kin
+        self.root = self.plant.GetBodyByName(kin.root, self.model)
+        self.q_start = self.root.floating_positions_start()
+        self.movable = kin.movable
+        self.index = {
+            n: self.plant.GetJointByName(n, self.model).position_start() for n in self.movable
+        }
+
+    def _new_ik(self) -> Any:
+        """Return an empty program on this plant's context, which sees the scene graph."""
+        from pydrake.multibody.inverse_kinematics import InverseKinematics
+
+        return InverseKinematics(self.plant, self.context, with_joint_limits=True)
+
+    def deepest(self, wrist: Array, joints: dict[str, float]) -> float:
+        """Return the deepest penetration (m, >= 0) of an unfiltered pair at a configuration."""
+        from pydrake.math import RotationMatrix
+
+        q = np.zeros(self.plant.num_positions())
+        for n, v in joints.items():
+            if n in self.index:
+                q[self.index[n]] = v
+        s = self.q_start
+        q[s : s + 4] = RotationMatrix(wrist[:3, :3]).ToQuaternion().wxyz()
+        q[s + 4 : s + 7] = wrist[:3, 3]
+        self.plant.SetPositions(self.context, q)
+        query = self.scene_graph.get_query_output_port().Eval(
+            self.scene_graph.GetMyContextFromRoot(self.diagram_context)
+        )
+        pairs = query.ComputeSignedDistancePairwiseClosestPoints(0.0)
+        return max([0.0, *(-p.distance for p in pairs)])
+
+    def judge(self, problem: Problem, wrist: Array | None, joints: dict[str, float] | None) -> bool:
+        """Return whether the contacts verify and no unfiltered pair is deeper than allowed."""
+        if wrist is None or joints is None or not verify(self.hc, problem, wrist, joints).ok:
+            return False
+        return self.deepest(wrist, joints) <= TOLERANCE
+
+    def solve_avoiding(self, problem: Problem, restarts: int, seed: int) -> tuple[bool, float]:
+        """Restart until judged collision free; return (success, seconds without the judge)."""
+        from pydrake.solvers import Solve
+
+        kin = self.paper.kin
+        rng = np.random.default_rng(seed)
+        start = time.perf_counter()
+        ik, c = self._program(problem)
+        ik.AddMinimumDistanceLowerBoundConstraint(-TOLERANCE, INFLUENCE)
+        prog = ik.get_mutable_prog()
+        seconds = time.perf_counter() - start
+        for k in range(restarts + 1):
+            t0 = time.perf_counter()
+            if k == 0:
+                dofs = {d: kin.mid(d) for d in kin.dofs}
+            else:
+                dofs = {}
+                for d in kin.dofs:
+                    j = kin.joints[d]
+                    lo, hi = (j.lower, j.upper) if np.isfinite(j.lower) else (-np.pi, np.pi)
+                    dofs[d] = float(rng.uniform(lo, hi))
+            result = Solve(prog, self._initial(c, dofs))
+            wrist, joints = self.answer(result.GetSolution(ik.q()))
+            seconds += time.perf_counter() - t0
+            if self.judge(problem, wrist, joints):
+                return True, seconds
+        return False, seconds
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One method on one object: successes (judged collision free) and seconds per set."""
+
+    free: int
+    sets: int
+    seconds: list[float]
+    own_verdict_free: int = 0
+
+    @property
+    def median_ms(self) -> float:
+        """Median seconds per set, in ms."""
+        return 1e3 * statistics.median(self.seconds)
+
+    @property
+    def per_free_ms(self) -> float:
+        """Total seconds per judged collision-free answer, in ms."""
+        return 1e3 * sum(self.seconds) / max(self.free, 1)
+
+
+def compare(obj: str, sets_count: int, restarts: int, seed: int) -> tuple[Outcome, Outcome]:
+    """Solve the same sets of one YCB object with both methods."""
+    hc = load_hands(["dlr2"])["dlr2"]
+    fingers = ["thumb", "index"]
+    mesh = pg.Mesh.load(shared_dir() / "assets/objects/ycb" / obj / "textured.obj", name=obj)
+    sets = sample_candidates(
+        triangles(mesh), hc.hand, fingers, sets_count, seed=seed, friction=0.5, samples=2000
+    )
+    drake = DrakeCollisionSolver(hc, fingers, "pinch", convex_pieces(mesh))
+    pg.solve(  # untimed: builds the mesh's distance structures once, as the plant is built once
+        hc.hand, sets.points[0], sets.normals[0], fingers=fingers, obstacles=[mesh],
+        avoid_collisions=True,
+    )  # fmt: skip
+    options = pipeline_options(pg.SolveOptions(max_restarts=restarts))
+    ours_s, ours_free, own_free, drake_s, drake_free = [], 0, 0, [], 0
+    for i in range(len(sets)):
+        problem = Problem(sets.points[i], sets.normals[i], fingers, "pinch", seed + i)
+        t0 = time.perf_counter()
+        sol = pg.solve(
+            hc.hand, problem.points, problem.normals, fingers=fingers, grasp="pinch",
+            seed=seed + i, options=options, obstacles=[mesh], avoid_collisions=True,
+        )  # fmt: skip
+        ours_s.append(time.perf_counter() - t0)
+        own_free += bool(sol.feasible and sol.collision_free)
+        ours_free += drake.judge(problem, sol.wrist, sol.joints) if sol.feasible else 0
+        ok, seconds = drake.solve_avoiding(problem, restarts, seed + i)
+        drake_s.append(seconds)
+        drake_free += ok
+    n = len(sets)
+    return Outcome(ours_free, n, ours_s, own_free), Outcome(drake_free, n, drake_s)
+
+
+def main() -> None:
+    """Run the comparison and write the report."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--objects", nargs="+", default=["025_mug", "026_sponge", "011_banana"])
+    parser.add_argument("--sets", type=int, default=8, help="contact sets per object")
+    parser.add_argument("--restarts", type=int, default=PIPELINE_RESTARTS)
+    parser.add_argument("--seed", type=int, default=5)
+    parser.add_argument("--out", type=Path, default=REPO / "benchmarks/out/drake_collision.md")
+    args = parser.parse_args()
+    lines = [
+        "# Collision-aware solving: pinchgrasp against Drake IK with a minimum-distance constraint",
+        "",
+        f"`python benchmarks/drake_collision.py --objects {' '.join(args.objects)} "
+        f"--sets {args.sets} --restarts {args.restarts} --seed {args.seed}`; DLR Hand II, "
+        "thumb-index pinch, the same contact sets, one thread each, the same restart budget "
+        "and the same judge (common.verify and Drake's signed distances against CoACD pieces, "
+        f"{TOLERANCE * 1e3:.0f} mm tolerance).",
+        "",
+        "| object | sets | pinchgrasp free (judge) | pinchgrasp free (own check) "
+        "| Drake free (judge) | pinchgrasp median ms | Drake median ms | ratio of medians "
+        "| ratio per free answer |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for obj in args.objects:
+        ours, drake = compare(obj, args.sets, args.restarts, args.seed)
+        row = (
+            f"| {obj} | {ours.sets} | {ours.free} | {ours.own_verdict_free} | {drake.free} "
+            f"| {ours.median_ms:.2f} | {drake.median_ms:.0f} "
+            f"| {drake.median_ms / ours.median_ms:.0f}x "
+            f"| {drake.per_free_ms / ours.per_free_ms:.0f}x |"
+        )
+        print(row, flush=True)
+        lines.append(row)
+    args.out.write_text("\n".join([*lines, ""]))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
