@@ -43,6 +43,7 @@ __all__ = [
     "UnknownNameError",
     "UrdfError",
     "__version__",
+    "check_rigid_transform",
     "generate_problem",
     "solve_batch",
     "solve",
@@ -875,4 +876,20 @@ def generate_problem(
         ``"fingers"`` (list of str), ``"grasp"`` (list of str); for reachable
         problems also ``"wrist"`` ((4, 4) ``X_WH``) and ``"joints"`` (joint name
         -> value, rad or m) of the configuration the contacts were read off.
+    """
+
+def check_rigid_transform(x: ArrayLike, name: str = "transform") -> None:
+    """Check that `x` is a (4, 4) rigid transform (translation in metres).
+
+    The rule every pose argument of the solver follows: finite, last row ``0 0 0 1``,
+    an orthonormal rotation block with determinant +1 (within 1e-6).
+
+    Raises
+    ------
+    ShapeError
+        Not (4, 4).
+    NonFiniteError
+        NaN or infinite entries.
+    TransformError
+        Not a rigid transform.
     """

@@ -77,6 +77,7 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
 
     from pinchgrasp.planning._mesh import triangles
     from pinchgrasp.planning.pipeline import sample_candidates, solve_candidates
+    from pinchgrasp.planning.transforms import wrist_quaternion
 
     hand = spec.hand
     sets = sample_candidates(
@@ -130,7 +131,7 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         rows["normals"].append(sets.normals[i].tolist())
         rows["contact_quality"].append(float(sets.quality[i]))
         rows["wrist"].append(wrists[i].reshape(16).tolist())
-        rows["wrist_quaternion"].append(sol.to_dict()["wrist_quaternion"])
+        rows["wrist_quaternion"].append(wrist_quaternion(sol))
         rows["joints"].append(dict(zip(result.joint_names, joints[i].tolist())))
         rows["slides"].append([c.slide for c in contacts])
         rows["position_error"].append([c.position_error for c in contacts])

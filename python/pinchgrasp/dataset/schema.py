@@ -23,7 +23,8 @@ contact_quality : double
 wrist : fixed_size_list<double, 16>
     ``X_OH``, the hand root in the object frame, (4, 4) row-major, metres.
 wrist_quaternion : fixed_size_list<double, 4>
-    Its rotation as ``(x, y, z, w)``.
+    Its rotation as the unit quaternion ``(x, y, z, w)``, ``w >= 0`` (as in the JSON
+    results).
 joints : struct<joint name: double>
     Every movable joint of the hand (mimic joints included), rad or m.
 slides : list<double>

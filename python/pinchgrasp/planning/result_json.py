@@ -19,7 +19,7 @@ import numpy as np
 
 from pinchgrasp._core import Solution, __version__
 from pinchgrasp.planning.plan import PlannedGrasp, PlanResult
-from pinchgrasp.planning.transforms import quaternion_xyzw
+from pinchgrasp.planning.transforms import wrist_quaternion
 
 #: Identifies the document kind; bumped when the layout changes incompatibly.
 FORMAT = "pinchgrasp.result"
@@ -143,7 +143,7 @@ def solution_entry(
         "wrist": {
             "matrix": wrist.tolist(),
             "position": wrist[:3, 3].tolist(),
-            "quaternion_xyzw": quaternion_xyzw(wrist[:3, :3]).tolist(),
+            "quaternion_xyzw": wrist_quaternion(sol),
         },
         "joints": {name: float(v) for name, v in sol.joints.items()},
         "max_position_error": float(sol.max_position_error),
