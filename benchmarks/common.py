@@ -2,8 +2,9 @@
 
 Every method in this directory (pinchgrasp, the SciPy transcription of the paper, Drake IK)
 solves the same problems from :func:`make_problems` and every answer is judged by the same
-function, :func:`verify`, which recomputes the contact conditions from scratch with the
-forward kinematics ``hand.link_poses`` and the returned wrist pose.
+function, :func:`verify`, which recomputes the contact conditions from scratch with an
+independent forward kinematics (yourdfpy, through ``tests/independent.py``, the same helper the
+tests' re-checks use) and the returned wrist pose.
 
 Units: metres and radians. Frames: ``W`` world (the problem's frame), ``H`` hand (the URDF
 root link), ``L`` a link. ``X_AB`` is the (4, 4) pose of frame ``B`` in frame ``A``.
@@ -12,6 +13,7 @@ root link), ``L`` a link. ``X_AB`` is the (4, 4) pose of frame ``B`` in frame ``
 from __future__ import annotations
 
 import os
+import sys
 import threading
 import time
 import xml.etree.ElementTree as ET
@@ -27,6 +29,10 @@ import pinchgrasp as pg
 
 REPO = Path(__file__).resolve().parent.parent
 """Root of the pinchgrasp repository."""
+
+# The one independent-kinematics helper, shared with the tests' re-checks.
+sys.path.insert(0, str(REPO / "tests"))
+from independent import IndependentKinematics  # noqa: E402
 
 #: Contact-model tolerances (the same numbers as the task's contact model).
 POSITION_TOL = 1e-3  # m
@@ -281,10 +287,10 @@ def verify(
 ) -> Verdict:
     """Check an answer against the contact model, the joint limits and the mimic couplings.
 
-    The forward kinematics is ``hc.hand.link_poses`` evaluated at the answer's independent
-    DOF values only (so a mimic joint that disagrees with its source is caught by the mimic
-    check, not silently overwritten). The answer must give every joint the hand has
-    (``hand.joint_names``), mimic joints included.
+    The forward kinematics is yourdfpy's (``tests/independent.py``, not the package's own),
+    evaluated at the answer's independent DOF values only (so a mimic joint that disagrees
+    with its source is caught by the mimic check, not silently overwritten). The answer must
+    give every joint the hand has (``hand.joint_names``), mimic joints included.
 
     Contact model, with ``c = p + r n`` the offset contact (``r`` the finger radius), ``A``,
     ``B`` the segment start and end in the world (``X_WH @ X_HL``), ``L = |B - A|`` and
@@ -331,7 +337,7 @@ def verify(
         expect = m.multiplier * values[m.source] + m.offset
         if abs(values[j] - expect) > MIMIC_TOL:
             fails.append(f"mimic {j}={values[j]:.6g} != {expect:.6g}")
-    poses = hand.link_poses({d: values[d] for d in hand.dof_names})
+    poses = IndependentKinematics.of(hand).link_poses(values)
     worst = 0.0
     for k, (p, n, f) in enumerate(zip(problem.points, problem.normals, problem.fingers)):
         spec = hc.specs[f]

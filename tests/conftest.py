@@ -11,6 +11,8 @@ import pytest
 
 import pinchgrasp as pg
 
+from independent import IndependentKinematics
+
 REPO = Path(__file__).resolve().parent.parent
 DATA = REPO / "tests" / "data"
 
@@ -42,16 +44,40 @@ def shared_dir() -> Path:
     return Path(env) if env else REPO.parent / "shared"
 
 
+def shared_required() -> bool:
+    """True when `PINCHGRASP_REQUIRE_SHARED=1` (CI): missing shared assets fail, not skip."""
+    return os.environ.get("PINCHGRASP_REQUIRE_SHARED", "") == "1"
+
+
+def require_shared(path: Path, what: str) -> Path:
+    """Return `path` if it exists; else skip the test, or fail it when `shared_required()`."""
+    if path.exists():
+        return path
+    message = (
+        f"{what} not found at {path} (set PINCHGRASP_SHARED to the folder holding assets/; "
+        "CI provides it)"
+    )
+    if shared_required():
+        pytest.fail(f"PINCHGRASP_REQUIRE_SHARED=1: {message}", pytrace=False)
+    pytest.skip(message)
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """With `PINCHGRASP_REQUIRE_SHARED=1`, stop before any test when the assets are absent.
+
+    Tests that check for their own shared files (and skip without them) then cannot pass
+    silently in CI either.
+    """
+    assets = shared_dir() / "assets"
+    for folder in (assets / "hands", assets / "objects" / "ycb"):
+        if shared_required() and not folder.is_dir():
+            raise pytest.UsageError(f"PINCHGRASP_REQUIRE_SHARED=1 but {folder} is missing")
+
+
 @pytest.fixture(scope="session")
 def shared_hands() -> Path:
-    """`<shared>/assets/hands`; skips the test when the shared assets are absent."""
-    hands = shared_dir() / "assets" / "hands"
-    if not hands.is_dir():
-        pytest.skip(
-            f"shared assets not found at {hands} (set PINCHGRASP_SHARED to the folder holding "
-            "assets/hands; CI provides it)"
-        )
-    return hands
+    """`<shared>/assets/hands`; skips the test when absent (fails with REQUIRE_SHARED)."""
+    return require_shared(shared_dir() / "assets" / "hands", "shared hands")
 
 
 @pytest.fixture(scope="session")
@@ -83,14 +109,22 @@ def check_solution(
     grasp: list[str],
     options: pg.SolveOptions | None = None,
 ) -> None:
-    """Re-verify a feasible solution from FK alone: positions, directions, pad side, limits."""
+    """Re-verify a feasible solution: positions, directions, pad side, limits, mimic joints.
+
+    The link poses come from the independent kinematics (`independent.py`, yourdfpy) at the
+    solution's independent joints; each mimic joint must equal its coupling.
+    """
     opts = options or pg.SolveOptions()
     assert sol.feasible, sol.reason
     wrist = sol.wrist
     assert wrist.shape == (4, 4)
     np.testing.assert_allclose(wrist[:3, :3].T @ wrist[:3, :3], np.eye(3), atol=1e-9)
     np.testing.assert_array_equal(wrist[3], [0.0, 0.0, 0.0, 1.0])
-    poses = hand.link_poses(sol.joints)
+    kinematics = IndependentKinematics.of(hand)
+    poses = kinematics.link_poses(sol.joints)
+    for joint, (source, multiplier, offset) in kinematics.mimics.items():
+        expect = multiplier * sol.joints[source] + offset
+        assert abs(sol.joints[joint] - expect) <= 1e-9, (joint, sol.joints[joint], expect)
     specs = {s.name: s for s in hand.finger_specs}
     assert sol.fingers == fingers
     for i, (name, kind) in enumerate(zip(fingers, grasp)):

@@ -17,7 +17,13 @@ import trimesh
 import pinchgrasp as pg
 from pinchgrasp.planning.contacts import ContactSets, candidate_contact_sets
 
-from conftest import THIRD_PARTY_KEYS, check_solution, load_third_party, shared_dir
+from conftest import (
+    THIRD_PARTY_KEYS,
+    check_solution,
+    load_third_party,
+    require_shared,
+    shared_dir,
+)
 
 
 def box(half: tuple[float, float, float], name: str = "box") -> pg.Mesh:
@@ -39,10 +45,7 @@ def index_tip(hand: pg.Hand) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def ycb() -> Path:
-    d = shared_dir() / "assets" / "objects" / "ycb"
-    if not d.is_dir():
-        pytest.skip(f"YCB meshes not found at {d} (set PINCHGRASP_SHARED)")
-    return d
+    return require_shared(shared_dir() / "assets" / "objects" / "ycb", "YCB meshes")
 
 
 # Meshes ---------------------------------------------------------------------------------------
