@@ -51,6 +51,19 @@ class IndependentKinematics:
             if j.mimic is not None
         }
         """Mimic joint -> (source joint, multiplier, offset): ``q = multiplier q_src + offset``."""
+        self.fixed: list[tuple[str, str]] = [
+            (j.parent, j.child) for j in self._urdf.joint_map.values() if j.type == "fixed"
+        ]
+        """(parent, child) link names of every fixed joint."""
+
+    def rigid_with(self, link: str) -> set[str]:
+        """``link`` and every link joined to it by fixed joints only (one rigid body)."""
+        body, grown = {link}, True
+        while grown:
+            more = {c for p, c in self.fixed if p in body} | {p for p, c in self.fixed if c in body}
+            grown = not more <= body
+            body |= more
+        return body
 
     @classmethod
     def of(cls, hand: object) -> IndependentKinematics:

@@ -24,6 +24,7 @@ from conftest import (
     require_shared,
     shared_dir,
 )
+from recheck import finger_model_allowance, recheck_depths
 
 
 def box(half: tuple[float, float, float], name: str = "box") -> pg.Mesh:
@@ -198,22 +199,27 @@ def test_the_intended_contact_is_not_a_collision(dlr: pg.Hand) -> None:
 # YCB pinches: avoidance, and an independent re-check ----------------------------------------
 
 
-def shape_points_w(hand: pg.Hand, sol: pg.Solution) -> list[tuple[str, np.ndarray]]:
-    """Sample points of every collision shape in the world: box corners and centres."""
-    poses = hand.link_poses(sol.joints)
-    out = []
-    for s in hand.link_shapes():
-        x = sol.wrist @ poses[s["link"]] @ s["origin"]
-        if s["kind"] == "box":
-            h = np.asarray(s["size"]) / 2
-            local = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) * h
-            local = np.vstack([local * 0.999, [0.0, 0.0, 0.0]])
-        elif s["kind"] == "convex":
-            local = np.asarray(s["vertices"]) * 0.999
-        else:
-            local = np.zeros((1, 3))
-        out.append((s["link"], (x[:3, :3] @ local.T).T + x[:3, 3]))
-    return out
+#: The core's contact tolerance (m): penetration up to it is contact, not collision.
+TOLERANCE = 1e-3
+#: Fingertip collision shapes within the core's 15 mm contact region sit deeper than that in
+#: the object (measured, these tests: up to 1.55 mm on the DLR hand, 4.74 mm on the Allegro,
+#: 4.37 mm on the Shadow): the region is not checked by the core; this cap catches growth.
+NEAR_CONTACT_CAP = 5e-3
+
+
+def assert_surfaces_clear(
+    mesh: pg.Mesh, hand: pg.Hand, sol: pg.Solution, points: np.ndarray, what: object
+) -> dict[str, float]:
+    """Re-check a collision-free thumb-index pinch on the hand's sampled surfaces."""
+    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+    fingers, grasp = ["thumb", "index"], ["pinch", "pinch"]
+    d = recheck_depths(tm, np.eye(4), hand, sol.wrist, sol.joints, points, fingers, grasp)
+    allowance = finger_model_allowance(hand, fingers, pg.SolveOptions())
+    assert d["other"] < TOLERANCE + 1e-6, (what, d)
+    assert d["tip_far"] < TOLERANCE + 1e-6, (what, d)
+    assert d["finger_model"] <= allowance + 1e-6, (what, d, allowance)
+    assert d["tip_near"] < NEAR_CONTACT_CAP, (what, d)
+    return d
 
 
 @pytest.mark.parametrize("obj", ["025_mug", "040_large_marker", "026_sponge"])
@@ -232,7 +238,11 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
     assert verified(avoid) >= verified(plain) - 2
     # Collision-free answers of these 8 sets, measured: plain 0 (all three);
     # with avoidance 5 (mug), 8 (marker) and 8 (sponge).
-    assert free(avoid) >= free(plain) + 2, (obj, free(plain), free(avoid))
+    assert free(plain) == 0, (obj, free(plain))
+    assert free(avoid) >= {"025_mug": 5, "040_large_marker": 8, "026_sponge": 8}[obj], (
+        obj,
+        free(avoid),
+    )
     # The same answers, bit for bit, on one thread.
     one = pg.solve_batch(
         dlr,
@@ -247,19 +257,9 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
         if a is not None and b is not None:
             assert np.array_equal(a.wrist, b.wrist) and np.array_equal(a.dofs, b.dofs)
             assert a.collision_free == b.collision_free
-    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     for i, s in enumerate(avoid):
-        if s is None or not s.collision_free:
-            continue
-        contacts = sets.points[i]
-        for link, pts in shape_points_w(dlr, s):
-            if link in ("thumb_distal", "index_distal"):
-                near = np.linalg.norm(pts[:, None, :] - contacts[None], axis=2).min(axis=1)
-                pts = pts[near > 0.015]
-            if len(pts) == 0:
-                continue
-            depth = trimesh.proximity.signed_distance(tm, pts)  # positive inside
-            assert depth.max() < 1e-3 + 1e-6, (obj, i, link, depth.max())
+        if s is not None and s.collision_free:
+            assert_surfaces_clear(mesh, dlr, s, sets.points[i], (obj, i))
 
 
 def avoiding_thumb_index_pinches(
@@ -292,20 +292,8 @@ def test_allegro_fingertip_links_carry_the_intended_contact(shared_hands: Path, 
     avoid, free = avoiding_thumb_index_pinches(allegro, mesh, sets)
     # Measured: 8 of 8 (5 of 8 when only the distal links' regions were excluded).
     assert len(free) >= 7, free
-    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
-    contact_links = {"link_3.0", "link_3.0_tip", "link_15.0", "link_15.0_tip"}
-    lo, hi = mesh.vertices.min(axis=0) - 2e-3, mesh.vertices.max(axis=0) + 2e-3
     for i in free:
-        for link, pts in shape_points_w(allegro, avoid[i]):
-            if link in contact_links:
-                near = np.linalg.norm(pts[:, None, :] - sets.points[i][None], axis=2).min(axis=1)
-                pts = pts[near > 0.015]
-            # Only points in the sponge's box can be inside it (the hulls have thousands).
-            pts = pts[np.all((pts > lo) & (pts < hi), axis=1)]
-            if len(pts) == 0:
-                continue
-            depth = trimesh.proximity.signed_distance(tm, pts)  # positive inside
-            assert depth.max() < 1e-3 + 1e-6, (i, link, depth.max())
+        assert_surfaces_clear(mesh, allegro, avoid[i], sets.points[i], i)
 
 
 def test_shadow_mug_repairs_pushed_off_their_contacts_get_back_on(

@@ -6,6 +6,8 @@ import numpy as np
 
 import pinchgrasp as pg
 
+from conftest import check_solution
+
 
 def _index_tip_at(dlr: pg.Hand, joints: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
     """Tip-sphere centre and a valid precision normal of the index for these joints (hand frame)."""
@@ -40,8 +42,9 @@ def test_contact_reachable_only_with_joints_at_their_limits(dlr: pg.Hand) -> Non
 def test_parallel_and_antiparallel_normals_give_an_answer(dlr: pg.Hand) -> None:
     p = pg.generate_problem(dlr, ["thumb", "index"], "pinch", seed=4)
     same = np.repeat(p["normals"][:1], 2, axis=0)
+    # Measured: both verify (the contact model allows a pinch on a sheet or two parallel
+    # faces); each answer re-checked against its own normals.
     for normals in (same, np.stack([p["normals"][0], -p["normals"][0]])):
         sol = pg.solve(dlr, p["points"], normals, fingers=p["fingers"])
-        assert isinstance(sol.feasible, bool)
-        assert sol.feasible == (sol.termination == "verified")
-        assert sol.feasible or "contact" in sol.reason
+        assert sol.termination == "verified", sol.reason
+        check_solution(dlr, sol, p["points"], normals, p["fingers"], ["pinch", "pinch"])

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 import pinchgrasp as pg
 
-from conftest import check_solution
+from conftest import THIRD_PARTY_KEYS, check_solution, load_third_party
 
 DLR = pg.Hand.dlr_hand2()
 FINGERS = list(DLR.finger_names)
@@ -199,9 +199,10 @@ def test_generated_problem_from_its_answer(case: dict[str, Any]) -> None:
         case["grasp"],
         pg.SolveOptions(),
     )
-    assert fixed.termination != "unreachable", fixed.reason
-    if fixed.feasible:
-        np.testing.assert_allclose(fixed.wrist, answer["wrist"], atol=1e-12)
+    # The fingers alone can reach the contacts (the answer's joints do), so the fixed-wrist
+    # solve verifies: measured on 100 examples (4 hypothesis seeds), none failed.
+    assert fixed.feasible, fixed.reason
+    np.testing.assert_allclose(fixed.wrist, answer["wrist"], atol=1e-12)
 
 
 @FAST
@@ -260,9 +261,17 @@ def test_generated_problems_heavy(case: dict[str, Any], restarts: int) -> None:
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_third_party_hands_heavy(shared_hands: Path, data: st.DataObject) -> None:
-    from conftest import THIRD_PARTY_KEYS, load_third_party
-
     key = data.draw(st.sampled_from(THIRD_PARTY_KEYS))
+    hand = load_third_party(shared_hands, key)
+    case = data.draw(generated(hand))
+    solve_and_check(hand, case, pg.SolveOptions(max_restarts=10))
+
+
+@pytest.mark.parametrize("key", THIRD_PARTY_KEYS)
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_third_party_hands(shared_hands: Path, key: str, data: st.DataObject) -> None:
+    """The heavy variant's property, each hand in turn, in the default (CI) run."""
     hand = load_third_party(shared_hands, key)
     case = data.draw(generated(hand))
     solve_and_check(hand, case, pg.SolveOptions(max_restarts=10))

@@ -197,20 +197,26 @@ def test_solution_fields_and_to_dict(dlr: pg.Hand, tmp_path: Path) -> None:
 
 def test_options_are_used(dlr: pg.Hand) -> None:
     problem = pg.generate_problem(dlr, ["thumb", "index", "middle"], seed=2)
-    strict = pg.SolveOptions(position_tolerance=1e-5, max_restarts=2)
-    assert strict.position_tolerance == 1e-5 and strict.max_restarts == 2
+    # With a 10 um tolerance and 2 restarts this problem stops unverified (measured: 0.91 mm
+    # after restart 2); with 10 restarts, restart 5 verifies it (measured: 3.4 um).
+    short = pg.SolveOptions(position_tolerance=1e-5, max_restarts=2)
+    assert short.position_tolerance == 1e-5 and short.max_restarts == 2
+    sol = solve_generated(dlr, problem, 2, options=short)
+    assert not sol.feasible and sol.restarts == 2, (sol.restarts, sol.max_position_error)
+    assert sol.max_position_error > 1e-5
+    strict = pg.SolveOptions(position_tolerance=1e-5, max_restarts=10)
     sol = solve_generated(dlr, problem, 2, options=strict)
-    assert sol.restarts <= 2
-    if sol.feasible:
-        check_solution(
-            dlr,
-            sol,
-            problem["points"],
-            problem["normals"],
-            problem["fingers"],
-            problem["grasp"],
-            strict,
-        )
+    assert 0 < sol.restarts <= 10
+    check_solution(
+        dlr,
+        sol,
+        problem["points"],
+        problem["normals"],
+        problem["fingers"],
+        problem["grasp"],
+        strict,
+    )
+    assert sol.max_position_error <= 1e-5
     none = pg.SolveOptions(max_restarts=0, max_iterations=1, stage_iterations=1, max_stages=1)
     quick = solve_generated(
         dlr, pg.generate_problem(dlr, ["thumb"], seed=1, reachable=True), 0, options=none
@@ -234,30 +240,22 @@ def test_solve_options_defaults_and_repr() -> None:
 def test_third_party_reachable(shared_hands: Path, key: str, grasp: str) -> None:
     hand = load_third_party(shared_hands, key)
     fingers = hand.finger_names[:2]
-    solved = 0
-    n = 8
-    for seed in range(n):
+    # Measured: 8 of 8 for every hand and grasp type; each answer re-checked.
+    for seed in range(8):
         problem = pg.generate_problem(hand, fingers, grasp, seed=seed)
         sol = solve_generated(hand, problem, seed)
-        if sol.feasible:
-            solved += 1
-            check_generated(hand, problem, sol)
-    assert solved >= n // 2, f"{key} {grasp}: {solved}/{n} solved"
+        check_generated(hand, problem, sol)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("key", THIRD_PARTY_KEYS)
 def test_third_party_reachable_all_fingers(shared_hands: Path, key: str) -> None:
+    # Every finger in a pinch (five on the Ability and Shadow hands). Measured: 20 of 20 for
+    # every hand; each answer re-checked.
     hand = load_third_party(shared_hands, key)
-    solved = 0
-    n = 20
-    for seed in range(n):
+    for seed in range(20):
         problem = pg.generate_problem(hand, hand.finger_names, "pinch", seed=seed)
         sol = solve_generated(hand, problem, seed)
-        if sol.feasible:
-            solved += 1
-            check_generated(hand, problem, sol)
-    assert solved >= n // 2, f"{key}: {solved}/{n} solved"
+        check_generated(hand, problem, sol)
 
 
 def test_solution_json_round_trip_is_lossless(dlr: pg.Hand, tmp_path: Path) -> None:

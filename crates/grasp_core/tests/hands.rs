@@ -48,6 +48,14 @@ fn dlr_hand2_tip_centres_at_zero_match_the_research_notes() {
 }
 
 #[test]
+#[should_panic(expected = "PINCHGRASP_REQUIRE_SHARED=1")]
+fn missing_shared_assets_fail_when_required() {
+    let bogus = std::env::temp_dir().join("pinchgrasp-no-such-shared-folder");
+    assert!(common::shared_dir_at(bogus.clone(), false).is_none());
+    let _ = common::shared_dir_at(bogus, true);
+}
+
+#[test]
 fn every_third_party_hand_loads_and_matches_its_tip_frames() {
     let Some(_) = common::shared_dir() else {
         eprintln!("shared assets not found: skipped");

@@ -179,17 +179,17 @@ fn a_one_finger_problem_and_coincident_contacts() {
     )
     .unwrap();
     let sol = common::solve_default(&hand, &problem, 0);
-    if sol.feasible {
-        common::independent_check(
-            &hand,
-            &sol,
-            &[p, p],
-            &[n.into(), (-n).into()],
-            &[GraspType::Pinch; 2],
-            1e-3,
-        )
-        .unwrap();
-    }
+    // Measured: verified (an infeasible answer here would be a regression).
+    assert!(sol.feasible, "{:?}", sol.termination);
+    common::independent_check(
+        &hand,
+        &sol,
+        &[p, p],
+        &[n.into(), (-n).into()],
+        &[GraspType::Pinch; 2],
+        1e-3,
+    )
+    .unwrap();
 }
 
 #[test]

@@ -13,12 +13,30 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, RngExt};
 
 /// The project's shared assets: `$PINCHGRASP_SHARED` or `<repo>/../shared`.
+///
+/// `None` when the folder is missing, so that the tests needing it return early;
+/// with `PINCHGRASP_REQUIRE_SHARED=1` (CI) a missing folder panics instead, and
+/// those tests fail rather than pass having checked nothing.
 pub fn shared_dir() -> Option<PathBuf> {
     let dir = std::env::var_os("PINCHGRASP_SHARED").map_or_else(
         || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"),
         PathBuf::from,
     );
-    dir.join("assets").is_dir().then_some(dir)
+    let required = std::env::var_os("PINCHGRASP_REQUIRE_SHARED").is_some_and(|v| v == "1");
+    shared_dir_at(dir, required)
+}
+
+/// `Some(dir)` when `dir/assets` exists; else `None`, or a panic when `required`.
+pub fn shared_dir_at(dir: PathBuf, required: bool) -> Option<PathBuf> {
+    if dir.join("assets").is_dir() {
+        return Some(dir);
+    }
+    assert!(
+        !required,
+        "PINCHGRASP_REQUIRE_SHARED=1 but the shared assets are missing: {}",
+        dir.join("assets").display()
+    );
+    None
 }
 
 /// The five third-party hands: (sidecar stem, URDF path under assets/hands).
