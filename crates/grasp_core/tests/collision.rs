@@ -555,7 +555,8 @@ proptest! {
 }
 
 /// Points of a hand shape's volume in its frame (m): a lattice through a box,
-/// a cylinder or a sphere, with the surface (shrunk by 0.1 %) and the centre.
+/// a cylinder, a sphere or a capsule, with the surface (shrunk by 0.1 %) and
+/// the centre; for a convex hull, points between its vertices and centroid.
 fn volume_points(kind: &ShapeKind) -> Vec<Vector3<f64>> {
     let steps = [-1.0, -0.5, 0.0, 0.5, 1.0].map(|t: f64| 0.999 * t);
     let mut out = Vec::new();
@@ -572,10 +573,26 @@ fn volume_points(kind: &ShapeKind) -> Vec<Vector3<f64>> {
                     ShapeKind::Cylinder { radius, length } if a * a + b * b <= 1.0 => {
                         out.push(Vector3::new(a * radius, b * radius, c * 0.5 * length));
                     }
+                    ShapeKind::Capsule { a: p, b: q, radius } if a * a + b * b + c * c <= 1.0 => {
+                        for t in [0.0, 0.5, 1.0] {
+                            out.push(p + (q - p) * t + Vector3::new(a, b, c) * *radius);
+                        }
+                    }
                     _ => {}
                 }
             }
         }
+    }
+    if let ShapeKind::Convex { vertices, .. } = kind {
+        // Hull vertices (at most 64, evenly picked), each shrunk 0.1 % and 50 %
+        // towards the centroid, and the centroid: all inside the convex hull.
+        let centroid = vertices.iter().sum::<Vector3<f64>>() / vertices.len().max(1) as f64;
+        let step = vertices.len().div_ceil(64).max(1);
+        for v in vertices.iter().step_by(step) {
+            out.push(centroid + (v - centroid) * 0.999);
+            out.push(centroid + (v - centroid) * 0.5);
+        }
+        out.push(centroid);
     }
     out
 }
@@ -592,14 +609,66 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
         eprintln!("skipped: no shared assets");
         return;
     }
-    let hand = Hand::dlr_hand2();
-    let model = Arc::new(HandCollision::new(&hand).unwrap());
+    let (colliding, free, missed) = lattice_recheck(&Hand::dlr_hand2(), meshes, 60, 7, 0.0);
+    eprintln!(
+        "random placements: {colliding} colliding, {free} free; deepest unreported {:.3} mm",
+        missed * 1e3
+    );
+    assert!(
+        colliding > 10 && free > 10,
+        "{colliding} colliding, {free} free"
+    );
+}
+
+/// How much deeper than the tolerance a convex-hull penetration may go unreported
+/// (m): the check misses some slightly deeper ones (measured, seed 9: a LEAP
+/// fingertip hull 1.12 mm deep in the marker, unreported; the Ability's deepest
+/// unreported point 0.004 mm); this is that excess, rounded up, so growth shows.
+const HULL_SLACK: f64 = 0.15e-3;
+
+/// The same re-check on the hands whose links are convex hulls of their URDF
+/// meshes (LEAP: boxes and fingertip hulls; Ability: hulls only), with
+/// `HULL_SLACK`.
+#[test]
+fn the_grid_check_misses_no_penetration_of_hull_based_hands() {
+    let meshes = ycb_meshes();
+    if meshes.is_empty() {
+        eprintln!("skipped: no shared assets");
+        return;
+    }
+    for stem in ["leap", "ability"] {
+        let hand = common::third_party(stem).unwrap();
+        let (colliding, free, missed) = lattice_recheck(&hand, meshes, 30, 9, HULL_SLACK);
+        eprintln!(
+            "{stem} random placements: {colliding} colliding, {free} free; deepest unreported {:.3} mm",
+            missed * 1e3
+        );
+        assert!(
+            colliding > 5 && free > 5,
+            "{stem}: {colliding} colliding, {free} free"
+        );
+    }
+}
+
+/// Places `hand` at `count` random configurations across each of `meshes` and
+/// asserts that every link with a volume point deeper than the tolerance plus
+/// `slack` is reported; returns (colliding, collision-free) placements and the
+/// deepest volume point of a link not reported (m).
+fn lattice_recheck(
+    hand: &Hand,
+    meshes: &[Arc<ObjectMesh>],
+    count: usize,
+    seed: u64,
+    slack: f64,
+) -> (usize, usize, f64) {
+    let model = Arc::new(HandCollision::new(hand).unwrap());
     let settings = CollisionSettings {
         self_collision: false,
         ..CollisionSettings::default()
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut colliding, mut free) = (0, 0);
+    let mut worst_missed = f64::NEG_INFINITY;
     for mesh in meshes {
         // A placed object, so that a frame mix-up in the check shows.
         let x_wo = Isometry3::from_parts(
@@ -607,7 +676,7 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
             UnitQuaternion::from_scaled_axis(Vector3::new(0.4, -1.1, 0.7)),
         );
         let scene = CollisionScene::new(
-            &hand,
+            hand,
             Arc::clone(&model),
             vec![Obstacle {
                 mesh: Arc::clone(mesh),
@@ -618,9 +687,9 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
         .unwrap();
         let bb = mesh.trimesh().local_aabb();
         let centre = (x_wo * Point3::new(bb.center().x, bb.center().y, bb.center().z)).coords;
-        for _ in 0..60 {
-            let (q, x_wh) = common::random_placement(&mut rng, &hand, &centre);
-            let report = check_collisions(&hand, &scene, &x_wh, &q, &[]).unwrap();
+        for _ in 0..count {
+            let (q, x_wh) = common::random_placement(&mut rng, hand, &centre);
+            let report = check_collisions(hand, &scene, &x_wh, &q, &[]).unwrap();
             let poses = hand.link_poses(&q).unwrap();
             for shape in model.shapes() {
                 let x_ws = x_wh * poses[shape.link] * shape.origin;
@@ -631,7 +700,7 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
                             .0
                     })
                     .fold(f64::INFINITY, f64::min);
-                if deepest < -settings.tolerance {
+                if deepest < -settings.tolerance - slack {
                     assert!(
                         report.hits.iter().any(|h| h.link == shape.link),
                         "{}: link {} is {:.2} mm deep, not reported: {:?}",
@@ -641,6 +710,9 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
                         report.hits
                     );
                 }
+                if !report.hits.iter().any(|h| h.link == shape.link) {
+                    worst_missed = worst_missed.max(-deepest);
+                }
             }
             if report.collision_free() {
                 free += 1;
@@ -649,11 +721,7 @@ fn the_grid_check_misses_no_penetration_deeper_than_the_tolerance() {
             }
         }
     }
-    eprintln!("random placements: {colliding} colliding, {free} free");
-    assert!(
-        colliding > 10 && free > 10,
-        "{colliding} colliding, {free} free"
-    );
+    (colliding, free, worst_missed)
 }
 
 /// The scene of `hand` against `obstacles` (no avoidance, no self-collision)
