@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -114,19 +115,45 @@ def check_solution(
     The link poses come from the independent kinematics (`independent.py`, yourdfpy) at the
     solution's independent joints; each mimic joint must equal its coupling.
     """
-    opts = options or pg.SolveOptions()
     assert sol.feasible, sol.reason
-    wrist = sol.wrist
+    assert sol.fingers == fingers
+    figures = check_configuration(
+        hand, sol.wrist, sol.joints, points, normals, fingers, grasp, options
+    )
+    for i, (name, (error, slide)) in enumerate(zip(fingers, figures)):
+        if slide is not None:
+            assert sol.slides[name] == pytest.approx(slide, abs=1e-6)
+        assert sol.errors[i] == pytest.approx(error, abs=1e-7)
+
+
+def check_configuration(
+    hand: pg.Hand,
+    wrist: np.ndarray,
+    joints: Mapping[str, float],
+    points: np.ndarray,
+    normals: np.ndarray,
+    fingers: list[str],
+    grasp: list[str],
+    options: pg.SolveOptions | None = None,
+) -> list[tuple[float, float | None]]:
+    """Re-verify a hand configuration against its contacts, from the independent kinematics.
+
+    `wrist` is ``X_WH`` (4, 4), `joints` every movable joint (rad or m), `points` and
+    `normals` (n, 3) in the world. Returns, per contact, the position error (m) and, for a
+    pinch, the slide along the segment (m; None for precision).
+    """
+    opts = options or pg.SolveOptions()
+    wrist = np.asarray(wrist, dtype=float)
     assert wrist.shape == (4, 4)
     np.testing.assert_allclose(wrist[:3, :3].T @ wrist[:3, :3], np.eye(3), atol=1e-9)
     np.testing.assert_array_equal(wrist[3], [0.0, 0.0, 0.0, 1.0])
     kinematics = IndependentKinematics.of(hand)
-    poses = kinematics.link_poses(sol.joints)
+    poses = kinematics.link_poses(joints)
     for joint, (source, multiplier, offset) in kinematics.mimics.items():
-        expect = multiplier * sol.joints[source] + offset
-        assert abs(sol.joints[joint] - expect) <= 1e-9, (joint, sol.joints[joint], expect)
+        expect = multiplier * joints[source] + offset
+        assert abs(joints[joint] - expect) <= 1e-9, (joint, joints[joint], expect)
     specs = {s.name: s for s in hand.finger_specs}
-    assert sol.fingers == fingers
+    out: list[tuple[float, float | None]] = []
     for i, (name, kind) in enumerate(zip(fingers, grasp)):
         spec = specs[name]
         x_wl = wrist @ poses[spec.link]
@@ -140,22 +167,23 @@ def check_solution(
         n = np.asarray(normals[i], dtype=float)
         n = n / np.linalg.norm(n)
         target = np.asarray(points[i], dtype=float) + spec.radius * n
+        slide: float | None = None
         if kind == "pinch":
-            slide = np.clip((target - start) @ axis, 0.0, length)
-            error = np.linalg.norm(start + slide * axis - target)
+            slide = float(np.clip((target - start) @ axis, 0.0, length))
+            error = float(np.linalg.norm(start + slide * axis - target))
             assert abs(axis @ n) <= opts.orientation_tolerance + SLACK, (i, axis @ n)
             assert pad @ n < opts.pad_max_dot, (i, pad @ n)
-            assert sol.slides[name] == pytest.approx(slide, abs=1e-6)
         else:
-            error = np.linalg.norm(end - target)
+            error = float(np.linalg.norm(end - target))
             assert axis @ n <= opts.precision_max_axis_dot + SLACK, (i, axis @ n)
         assert error <= opts.position_tolerance + SLACK, (i, error)
-        assert sol.errors[i] == pytest.approx(error, abs=1e-7)
+        out.append((error, slide))
     limits = hand.joint_limits
-    assert set(sol.joints) == set(hand.joint_names)
-    for joint, value in sol.joints.items():
+    assert set(joints) == set(hand.joint_names)
+    for joint, value in joints.items():
         lower, upper = limits[joint]
         assert lower - 1e-9 <= value <= upper + 1e-9, (joint, value, lower, upper)
+    return out
 
 
 def solve_generated(hand: pg.Hand, problem: dict, seed: int, **kwargs: object) -> pg.Solution:

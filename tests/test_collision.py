@@ -24,7 +24,7 @@ from conftest import (
     require_shared,
     shared_dir,
 )
-from recheck import finger_model_allowance, recheck_depths
+from recheck import assert_clear
 
 
 def box(half: tuple[float, float, float], name: str = "box") -> pg.Mesh:
@@ -199,27 +199,13 @@ def test_the_intended_contact_is_not_a_collision(dlr: pg.Hand) -> None:
 # YCB pinches: avoidance, and an independent re-check ----------------------------------------
 
 
-#: The core's contact tolerance (m): penetration up to it is contact, not collision.
-TOLERANCE = 1e-3
-#: Fingertip collision shapes within the core's 15 mm contact region sit deeper than that in
-#: the object (measured, these tests: up to 1.55 mm on the DLR hand, 4.74 mm on the Allegro,
-#: 4.37 mm on the Shadow): the region is not checked by the core; this cap catches growth.
-NEAR_CONTACT_CAP = 5e-3
-
-
 def assert_surfaces_clear(
     mesh: pg.Mesh, hand: pg.Hand, sol: pg.Solution, points: np.ndarray, what: object
 ) -> dict[str, float]:
     """Re-check a collision-free thumb-index pinch on the hand's sampled surfaces."""
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     fingers, grasp = ["thumb", "index"], ["pinch", "pinch"]
-    d = recheck_depths(tm, np.eye(4), hand, sol.wrist, sol.joints, points, fingers, grasp)
-    allowance = finger_model_allowance(hand, fingers, pg.SolveOptions())
-    assert d["other"] < TOLERANCE + 1e-6, (what, d)
-    assert d["tip_far"] < TOLERANCE + 1e-6, (what, d)
-    assert d["finger_model"] <= allowance + 1e-6, (what, d, allowance)
-    assert d["tip_near"] < NEAR_CONTACT_CAP, (what, d)
-    return d
+    return assert_clear(tm, np.eye(4), hand, sol.wrist, sol.joints, points, fingers, grasp, what)
 
 
 @pytest.mark.parametrize("obj", ["025_mug", "040_large_marker", "026_sponge"])
