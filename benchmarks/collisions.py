@@ -14,7 +14,9 @@ object's signed distance field for avoidance); its time is reported apart.
 Run: ``python benchmarks/collisions.py [--sets 32] [--hands dlr2,allegro,leap,ability,shadow]``;
 writes
 ``benchmarks/out/collisions.md``. Needs the shared assets (``PINCHGRASP_SHARED``
-or ``../shared``).
+or ``../shared``). ``--objects holdout`` solves the five other YCB scans instead (``OBJECTS``
+are the ones the repair and avoidance constants were tuned on, at seed 1: the holdout shows
+whether the shares carry over) and writes ``benchmarks/out/collisions_holdout_seed<N>.md``.
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ import pinchgrasp as pg
 from pinchgrasp.planning.contacts import ContactSets, candidate_contact_sets
 
 OBJECTS = ["040_large_marker", "025_mug", "026_sponge"]
+#: The YCB scans no constant was tuned on.
+HOLDOUT = ["065-d_cups", "009_gelatin_box", "005_tomato_soup_can", "011_banana", "062_dice"]
 HANDS = ("dlr2", "allegro", "leap", "ability", "shadow")
 
 
@@ -51,7 +55,9 @@ def timed_solve(
     return sol, time.perf_counter() - t
 
 
-def run(sets_per_object: int, seed: int, hands: list[str]) -> list[dict[str, float | str]]:
+def run(
+    sets_per_object: int, seed: int, hands: list[str], objects: list[str] = OBJECTS
+) -> list[dict[str, float | str]]:
     """Solve every object's sets plainly and with avoidance, by each hand in ``hands``.
 
     One row per (hand, object, mode); the contact sets are the same for every hand.
@@ -59,7 +65,7 @@ def run(sets_per_object: int, seed: int, hands: list[str]) -> list[dict[str, flo
     rows: list[dict[str, float | str]] = []
     meshes = {
         name: pg.Mesh.load(shared_dir() / "assets" / "objects" / "ycb" / name / "textured.obj")
-        for name in OBJECTS
+        for name in objects
     }
     sets_of = {
         name: candidate_contact_sets(mesh, 2, sets_per_object, seed=seed)
@@ -138,18 +144,26 @@ def main() -> None:
         default="dlr2",
         help=f"comma-separated, of {', '.join(HANDS)} (default dlr2)",
     )
+    parser.add_argument(
+        "--objects",
+        choices=["tuned", "holdout"],
+        default="tuned",
+        help="the scans the constants were tuned on (default) or the five others",
+    )
     args = parser.parse_args()
     hands = [h.strip() for h in args.hands.split(",") if h.strip()]
     unknown = sorted(set(hands) - set(HANDS))
     if unknown or not hands:
         parser.error(f"--hands: unknown {unknown}; choose from {', '.join(HANDS)}")
-    rows = run(args.sets, args.seed, hands)
-    out = Path(REPO) / "benchmarks" / "out" / "collisions.md"
+    holdout = args.objects == "holdout"
+    rows = run(args.sets, args.seed, hands, HOLDOUT if holdout else OBJECTS)
+    name = f"collisions_holdout_seed{args.seed}.md" if holdout else "collisions.md"
+    out = Path(REPO) / "benchmarks" / "out" / name
     out.parent.mkdir(parents=True, exist_ok=True)
     text = (
         "# Collisions on YCB scans (thumb-index pinch, one thread)\n\n"
         f"`python benchmarks/collisions.py --sets {args.sets} --seed {args.seed} "
-        f"--hands {','.join(hands)}`\n\n" + table(rows) + "\n"
+        f"--hands {','.join(hands)} --objects {args.objects}`\n\n" + table(rows) + "\n"
     )
     out.write_text(text)
     print(text)

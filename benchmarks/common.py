@@ -121,7 +121,7 @@ def load_hands(names: Sequence[str] | None = None) -> dict[str, HandCase]:
     Parameters
     ----------
     names : sequence of str, optional
-        Subset of ``("dlr2", "allegro", "leap", "ability", "shadow")``; if None, the
+        Subset of ``("dlr2", "allegro", "leap", "ability", "shadow", "barrett")``; if None, the
         four of the peer benchmark (all but the Shadow hand).
 
     Returns
@@ -136,6 +136,7 @@ def load_hands(names: Sequence[str] | None = None) -> dict[str, HandCase]:
         "leap": hands_dir / "leap_hand/urdf/leap_hand_right.urdf",
         "ability": hands_dir / "ability_hand/urdf/ability_hand_right_large.urdf",
         "shadow": hands_dir / "shadow_hand/urdf/shadow_hand_right.urdf",
+        "barrett": hands_dir / "barrett_hand/urdf/bhand_model.urdf",
     }
     names = list(names) if names is not None else ["dlr2", "allegro", "leap", "ability"]
     out: dict[str, HandCase] = {}
@@ -174,6 +175,33 @@ FINGER_SETS: dict[str, dict[int, tuple[str, ...]]] = {
 }
 for _name in ("dlr2", "allegro", "leap", "ability"):
     FINGER_SETS[_name][4] = ("thumb", "index", "middle", "ring")
+FINGER_SETS["shadow"] = {
+    2: ("thumb", "index"),
+    3: ("thumb", "index", "middle"),
+    4: ("thumb", "index", "middle", "ring"),
+}
+# Three fingers only: the 4-finger cases use all three (finger_3 opposes the other two).
+FINGER_SETS["barrett"] = {
+    2: ("finger_3", "finger_1"),
+    3: ("finger_3", "finger_1", "finger_2"),
+    4: ("finger_3", "finger_1", "finger_2"),
+}
+
+
+def clamped(hc: HandCase, joints: Mapping[str, float]) -> dict[str, float]:
+    """Return ``joints`` with every DOF clipped into its limits and mimic joints recomputed.
+
+    pinchgrasp returns its answers clipped so (a last step of its solve); the benchmark
+    applies the same step to every peer's answer before judging, so all are judged alike.
+    """
+    out = {j: float(v) for j, v in joints.items()}
+    for j, (lo, hi) in hc.hand.joint_limits.items():
+        if j in out and j not in hc.mimics:
+            out[j] = float(np.clip(out[j], lo, hi))
+    for j, m in hc.mimics.items():
+        if m.source in out:
+            out[j] = m.multiplier * out[m.source] + m.offset
+    return out
 
 
 def make_cases(

@@ -32,6 +32,7 @@ import pinchgrasp as pg  # noqa: E402
 
 METHODS = {
     "pg_loop": "pinchgrasp solve() loop, 1 thread",
+    "pg_loop_same": "the same loop's answers on the peers' problems only (the first n)",
     "pg_batch1": "pinchgrasp solve_batch, threads=1",
     "pg_batchN": "pinchgrasp solve_batch, all threads",
     "scipy": "SciPy paper (LM, finite differences)",
@@ -62,6 +63,14 @@ QUICK = Config(
 )  # fmt: skip
 # SciPy on 30 problems a case (it takes 0.04-3 s each): the median of 10 is a small sample
 # (Ability four-finger precision: 86 ms over 60 problems, 70-78 ms over their first 10).
+# The fair peer run (benchmarks/out/peers_fair.md): equal restart budgets (pinchgrasp's 40),
+# every hand, few problems so that it stays within minutes; medians over the same problems
+# by ``pg_loop_same``.
+FAIR = Config(
+    n_pg=100, n_scipy=0, n_drake=20, scipy_restarts=40, drake_restarts=40,
+    mem_total=0, mem_batch=1, batch_repeats=1,
+    hands=("dlr2", "allegro", "leap", "ability", "shadow", "barrett"),
+)  # fmt: skip
 FULL = Config(
     n_pg=1000, n_scipy=30, n_drake=50, scipy_restarts=2, drake_restarts=20,
     mem_total=1_000_000, mem_batch=10_000,
@@ -194,8 +203,17 @@ def run_peer(module: Any, hc: HandCase, problems: Sequence[Problem], restarts: i
     rec.note = f"restarts <= {restarts}; set-up {time.perf_counter() - t0 - rec.wall:.2f} s untimed"
     for pr, (ans, dt) in zip(problems, out):
         rec.times.append(dt)
-        judge(rec, hc, pr, ans.wrist, ans.joints)
+        joints = None if ans.joints is None else common.clamped(hc, ans.joints)
+        judge(rec, hc, pr, ans.wrist, joints)
     return rec
+
+
+def subset(rec: Record, n: int, wall_per_problem: bool) -> Record:
+    """Return the record of the first ``n`` problems of a pinchgrasp record (the peers')."""
+    out = Record(claimed=None if rec.claimed is None else rec.claimed[:n], note=f"first {n}")
+    out.times, out.ok, out.failures = rec.times[:n], rec.ok[:n], rec.failures
+    out.wall = sum(out.times) if wall_per_problem else rec.wall * n / max(len(rec.ok), 1)
+    return out
 
 
 def memory_run(hc: HandCase, case: Case, total: int, batch: int) -> dict[str, Any]:
@@ -257,7 +275,8 @@ def markdown(results: dict[str, dict[str, dict[str, Any]]], meta: dict[str, Any]
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, per in results.items():
-        base = per.get("pg_loop", {}).get("median_s", float("nan"))
+        # Against pinchgrasp on the peers' own problems where they were a subset.
+        base = per.get("pg_loop_same", per.get("pg_loop", {})).get("median_s", float("nan"))
         for m, s in per.items():
             ratio = s["median_s"] / base if base and np.isfinite(base) else float("nan")
             bad = s.get("claimed_not_verified")
@@ -310,8 +329,22 @@ def plot(results: dict[str, dict[str, dict[str, Any]]], path: Path) -> None:
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
-    colours = {"pg_loop": "C0", "pg_batch1": "C2", "pg_batchN": "C1", "scipy": "C3", "drake": "C4"}
-    markers = {"dlr2": "o", "allegro": "s", "leap": "^", "ability": "D"}
+    colours = {
+        "pg_loop": "C0",
+        "pg_loop_same": "C5",
+        "pg_batch1": "C2",
+        "pg_batchN": "C1",
+        "scipy": "C3",
+        "drake": "C4",
+    }
+    markers = {
+        "dlr2": "o",
+        "allegro": "s",
+        "leap": "^",
+        "ability": "D",
+        "shadow": "v",
+        "barrett": "P",
+    }
     fig, ax = plt.subplots(figsize=(11, 5.5))
     for label, per in results.items():
         hand, grasp, nf = label.split("/")
@@ -338,6 +371,7 @@ def plot(results: dict[str, dict[str, dict[str, Any]]], path: Path) -> None:
     ax.set_ylim(max(0.0, lo - 5.0), 101.5)
     short = {
         "pg_loop": "pinchgrasp solve loop, 1 thr",
+        "pg_loop_same": "pinchgrasp loop, peers' problems",
         "pg_batch1": "pinchgrasp batch, 1 thr",
         "pg_batchN": "pinchgrasp batch, all thr",
         "scipy": "SciPy paper (LM, FD)",
@@ -366,10 +400,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; see ``--help``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes (< ~3 min on 2 cores)")
+    ap.add_argument(
+        "--fair", action="store_true", help="the fair peer run: equal budgets, every hand"
+    )
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "out")
     ap.add_argument("--no-scipy", action="store_true", help="skip the SciPy version")
     ap.add_argument("--no-drake", action="store_true", help="skip Drake")
-    ap.add_argument("--hands", nargs="+", help="subset of dlr2 allegro leap ability")
+    ap.add_argument("--hands", nargs="+", help="subset of dlr2 allegro leap ability shadow barrett")
     ap.add_argument(
         "--replot", action="store_true", help="only redraw the PNG from <out>/results.json"
     )
@@ -378,7 +415,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         data = json.loads((args.out / "results.json").read_text())
         plot(data["results"], args.out / "success_vs_time.png")
         return 0
-    cfg = QUICK if args.quick else FULL
+    cfg = FAIR if args.fair else QUICK if args.quick else FULL
     if args.hands:
         cfg.hands = tuple(args.hands)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -424,6 +461,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             notes.append(
                 f"{case.label}: solve() loop and solve_batch differ on {mismatch} problems"
             )
+        # pinchgrasp on exactly the peers' problems, for medians over the same problems.
+        n_same = max(cfg.n_drake if use_drake else 0, 0 if args.no_scipy else cfg.n_scipy)
+        if n_same:
+            recs["pg_loop_same"] = subset(recs["pg_loop"], n_same, wall_per_problem=True)
         if not args.no_scipy and cfg.n_scipy:
             recs["scipy"] = run_peer(scipy_paper, hc, problems[: cfg.n_scipy], cfg.scipy_restarts)
         if use_drake and cfg.n_drake:
@@ -446,9 +487,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if f.startswith("FEASIBLE BUT REJECTED"):
                     notes.append(f"{case.label} {m}: {f}")
     mem_case = common.make_cases(cfg.hands[:1], (2,), ("pinch",))[0]
-    memory = memory_run(hands[mem_case.hand], mem_case, cfg.mem_total, cfg.mem_batch)
+    memory = (
+        memory_run(hands[mem_case.hand], mem_case, cfg.mem_total, cfg.mem_batch)
+        if cfg.mem_total
+        else None
+    )
     meta = {
-        "mode": "quick" if args.quick else "full",
+        "mode": "fair" if args.fair else "quick" if args.quick else "full",
         "machine": (
             f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
         ),
