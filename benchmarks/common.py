@@ -2,8 +2,9 @@
 
 Every method in this directory (pinchgrasp, the SciPy transcription of the paper, Drake IK)
 solves the same problems from :func:`make_problems` and every answer is judged by the same
-function, :func:`verify`, which recomputes the contact conditions from scratch with the
-forward kinematics ``hand.link_poses`` and the returned wrist pose.
+function, :func:`verify`, which recomputes the contact conditions from scratch with an
+independent forward kinematics (yourdfpy, through ``tests/independent.py``, the same helper the
+tests' re-checks use) and the returned wrist pose.
 
 Units: metres and radians. Frames: ``W`` world (the problem's frame), ``H`` hand (the URDF
 root link), ``L`` a link. ``X_AB`` is the (4, 4) pose of frame ``B`` in frame ``A``.
@@ -12,6 +13,7 @@ root link), ``L`` a link. ``X_AB`` is the (4, 4) pose of frame ``B`` in frame ``
 from __future__ import annotations
 
 import os
+import sys
 import threading
 import time
 import xml.etree.ElementTree as ET
@@ -27,6 +29,10 @@ import pinchgrasp as pg
 
 REPO = Path(__file__).resolve().parent.parent
 """Root of the pinchgrasp repository."""
+
+# The one independent-kinematics helper, shared with the tests' re-checks.
+sys.path.insert(0, str(REPO / "tests"))
+from independent import IndependentKinematics  # noqa: E402
 
 #: Contact-model tolerances (the same numbers as the task's contact model).
 POSITION_TOL = 1e-3  # m
@@ -115,7 +121,7 @@ def load_hands(names: Sequence[str] | None = None) -> dict[str, HandCase]:
     Parameters
     ----------
     names : sequence of str, optional
-        Subset of ``("dlr2", "allegro", "leap", "ability", "shadow")``; if None, the
+        Subset of ``("dlr2", "allegro", "leap", "ability", "shadow", "barrett")``; if None, the
         four of the peer benchmark (all but the Shadow hand).
 
     Returns
@@ -130,6 +136,7 @@ def load_hands(names: Sequence[str] | None = None) -> dict[str, HandCase]:
         "leap": hands_dir / "leap_hand/urdf/leap_hand_right.urdf",
         "ability": hands_dir / "ability_hand/urdf/ability_hand_right_large.urdf",
         "shadow": hands_dir / "shadow_hand/urdf/shadow_hand_right.urdf",
+        "barrett": hands_dir / "barrett_hand/urdf/bhand_model.urdf",
     }
     names = list(names) if names is not None else ["dlr2", "allegro", "leap", "ability"]
     out: dict[str, HandCase] = {}
@@ -168,6 +175,33 @@ FINGER_SETS: dict[str, dict[int, tuple[str, ...]]] = {
 }
 for _name in ("dlr2", "allegro", "leap", "ability"):
     FINGER_SETS[_name][4] = ("thumb", "index", "middle", "ring")
+FINGER_SETS["shadow"] = {
+    2: ("thumb", "index"),
+    3: ("thumb", "index", "middle"),
+    4: ("thumb", "index", "middle", "ring"),
+}
+# Three fingers only: the 4-finger cases use all three (finger_3 opposes the other two).
+FINGER_SETS["barrett"] = {
+    2: ("finger_3", "finger_1"),
+    3: ("finger_3", "finger_1", "finger_2"),
+    4: ("finger_3", "finger_1", "finger_2"),
+}
+
+
+def clamped(hc: HandCase, joints: Mapping[str, float]) -> dict[str, float]:
+    """Return ``joints`` with every DOF clipped into its limits and mimic joints recomputed.
+
+    pinchgrasp returns its answers clipped so (a last step of its solve); the benchmark
+    applies the same step to every peer's answer before judging, so all are judged alike.
+    """
+    out = {j: float(v) for j, v in joints.items()}
+    for j, (lo, hi) in hc.hand.joint_limits.items():
+        if j in out and j not in hc.mimics:
+            out[j] = float(np.clip(out[j], lo, hi))
+    for j, m in hc.mimics.items():
+        if m.source in out:
+            out[j] = m.multiplier * out[m.source] + m.offset
+    return out
 
 
 def make_cases(
@@ -281,10 +315,10 @@ def verify(
 ) -> Verdict:
     """Check an answer against the contact model, the joint limits and the mimic couplings.
 
-    The forward kinematics is ``hc.hand.link_poses`` evaluated at the answer's independent
-    DOF values only (so a mimic joint that disagrees with its source is caught by the mimic
-    check, not silently overwritten). The answer must give every joint the hand has
-    (``hand.joint_names``), mimic joints included.
+    The forward kinematics is yourdfpy's (``tests/independent.py``, not the package's own),
+    evaluated at the answer's independent DOF values only (so a mimic joint that disagrees
+    with its source is caught by the mimic check, not silently overwritten). The answer must
+    give every joint the hand has (``hand.joint_names``), mimic joints included.
 
     Contact model, with ``c = p + r n`` the offset contact (``r`` the finger radius), ``A``,
     ``B`` the segment start and end in the world (``X_WH @ X_HL``), ``L = |B - A|`` and
@@ -331,7 +365,7 @@ def verify(
         expect = m.multiplier * values[m.source] + m.offset
         if abs(values[j] - expect) > MIMIC_TOL:
             fails.append(f"mimic {j}={values[j]:.6g} != {expect:.6g}")
-    poses = hand.link_poses({d: values[d] for d in hand.dof_names})
+    poses = IndependentKinematics.of(hand).link_poses(values)
     worst = 0.0
     for k, (p, n, f) in enumerate(zip(problem.points, problem.normals, problem.fingers)):
         spec = hc.specs[f]

@@ -17,7 +17,14 @@ import trimesh
 import pinchgrasp as pg
 from pinchgrasp.planning.contacts import ContactSets, candidate_contact_sets
 
-from conftest import THIRD_PARTY_KEYS, check_solution, load_third_party, shared_dir
+from conftest import (
+    THIRD_PARTY_KEYS,
+    check_solution,
+    load_third_party,
+    require_shared,
+    shared_dir,
+)
+from recheck import assert_clear
 
 
 def box(half: tuple[float, float, float], name: str = "box") -> pg.Mesh:
@@ -39,10 +46,7 @@ def index_tip(hand: pg.Hand) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def ycb() -> Path:
-    d = shared_dir() / "assets" / "objects" / "ycb"
-    if not d.is_dir():
-        pytest.skip(f"YCB meshes not found at {d} (set PINCHGRASP_SHARED)")
-    return d
+    return require_shared(shared_dir() / "assets" / "objects" / "ycb", "YCB meshes")
 
 
 # Meshes ---------------------------------------------------------------------------------------
@@ -195,22 +199,13 @@ def test_the_intended_contact_is_not_a_collision(dlr: pg.Hand) -> None:
 # YCB pinches: avoidance, and an independent re-check ----------------------------------------
 
 
-def shape_points_w(hand: pg.Hand, sol: pg.Solution) -> list[tuple[str, np.ndarray]]:
-    """Sample points of every collision shape in the world: box corners and centres."""
-    poses = hand.link_poses(sol.joints)
-    out = []
-    for s in hand.link_shapes():
-        x = sol.wrist @ poses[s["link"]] @ s["origin"]
-        if s["kind"] == "box":
-            h = np.asarray(s["size"]) / 2
-            local = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) * h
-            local = np.vstack([local * 0.999, [0.0, 0.0, 0.0]])
-        elif s["kind"] == "convex":
-            local = np.asarray(s["vertices"]) * 0.999
-        else:
-            local = np.zeros((1, 3))
-        out.append((s["link"], (x[:3, :3] @ local.T).T + x[:3, 3]))
-    return out
+def assert_surfaces_clear(
+    mesh: pg.Mesh, hand: pg.Hand, sol: pg.Solution, points: np.ndarray, what: object
+) -> dict[str, float]:
+    """Re-check a collision-free thumb-index pinch on the hand's sampled surfaces."""
+    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+    fingers, grasp = ["thumb", "index"], ["pinch", "pinch"]
+    return assert_clear(tm, np.eye(4), hand, sol.wrist, sol.joints, points, fingers, grasp, what)
 
 
 @pytest.mark.parametrize("obj", ["025_mug", "040_large_marker", "026_sponge"])
@@ -229,7 +224,11 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
     assert verified(avoid) >= verified(plain) - 2
     # Collision-free answers of these 8 sets, measured: plain 0 (all three);
     # with avoidance 5 (mug), 8 (marker) and 8 (sponge).
-    assert free(avoid) >= free(plain) + 2, (obj, free(plain), free(avoid))
+    assert free(plain) == 0, (obj, free(plain))
+    assert free(avoid) >= {"025_mug": 5, "040_large_marker": 8, "026_sponge": 8}[obj], (
+        obj,
+        free(avoid),
+    )
     # The same answers, bit for bit, on one thread.
     one = pg.solve_batch(
         dlr,
@@ -244,19 +243,9 @@ def test_ycb_pinches_avoidance_raises_the_collision_free_share(
         if a is not None and b is not None:
             assert np.array_equal(a.wrist, b.wrist) and np.array_equal(a.dofs, b.dofs)
             assert a.collision_free == b.collision_free
-    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     for i, s in enumerate(avoid):
-        if s is None or not s.collision_free:
-            continue
-        contacts = sets.points[i]
-        for link, pts in shape_points_w(dlr, s):
-            if link in ("thumb_distal", "index_distal"):
-                near = np.linalg.norm(pts[:, None, :] - contacts[None], axis=2).min(axis=1)
-                pts = pts[near > 0.015]
-            if len(pts) == 0:
-                continue
-            depth = trimesh.proximity.signed_distance(tm, pts)  # positive inside
-            assert depth.max() < 1e-3 + 1e-6, (obj, i, link, depth.max())
+        if s is not None and s.collision_free:
+            assert_surfaces_clear(mesh, dlr, s, sets.points[i], (obj, i))
 
 
 def avoiding_thumb_index_pinches(
@@ -289,20 +278,8 @@ def test_allegro_fingertip_links_carry_the_intended_contact(shared_hands: Path, 
     avoid, free = avoiding_thumb_index_pinches(allegro, mesh, sets)
     # Measured: 8 of 8 (5 of 8 when only the distal links' regions were excluded).
     assert len(free) >= 7, free
-    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
-    contact_links = {"link_3.0", "link_3.0_tip", "link_15.0", "link_15.0_tip"}
-    lo, hi = mesh.vertices.min(axis=0) - 2e-3, mesh.vertices.max(axis=0) + 2e-3
     for i in free:
-        for link, pts in shape_points_w(allegro, avoid[i]):
-            if link in contact_links:
-                near = np.linalg.norm(pts[:, None, :] - sets.points[i][None], axis=2).min(axis=1)
-                pts = pts[near > 0.015]
-            # Only points in the sponge's box can be inside it (the hulls have thousands).
-            pts = pts[np.all((pts > lo) & (pts < hi), axis=1)]
-            if len(pts) == 0:
-                continue
-            depth = trimesh.proximity.signed_distance(tm, pts)  # positive inside
-            assert depth.max() < 1e-3 + 1e-6, (i, link, depth.max())
+        assert_surfaces_clear(mesh, allegro, avoid[i], sets.points[i], i)
 
 
 def test_shadow_mug_repairs_pushed_off_their_contacts_get_back_on(
