@@ -35,6 +35,7 @@ mod lm;
 pub mod objectives;
 pub mod options;
 pub mod penalty;
+pub mod planning;
 mod pool;
 pub mod problem;
 pub mod reach;
