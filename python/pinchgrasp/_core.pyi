@@ -872,3 +872,54 @@ def generate_problem(
         problems also ``"wrist"`` ((4, 4) ``X_WH``) and ``"joints"`` (joint name
         -> value, rad or m) of the configuration the contacts were read off.
     """
+
+# Contact-set generation and grasp quality (grasp_core::planning) -----------------------
+
+def contact_sets(
+    vertices: ArrayLike,
+    faces: ArrayLike,
+    n_contacts: int,
+    count: int,
+    *,
+    seed: int = 0,
+    friction: float = 0.5,
+    samples: int = 2000,
+    min_separation: float = 0.01,
+    max_span: float | None = None,
+    side_spacing: float | None = None,
+    edges: int = 8,
+    contact_radius: float = 0.005,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Candidate contact sets on a mesh, ranked by Ferrari-Canny epsilon.
+
+    Returns ``(points, normals, quality)``: (K, n, 3) metres and outward unit
+    normals, object frame, and (K,) epsilon, best first. Seeded; the answer
+    does not depend on the number of threads.
+    """
+
+def contact_wrenches(
+    points: ArrayLike,
+    normals: ArrayLike,
+    *,
+    friction: float,
+    center: ArrayLike,
+    length: float,
+    edges: int = 8,
+    contact_radius: float = 0.005,
+) -> NDArray[np.float64]:
+    """Primitive wrenches (n * m, 6) of soft contacts with linearised friction cones."""
+
+def hull_epsilon(wrenches: ArrayLike) -> float:
+    """Distance from the origin to the boundary of the wrenches' convex hull (0 if outside)."""
+
+def ferrari_canny(
+    points: ArrayLike,
+    normals: ArrayLike,
+    *,
+    friction: float,
+    center: ArrayLike,
+    length: float,
+    edges: int = 8,
+    contact_radius: float = 0.005,
+) -> float:
+    """Ferrari-Canny epsilon of one contact set (0 when not force closure)."""

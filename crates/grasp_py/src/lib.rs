@@ -13,6 +13,7 @@
 mod batch;
 mod collision;
 mod constraints;
+mod contacts;
 mod conv;
 mod errors;
 mod finger;
@@ -32,6 +33,8 @@ mod _core {
     use super::batch::{solve_batch, PyBatchResult};
     #[pymodule_export]
     use super::collision::{PyCollision, PyCollisionMesh};
+    #[pymodule_export]
+    use super::contacts::{contact_sets, contact_wrenches, ferrari_canny, hull_epsilon};
     #[pymodule_export]
     use super::errors::{
         CancelledError, FingerSpecError, HandFileError, HandTreeError, InternalError,

@@ -1,21 +1,24 @@
 """Candidate contact sets on a mesh for 2 to 5 fingers, ranked by Ferrari-Canny epsilon.
 
-Surface points are sampled by area (:mod:`pinchgrasp.planning.surface`), then
-sets are formed with a bias towards force closure:
+The work is done in the Rust core (``grasp_core::planning``, parallel on all
+cores, seeded): surface points are sampled by area, then sets are formed with a
+bias towards force closure:
 
-* two contacts: *antipodal* sampling. For an anchor point ``a``, partner ``j`` is
-  drawn among the samples for which the segment ``a -> j`` lies inside both
-  friction cones (``-n_a . u >= cos(atan mu)`` and ``n_j . u >= cos(atan mu)``,
-  ``u`` the unit direction from ``a`` to ``j``), weighted by how well it aligns;
+* two contacts: *antipodal* pairs by ray casts. From an anchor ``a`` a ray is
+  cast into the object along a direction drawn in its friction cone (around the
+  inward normal); where the ray leaves the object is the partner ``j``, kept
+  when the line ``a -> j`` lies in ``j``'s friction cone too
+  (``n_j . u >= cos(atan mu)``, ``u`` the unit direction from ``a`` to ``j``);
 * three to five contacts: contact 0 (the thumb's, by convention the first finger)
   is the anchor; the others are drawn one after the other among samples on the
   opposite side whose inward normal points back towards the anchor (within
   :data:`OPPOSITION_ANGLE`), at least a minimum separation apart, and ordered
   along the line they span (as the fingers of a hand lie side by side).
 
-More sets than asked for are formed (:data:`OVERSAMPLE` times), scored with
-:func:`pinchgrasp.planning.quality.ferrari_canny` (torque reference: the surface
-centroid; characteristic length: the object radius) and the best kept.
+More sets than asked for are formed (:data:`OVERSAMPLE` times), scored with the
+Ferrari-Canny epsilon of :mod:`pinchgrasp.planning.quality` (torque reference:
+the surface centroid; characteristic length: the object radius) and the best
+kept. The answer depends on the seed only, not on the number of threads.
 """
 
 from __future__ import annotations
@@ -25,10 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from pinchgrasp._core import OptionError
+from pinchgrasp import _core
 from pinchgrasp.planning._mesh import SurfaceMesh, Triangles, triangles
-from pinchgrasp.planning.quality import DEFAULT_CONTACT_RADIUS, DEFAULT_EDGES, ferrari_canny
-from pinchgrasp.planning.surface import SurfaceSamples, sample_surface
+from pinchgrasp.planning.quality import DEFAULT_CONTACT_RADIUS, DEFAULT_EDGES
 
 #: Fewest and most contacts per set.
 MIN_CONTACTS, MAX_CONTACTS = 2, 5
@@ -42,12 +44,7 @@ DEFAULT_MIN_SEPARATION = 0.01
 
 #: Largest angle (rad) between a non-anchor contact's inward normal and the
 #: direction back to the anchor (three or more contacts).
-OPPOSITION_ANGLE = np.radians(60.0)
-
-#: Anchors processed at once in the vectorised antipodal search (bounds memory to
-#: chunk x samples x 3 floats).
-_CHUNK = 256
-
+OPPOSITION_ANGLE = float(np.radians(60.0))
 
 @dataclass(frozen=True)
 class ContactSets:
@@ -94,11 +91,13 @@ def candidate_contact_sets(
     count : int
         Sets wanted; fewer are returned when the surface does not offer enough.
     seed : int
-        Seed of the numpy Generator; the same inputs and seed give identical sets.
+        Seed of every random draw; the same inputs and seed give identical sets
+        (whatever the number of threads).
     friction : float
         Coulomb friction coefficient for sampling and quality.
     samples : int
-        Surface points sampled to form sets from.
+        Surface points sampled by area to form sets from (two contacts: the
+        anchors; three or more: the anchors and their partners).
 
     Returns
     -------
@@ -109,7 +108,8 @@ def candidate_contact_sets(
     Raises
     ------
     OptionError
-        `n_contacts` outside 2..5, `count` or `samples` < 1, negative friction.
+        `n_contacts` outside 2..5, `count` or `samples` < 1, negative or NaN
+        friction.
     ShapeError, NonFiniteError
         A malformed mesh.
     """
@@ -155,142 +155,24 @@ def contact_sets_on(
     Returns
     -------
     ContactSets
+
+    Raises
+    ------
+    OptionError
+        An argument out of range or NaN (see :func:`candidate_contact_sets`).
     """
-    if not MIN_CONTACTS <= n_contacts <= MAX_CONTACTS:
-        raise OptionError(
-            f"n_contacts must be between {MIN_CONTACTS} and {MAX_CONTACTS}, got {n_contacts}"
-        )
-    if count < 1:
-        raise OptionError(f"count must be at least 1, got {count}")
-    if friction < 0.0:
-        raise OptionError(f"friction must be >= 0, got {friction}")
-    rng = np.random.default_rng(seed)
-    surf = sample_surface(tris, samples, rng)
-    span = np.inf if max_span is None else float(max_span)
-    anchors = rng.choice(samples, size=OVERSAMPLE * count, replace=OVERSAMPLE * count > samples)
-    if n_contacts == MIN_CONTACTS:
-        index_sets = _antipodal_pairs(surf, anchors, friction, min_separation, span, rng)
-    else:
-        spacing = min_separation if side_spacing is None else max(side_spacing, min_separation)
-        index_sets = _opposed_sets(surf, anchors, n_contacts, min_separation, spacing, span, rng)
-    index_sets = _unique_rows(index_sets)
-    points = surf.points[index_sets]
-    normals = surf.normals[index_sets]
-    center, length = tris.centroid, tris.radius
-    quality = np.array(
-        [
-            ferrari_canny(
-                p,
-                n,
-                friction=friction,
-                center=center,
-                length=length,
-                edges=edges,
-                contact_radius=contact_radius,
-            )
-            for p, n in zip(points, normals)
-        ],
-        dtype=np.float64,
+    points, normals, quality = _core.contact_sets(
+        tris.vertices,
+        tris.faces,
+        n_contacts,
+        count,
+        seed=seed,
+        friction=friction,
+        samples=samples,
+        min_separation=min_separation,
+        max_span=max_span,
+        side_spacing=side_spacing,
+        edges=edges,
+        contact_radius=contact_radius,
     )
-    order = np.argsort(-quality, kind="stable")[:count]
-    return ContactSets(
-        points=np.ascontiguousarray(points[order]),
-        normals=np.ascontiguousarray(normals[order]),
-        quality=quality[order],
-    )
-
-
-def _gumbel_pick(weights: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.int64]:
-    """One column per row drawn with probability proportional to `weights` (rows > 0)."""
-    with np.errstate(divide="ignore"):
-        keys = np.log(weights) - np.log(-np.log(rng.random(weights.shape)))
-    return np.asarray(np.argmax(keys, axis=1), dtype=np.int64)
-
-
-def _antipodal_pairs(
-    surf: SurfaceSamples,
-    anchors: NDArray[np.int64],
-    friction: float,
-    min_separation: float,
-    span: float,
-    rng: np.random.Generator,
-) -> NDArray[np.int64]:
-    """Index pairs ``(a, j)`` whose connecting line lies in both friction cones."""
-    cone_cos = 1.0 / np.sqrt(1.0 + friction * friction)
-    pairs = []
-    for start in range(0, len(anchors), _CHUNK):
-        a = anchors[start : start + _CHUNK]
-        d = surf.points[None, :, :] - surf.points[a][:, None, :]
-        dist = np.linalg.norm(d, axis=2)
-        u = d / np.where(dist > 0.0, dist, 1.0)[:, :, None]
-        c_anchor = np.einsum("ak,ajk->aj", -surf.normals[a], u)
-        c_partner = np.einsum("jk,ajk->aj", surf.normals, u)
-        ok = (
-            (dist >= min_separation)
-            & (dist <= span)
-            & (c_anchor >= cone_cos)
-            & (c_partner >= cone_cos)
-        )
-        weights = np.where(ok, c_anchor * c_partner, 0.0)
-        has = ok.any(axis=1)
-        if not has.any():
-            continue
-        partner = _gumbel_pick(weights[has], rng)
-        pairs.append(np.stack([a[has], partner], axis=1))
-    if not pairs:
-        return np.zeros((0, 2), dtype=np.int64)
-    return np.concatenate(pairs).astype(np.int64)
-
-
-def _opposed_sets(
-    surf: SurfaceSamples,
-    anchors: NDArray[np.int64],
-    n_contacts: int,
-    min_separation: float,
-    spacing: float,
-    span: float,
-    rng: np.random.Generator,
-) -> NDArray[np.int64]:
-    """Form sets ``(a, j1, ..., j_{n-1})``: the j contacts across from `a`, side by side."""
-    opposition_cos = np.cos(OPPOSITION_ANGLE)
-    sets = []
-    for a in anchors:
-        d = surf.points[a] - surf.points
-        dist = np.linalg.norm(d, axis=1)
-        toward = np.einsum("jk,jk->j", -surf.normals, d) / np.where(dist > 0.0, dist, 1.0)
-        ok = (dist >= min_separation) & (dist <= span) & (toward >= opposition_cos)
-        ok &= surf.normals @ surf.normals[a] < 0.0
-        chosen: list[int] = []
-        for _ in range(n_contacts - 1):
-            if not ok.any():
-                break
-            weights = np.where(ok, toward, 0.0)
-            j = int(_gumbel_pick(weights[None, :], rng)[0])
-            chosen.append(j)
-            ok &= np.linalg.norm(surf.points - surf.points[j], axis=1) >= spacing
-        if len(chosen) == n_contacts - 1:
-            sets.append([int(a), *_side_by_side(surf.points, chosen)])
-    if not sets:
-        return np.zeros((0, n_contacts), dtype=np.int64)
-    return np.asarray(sets, dtype=np.int64)
-
-
-def _side_by_side(points: NDArray[np.float64], chosen: list[int]) -> list[int]:
-    """`chosen` ordered along the principal direction of their points.
-
-    The direction's sign is fixed by its largest component being positive, so the
-    order is deterministic; the planner also tries the reverse order.
-    """
-    p = points[chosen]
-    centred = p - p.mean(axis=0)
-    _, _, vt = np.linalg.svd(centred, full_matrices=False)
-    axis = vt[0] * np.sign(vt[0][np.argmax(np.abs(vt[0]))])
-    return [chosen[k] for k in np.argsort(centred @ axis, kind="stable")]
-
-
-def _unique_rows(rows: NDArray[np.int64]) -> NDArray[np.int64]:
-    """`rows` without repeats, first occurrences kept in their order."""
-    if len(rows) == 0:
-        return rows
-    _, first = np.unique(rows, axis=0, return_index=True)
-    return rows[np.sort(first)]
+    return ContactSets(points=points, normals=normals, quality=quality)

@@ -1,7 +1,9 @@
 //! Antipodal pairs by ray casts: from a surface point, a ray inside its
 //! friction cone (around the inward normal) crosses the object; where it
 //! leaves it is the partner, accepted when the line between the two lies in
-//! the partner's friction cone too.
+//! the partner's friction cone too. A crossing too close to the anchor (the
+//! inner side of a thin wall, as of a mug) or not in the cone is passed
+//! through, up to [`MAX_CROSSINGS`] of them.
 
 use std::f64::consts::PI;
 
@@ -13,6 +15,9 @@ use super::wrench::tangent_basis;
 
 /// Ray directions tried per anchor before it is given up.
 pub const RAY_TRIES: usize = 16;
+
+/// Surface crossings looked at along one ray.
+pub const MAX_CROSSINGS: usize = 8;
 
 /// The ray starts this fraction of the object's radius along its direction
 /// from the anchor, so that it does not hit the anchor's own face.
@@ -52,21 +57,39 @@ pub(crate) fn antipodal_partner<R: Rng>(
         if inward.dot(&u) < limits.cone_cos {
             continue;
         }
-        let origin = anchor.point + u * offset;
-        let Some(hit) = surface.cast_ray(&origin, &u, (limits.max_span - offset).max(0.0)) else {
-            continue;
-        };
+        if let Some(partner) = exit_in_cone(surface, anchor, &u, offset, limits) {
+            return Some(partner);
+        }
+    }
+    None
+}
+
+/// The first surface crossing along `u` from the anchor that lies between
+/// `min_separation` and `max_span` from it and whose outward normal is within
+/// the cone around `u` (a crossing that leaves the object).
+fn exit_in_cone(
+    surface: &Surface,
+    anchor: &SurfacePoint,
+    u: &nalgebra::Vector3<f64>,
+    offset: f64,
+    limits: &PairLimits,
+) -> Option<SurfacePoint> {
+    let mut origin = anchor.point + u * offset;
+    for _ in 0..MAX_CROSSINGS {
+        let travelled = (origin - anchor.point).norm();
+        let hit = surface.cast_ray(&origin, u, (limits.max_span - travelled).max(0.0))?;
         let distance = (hit.point - anchor.point).norm();
-        if distance >= limits.min_separation
-            && distance <= limits.max_span
-            && hit.normal.dot(&u) >= limits.cone_cos
-        {
+        if distance > limits.max_span {
+            return None;
+        }
+        if distance >= limits.min_separation && hit.normal.dot(u) >= limits.cone_cos {
             return Some(SurfacePoint {
                 point: hit.point,
                 normal: hit.normal,
                 triangle: hit.triangle,
             });
         }
+        origin = hit.point + u * offset;
     }
     None
 }

@@ -22,7 +22,7 @@ mod wrench;
 #[cfg(test)]
 mod tests;
 
-pub use antipodal::RAY_TRIES;
+pub use antipodal::{MAX_CROSSINGS, RAY_TRIES};
 pub use hull::{ferrari_canny, hull_epsilon, is_force_closure};
 pub use opposed::OPPOSITION_ANGLE;
 pub use sample::{sample_surface, SurfacePoint};

@@ -3,7 +3,8 @@
 //! Surface points are sampled by area ([`sample_surface`]); each of
 //! [`OVERSAMPLE`] times `count` anchors drawn among them (contact 0, the
 //! thumb's) gets partners: for two contacts an antipodal one found by ray
-//! casts ([`super::antipodal`]), for three to five the others across from it,
+//! casts ([`super::antipodal`]; both friction cones hold for the circular
+//! cone inscribed in the quality's polygonal one), for three to five the others across from it,
 //! side by side ([`super::opposed`]). Repeated sets are dropped, every set is
 //! scored by [`super::ferrari_canny`] (torque reference: the surface centroid;
 //! characteristic length: the object's radius) and the best `count` are kept.
@@ -244,7 +245,7 @@ fn form_set(
     let max_span = options.max_span.unwrap_or(f64::INFINITY);
     if options.n_contacts == MIN_CONTACTS {
         let limits = PairLimits {
-            cone_cos: 1.0 / options.friction.mul_add(options.friction, 1.0).sqrt(),
+            cone_cos: inscribed_cone_cos(options.friction, options.edges),
             min_separation: options.min_separation,
             max_span,
         };
@@ -261,6 +262,16 @@ fn form_set(
     };
     let indices = opposed_set(pool, anchor, &limits, rng)?;
     Some(indices.into_iter().map(|i| pool[i]).collect())
+}
+
+/// Cosine of the half-angle of the circular cone inscribed in the linearised
+/// friction cone (`edges` edges, coefficient `friction`): `atan(mu cos(pi /
+/// edges))`. A pair whose connecting line lies in both inscribed cones is force
+/// closure with the quality's own polygonal cones, not only with the circular
+/// ones.
+fn inscribed_cone_cos(friction: f64, edges: usize) -> f64 {
+    let inscribed = friction * (std::f64::consts::PI / edges.max(3) as f64).cos();
+    1.0 / inscribed.mul_add(inscribed, 1.0).sqrt()
 }
 
 /// `sets` without repeats (the same points in the same order), first

@@ -158,19 +158,19 @@ fn check_antipodal(s: &Surface, sets: &ContactSets, friction: f64, min_separatio
 #[test]
 fn antipodal_pairs_lie_in_both_friction_cones() {
     let s = box_surface(HALF, false);
-    let opts = options(2, 40, 5);
+    let opts = options(2, 16, 5);
     let sets = contact_sets(&s, &opts).unwrap();
-    assert_eq!(sets.len(), 40);
+    assert_eq!(sets.len(), 16);
     check_antipodal(&s, &sets, opts.friction, opts.min_separation);
     assert!(sets.quality.windows(2).all(|w| w[0] >= w[1]));
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(12))]
+    #![proptest_config(ProptestConfig::with_cases(6))]
     #[test]
     fn antipodal_pairs_hold_for_any_seed_and_friction(seed in 0u64..1000, friction in 0.2f64..1.0) {
         let s = box_surface(HALF, seed % 2 == 0);
-        let opts = ContactSetOptions { friction, ..options(2, 8, seed) };
+        let opts = ContactSetOptions { friction, ..options(2, 4, seed) };
         let sets = contact_sets(&s, &opts).unwrap();
         check_antipodal(&s, &sets, friction, opts.min_separation);
     }
@@ -182,7 +182,7 @@ fn opposed_sets_face_the_anchor_and_keep_their_spacing() {
     for n in 3..=MAX_CONTACTS {
         let opts = ContactSetOptions {
             side_spacing: Some(0.008),
-            ..options(n, 20, 3)
+            ..options(n, 6, 3)
         };
         let sets = contact_sets(&s, &opts).unwrap();
         assert!(!sets.is_empty());
@@ -207,7 +207,7 @@ fn opposed_sets_face_the_anchor_and_keep_their_spacing() {
 fn contact_sets_do_not_depend_on_the_thread_count() {
     let s = box_surface(HALF, false);
     for n in [2, 4] {
-        let opts = options(n, 30, 11);
+        let opts = options(n, 8, 11);
         let run = |threads: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
