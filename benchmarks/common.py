@@ -312,6 +312,7 @@ def verify(
     problem: Problem,
     wrist: NDArray[np.float64] | None,
     joints: Mapping[str, float] | None,
+    independent: bool = True,
 ) -> Verdict:
     """Check an answer against the contact model, the joint limits and the mimic couplings.
 
@@ -339,6 +340,11 @@ def verify(
         The answer's ``X_WH``; None for no answer.
     joints : mapping of str to float, or None
         Joint name -> value (rad or m) for every movable joint.
+    independent : bool
+        True (the judge): yourdfpy's forward kinematics. False: the package's own
+        ``hand.link_poses``, 100 times cheaper; the peers' stopping tests use it inside their
+        timed solves, as a user would use their own library's kinematics there (on every
+        hand both agree to 1e-15, ``tests/test_independent_fk.py``).
 
     Returns
     -------
@@ -365,7 +371,11 @@ def verify(
         expect = m.multiplier * values[m.source] + m.offset
         if abs(values[j] - expect) > MIMIC_TOL:
             fails.append(f"mimic {j}={values[j]:.6g} != {expect:.6g}")
-    poses = IndependentKinematics.of(hand).link_poses(values)
+    poses = (
+        IndependentKinematics.of(hand).link_poses(values)
+        if independent
+        else hand.link_poses({d: values[d] for d in hand.dof_names})
+    )
     worst = 0.0
     for k, (p, n, f) in enumerate(zip(problem.points, problem.normals, problem.fingers)):
         spec = hc.specs[f]

@@ -262,28 +262,28 @@ class DrakeSolver:
             result = Solve(prog, q0)
             X_WH, joints = self.answer(result.GetSolution(ik.q()))
             ans = Answer(X_WH, joints, restarts=k, info=str(result.get_solver_id().name()))
-            if verify(self.hc, problem, X_WH, joints).ok:
+            if verify(self.hc, problem, X_WH, joints, independent=False).ok:
                 break
         return ans
 
 
 def solve_problems(
     hc: HandCase, problems: Sequence[Problem], restarts: int = 20
-) -> list[tuple[Answer, float]]:
-    """Solve problems one by one; return ``(answer, seconds)`` per problem (perf_counter).
+) -> list[tuple[Answer, float, float]]:
+    """Solve problems one by one; return ``(answer, wall s, CPU s)`` per problem.
 
     The plant is built once per finger set / grasp type and each problem's program before
     its solve, neither timed (pinchgrasp's timings hold no set-up either; its problem set-up
     is in Rust and inside its solve call).
     """
-    out: list[tuple[Answer, float]] = []
+    out: list[tuple[Answer, float, float]] = []
     solvers: dict[tuple[tuple[str, ...], str], DrakeSolver] = {}
     for pr in problems:
         key = (tuple(pr.fingers), pr.grasp)
         if key not in solvers:
             solvers[key] = DrakeSolver(hc, pr.fingers, pr.grasp)
         program = solvers[key]._program(pr)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ans = solvers[key].solve_program(pr, program, restarts=restarts, seed=pr.seed)
-        out.append((ans, time.perf_counter() - t0))
+        out.append((ans, time.perf_counter() - t0, time.process_time() - c0))
     return out

@@ -95,6 +95,7 @@ class Record:
     """
 
     times: list[float] = field(default_factory=list)
+    cpu_times: list[float] = field(default_factory=list)
     ok: list[bool] = field(default_factory=list)
     claimed: list[bool] | None = None
     failures: list[str] = field(default_factory=list)
@@ -111,6 +112,10 @@ class Record:
             "median_s": float(np.median(t)) if n else float("nan"),
             "mean_s": float(np.mean(t)) if n else float("nan"),
             "p90_s": float(np.percentile(t, 90)) if n else float("nan"),
+            # CPU time of the solving thread (process_time; one-thread methods only): on a
+            # loaded machine a long solve is preempted and its wall time grows, a short one
+            # mostly runs within its time slice, so wall-time ratios then favour the faster.
+            "median_cpu_s": float(np.median(self.cpu_times)) if self.cpu_times else float("nan"),
             "per_s": n / self.wall if self.wall > 0 else float("nan"),
             "note": self.note,
         }
@@ -138,9 +143,11 @@ def run_pg_loop(hc: HandCase, problems: Sequence[Problem]) -> tuple[Record, list
     sols = []
     t_all = time.perf_counter()
     for i, pr in enumerate(problems):
+        c0 = time.process_time()
         sol, dt = common.timed(
             pg.solve, hc.hand, pr.points, pr.normals, fingers=pr.fingers, grasp=pr.grasp, seed=i
         )
+        rec.cpu_times.append(time.process_time() - c0)
         rec.times.append(dt)
         sols.append(sol)
     rec.wall = time.perf_counter() - t_all
@@ -199,10 +206,11 @@ def run_peer(module: Any, hc: HandCase, problems: Sequence[Problem], restarts: i
     rec = Record()
     t0 = time.perf_counter()
     out = module.solve_problems(hc, problems, restarts=restarts)
-    rec.wall = sum(dt for _, dt in out)  # solving only (plant / parser set-up excluded)
+    rec.wall = sum(dt for _, dt, _ in out)  # solving only (plant / parser set-up excluded)
     rec.note = f"restarts <= {restarts}; set-up {time.perf_counter() - t0 - rec.wall:.2f} s untimed"
-    for pr, (ans, dt) in zip(problems, out):
+    for pr, (ans, dt, cpu) in zip(problems, out):
         rec.times.append(dt)
+        rec.cpu_times.append(cpu)
         joints = None if ans.joints is None else common.clamped(hc, ans.joints)
         judge(rec, hc, pr, ans.wrist, joints)
     return rec
@@ -212,6 +220,7 @@ def subset(rec: Record, n: int, wall_per_problem: bool) -> Record:
     """Return the record of the first ``n`` problems of a pinchgrasp record (the peers')."""
     out = Record(claimed=None if rec.claimed is None else rec.claimed[:n], note=f"first {n}")
     out.times, out.ok, out.failures = rec.times[:n], rec.ok[:n], rec.failures
+    out.cpu_times = rec.cpu_times[:n]
     out.wall = sum(out.times) if wall_per_problem else rec.wall * n / max(len(rec.ok), 1)
     return out
 
@@ -271,20 +280,24 @@ def markdown(results: dict[str, dict[str, dict[str, Any]]], meta: dict[str, Any]
         "claimed-but-rejected: pinchgrasp said feasible, the verifier said no.",
         "",
         "| case | method | n | success | median | p90 | mean | problems/s | ratio | "
-        "claimed-but-rejected |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "median CPU | CPU ratio | claimed-but-rejected |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, per in results.items():
         # Against pinchgrasp on the peers' own problems where they were a subset.
-        base = per.get("pg_loop_same", per.get("pg_loop", {})).get("median_s", float("nan"))
+        ref = per.get("pg_loop_same", per.get("pg_loop", {}))
+        base = ref.get("median_s", float("nan"))
+        base_cpu = ref.get("median_cpu_s", float("nan"))
         for m, s in per.items():
             ratio = s["median_s"] / base if base and np.isfinite(base) else float("nan")
+            cpu = s.get("median_cpu_s", float("nan"))
+            cpu_ratio = cpu / base_cpu if base_cpu and np.isfinite(base_cpu) else float("nan")
             bad = s.get("claimed_not_verified")
             lines.append(
                 f"| {label} | {m} | {s['n']} | {100 * s['success']:.1f}% | "
                 f"{fmt_time(s['median_s'])} | {fmt_time(s['p90_s'])} | {fmt_time(s['mean_s'])} | "
                 f"{s['per_s']:.3g} | "
-                f"{ratio:.3g} | {'—' if bad is None else bad} |"
+                f"{ratio:.3g} | {fmt_time(cpu)} | {cpu_ratio:.3g} | {'—' if bad is None else bad} |"
             )
     scaling = meta.get("scaling", {})
     if scaling:

@@ -439,7 +439,7 @@ class PaperSolver:
                 nfev += int(r.nfev)
                 wrist, joints = self.answer(x)
                 ans = Answer(wrist, joints, restarts=k, nfev=nfev)
-                if verify(self.hc, problem, wrist, joints).ok:
+                if verify(self.hc, problem, wrist, joints, independent=False).ok:
                     return ans
         return ans
 
@@ -462,17 +462,17 @@ def _matrix_rotvec(R: Array) -> Array:
 
 def solve_problems(
     hc: HandCase, problems: Sequence[Problem], restarts: int = 2
-) -> list[tuple[Answer, float]]:
-    """Solve problems one by one; return ``(answer, seconds)`` per problem (perf_counter)."""
+) -> list[tuple[Answer, float, float]]:
+    """Solve problems one by one; return ``(answer, wall s, CPU s)`` per problem."""
     import time
 
-    out: list[tuple[Answer, float]] = []
+    out: list[tuple[Answer, float, float]] = []
     solvers: dict[tuple[Any, ...], PaperSolver] = {}
     for pr in problems:
         key = (tuple(pr.fingers), pr.grasp)
         if key not in solvers:
             solvers[key] = PaperSolver(hc, pr.fingers, pr.grasp)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ans = solvers[key].solve(pr, restarts=restarts, seed=pr.seed)
-        out.append((ans, time.perf_counter() - t0))
+        out.append((ans, time.perf_counter() - t0, time.process_time() - c0))
     return out
