@@ -63,8 +63,9 @@ def test_dataset_rows_recheck_independently(dlr: pg.Hand, sponge: Path, tmp_path
     )  # fmt: skip
     assert report.complete
     rows = read_dataset(out).to_pylist()
-    # Measured: all 16 contact sets give a collision-free row.
-    assert len(rows) == 16, len(rows)
+    # Measured: 15 of the 16 contact sets give a collision-free row (the pipeline's 16
+    # restarts per set; 16 of 16 with the solver's default 40).
+    assert len(rows) == 15, len(rows)
     mesh = pg.Mesh.load(sponge)
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     x_wo = np.eye(4)  # the dataset's world frame is the object's
