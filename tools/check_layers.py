@@ -10,8 +10,9 @@ the item, so ``crate::Name`` counts as an import of the file behind it. Code und
 ``#[cfg(test)]`` and test-only files do not count.
 
 The check fails (exit status 1) on a cycle in either graph (each strongly
-connected component of more than one file is printed with its edges) and on a
-non-test source file over ``MAX_LINES`` lines (counted without its
+connected component of more than one file is printed with its edges), on an
+import in grasp_core from a lower layer (``LAYERS``: the crate's folders) into
+a higher one, and on a non-test source file over ``MAX_LINES`` lines (counted without its
 ``#[cfg(test)]`` items). ``ALLOWED_LONG`` names files allowed over the limit for
 now; they are printed on every run.
 
@@ -33,6 +34,12 @@ CRATES = {
     "grasp_py": ROOT / "crates/grasp_py/src",
 }
 MAX_LINES = 800
+# grasp_core's layers, lowest first: a file may import from its own layer and
+# the ones below. A file at the crate root is in the "root" layer when listed
+# in ROOT_FILES; other root files and folders not listed here are reported as
+# unfiled and not checked (code being added, to be filed in a layer).
+LAYERS = ("root", "model", "collision", "problem", "report", "solver")
+ROOT_FILES = frozenset({"lib", "error", "options", "penalty", "transform"})
 # Files over MAX_LINES accepted for now (path relative to the repository root).
 ALLOWED_LONG: frozenset[str] = frozenset()
 
@@ -167,7 +174,7 @@ def expand_use_tree(tree: str) -> list[tuple[list[str], str]]:
 
     ``a::{b, c::d as e, f::*}`` gives ``(a,b) b``, ``(a,c,d) e``, ``(a,f,*) *``.
     """
-    tree = re.sub(r"\s+", "", tree)
+    tree = re.sub(r"\s+", "", re.sub(r"\s+as\s+", "@", tree))
     results: list[tuple[list[str], str]] = []
 
     def split_top(s: str) -> list[str]:
@@ -194,8 +201,8 @@ def expand_use_tree(tree: str) -> list[tuple[list[str], str]]:
                 walk(prefix + head, part)
             return
         alias = None
-        if "as" in s and re.search(r"[a-zA-Z0-9_*]as[A-Za-z_]", s):
-            s, alias = re.split(r"(?<=[A-Za-z0-9_*])as(?=[A-Za-z_])", s, maxsplit=1)
+        if "@" in s:
+            s, alias = s.split("@", 1)
         segs = prefix + [p for p in s.split("::") if p]
         if segs and segs[-1] == "self":
             segs = segs[:-1]
@@ -353,6 +360,32 @@ def cycles(graph: dict[tuple[str, ...], set[tuple[str, ...]]]) -> list[list[tupl
     return found
 
 
+def layer_of(segments: tuple[str, ...]) -> str | None:
+    """Return the layer of the grasp_core module ``segments``, or None when unfiled."""
+    if not segments or (len(segments) == 1 and segments[0] in ROOT_FILES):
+        return "root"
+    return segments[0] if segments[0] in LAYERS else None
+
+
+def upward_imports(
+    modules: dict[tuple[str, ...], Module], graph: dict[tuple[str, ...], set[tuple[str, ...]]]
+) -> tuple[list[str], list[str]]:
+    """Return the imports from a lower layer into a higher one, and the unfiled files."""
+    upward, unfiled = [], []
+    for v in sorted(graph):
+        if v == ():
+            continue  # lib.rs re-exports every layer
+        lv = layer_of(v)
+        if lv is None:
+            unfiled.append(name(modules[v]))
+            continue
+        for w in sorted(graph[v]):
+            lw = layer_of(w)
+            if lw is not None and LAYERS.index(lw) > LAYERS.index(lv):
+                upward.append(f"{name(modules[v])} ({lv}) -> {name(modules[w])} ({lw})")
+    return upward, unfiled
+
+
 def code_lines(m: Module) -> int:
     """Return the number of lines of ``m`` outside its ``#[cfg(test)]`` items."""
     source = m.path.read_text(encoding="utf-8")
@@ -387,6 +420,13 @@ def main() -> int:
                 inside = sorted(w for w in graph[v] if w in members)
                 targets = ", ".join(name(modules[w]) for w in inside)
                 print(f"  {name(modules[v])} -> {targets}")
+        if crate == "grasp_core":
+            upward, unfiled = upward_imports(modules, graph)
+            for line in upward:
+                failures += 1
+                print(f"{crate}: upward import {line}")
+            for f in unfiled:
+                print(f"{crate}: {f} is in no layer yet (not checked)")
         for m in modules.values():
             if m.test_only or m.path.name.startswith("test_"):
                 continue
@@ -400,7 +440,7 @@ def main() -> int:
     if failures:
         print(f"check_layers: {failures} problem(s)")
         return 1
-    print("check_layers: no import cycle, no source file over the limit")
+    print("check_layers: no import cycle, no upward import, no source file over the limit")
     return 0
 
 

@@ -20,35 +20,15 @@
 //!
 //! Units: metres and radians throughout.
 
-pub mod batch;
-mod boxes;
-mod builtin;
 pub mod collision;
 pub mod error;
-pub mod finger;
-pub mod generate;
-pub mod hand;
-mod hand_construction;
-mod initial;
-mod kinematics;
-mod lm;
-pub mod objectives;
+mod model;
 pub mod options;
 pub mod penalty;
-mod pool;
 pub mod problem;
-pub mod reach;
-mod refine;
-mod residuals;
-mod schur;
-pub mod sidecar;
-pub mod solution;
-mod solve;
+mod report;
+mod solver;
 pub mod transform;
-mod turn_away;
-pub mod urdf;
-pub mod verify;
-pub mod wrist_limits;
 
 #[cfg(test)]
 #[allow(unsafe_code)] // a `GlobalAlloc` that forwards to `System`, for the tests only
@@ -56,16 +36,24 @@ mod test_alloc;
 #[cfg(test)]
 mod test_jacobian;
 
-pub use builtin::{DLR_HAND2_SIDECAR, DLR_HAND2_URDF};
+pub use model::{finger, hand, sidecar, urdf};
+pub use problem::{generate, reach, wrist_limits};
+pub use report::{solution, verify};
+pub use solver::batch;
+pub use solver::terms::objectives;
+
 pub use error::{Error, Result};
-pub use finger::FingerSpec;
-pub use hand::{Coupling, Dof, Finger, Hand, Joint, Link};
-pub use hand_construction::MAX_LINKS;
-pub use objectives::{Criteria, Objective};
-pub use options::SolveOptions;
-pub use problem::{Contact, GraspProblem, GraspType};
-pub use reach::Unreachability;
-pub use solution::{ContactReport, LimitViolation, Solution, Termination};
-pub use solve::{solve, Initial, MAX_VARIABLES};
-pub use verify::{verify, verify_into, Verification};
-pub use wrist_limits::{ApproachCone, WristBox};
+pub use model::builtin::{DLR_HAND2_SIDECAR, DLR_HAND2_URDF};
+pub use model::contact::{Contact, GraspType};
+pub use model::finger::FingerSpec;
+pub use model::hand::{Coupling, Dof, Finger, Hand, Joint, Link};
+pub use model::hand_construction::MAX_LINKS;
+pub use options::{Objective, SolveOptions};
+pub use problem::initial::Initial;
+pub use problem::reach::Unreachability;
+pub use problem::wrist_limits::{ApproachCone, WristBox};
+pub use problem::GraspProblem;
+pub use report::criteria::Criteria;
+pub use report::solution::{Solution, Termination};
+pub use report::verify::{verify, verify_into, ContactReport, LimitViolation, Verification};
+pub use solver::solve::{solve, MAX_VARIABLES};

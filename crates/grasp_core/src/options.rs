@@ -26,7 +26,7 @@ pub struct SolveOptions {
     /// first stage; it shrinks as `1 / pᵇ` in later ones. Default 0.1.
     pub direction_margin: f64,
     /// Before solving, look for a proof that the contacts are out of reach
-    /// ([`crate::reach`]) and return at once when there is one. Default true.
+    /// ([`crate::problem::reach`]) and return at once when there is one. Default true.
     pub precheck_reach: bool,
     /// Restarts after the first start when it does not verify. Default 40.
     pub max_restarts: usize,
@@ -233,5 +233,22 @@ impl SolveOptions {
             });
         }
         Ok(())
+    }
+}
+
+/// Weights of the secondary objectives; all zero: constraints only.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Objective {
+    /// Weight of the joint-margin objective (0: off).
+    pub joint_margin: f64,
+    /// Weight of the finger-force objective (0: off).
+    pub force: f64,
+}
+
+impl Objective {
+    /// True when no objective is active.
+    #[must_use]
+    pub fn is_none(&self) -> bool {
+        self.joint_margin == 0.0 && self.force == 0.0
     }
 }

@@ -6,10 +6,13 @@ use approx::assert_relative_eq;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 
-use crate::kinematics::{finger_state, FingerState};
-use crate::lm::Context;
-use crate::problem::{GraspProblem, GraspType};
-use crate::residuals::{EqualityRows, Evaluator, Layout, NormalEquations, State, Weights};
+use crate::model::contact::GraspType;
+use crate::model::kinematics::{finger_state, FingerState};
+use crate::problem::grasp_problem::GraspProblem;
+use crate::solver::context::Context;
+use crate::solver::evaluator::{EqualityRows, Evaluator};
+use crate::solver::layout::{Layout, State};
+use crate::solver::normal_equations::{NormalEquations, Weights};
 use crate::{ApproachCone, Hand, Objective, SolveOptions, WristBox};
 
 /// A hand with a prismatic, a continuous and a mimic joint, to cover every joint kind.

@@ -19,9 +19,10 @@ use crate::constraints::{approach as approach_cone, joint_values, named, wrist_b
 use crate::conv::{count, isometries, non_negative, rows3, OneOrEach};
 use crate::errors::{option_error, shape_error, PyGraspError};
 use crate::hand::PyHand;
+use crate::joint_names::JointNames;
 use crate::options::PySolveOptions;
 use crate::run::run_polled;
-use crate::solution::{JointNames, PySolution};
+use crate::solution::PySolution;
 use crate::solve::GraspArg;
 
 /// `fingers`: one list for every problem, or one list per problem.
@@ -368,6 +369,7 @@ pub(crate) fn solve_batch(
         .collect();
     let (hold, rest) = (named(&hold), named(&rest));
     let shared = BatchOptions {
+        threads,
         scene: scene.as_ref(),
         fixed_wrist: shared_wrist,
         wrist_box: shared_box,
@@ -376,27 +378,23 @@ pub(crate) fn solve_batch(
         rest: &rest,
         ..BatchOptions::default()
     };
-    // The shared constraints raise here, also for an empty batch.
+    // The thread count and the shared constraints raise here, also for an
+    // empty batch.
     shared.validate(&core).map_err(PyGraspError)?;
     let options: SolveOptions = options.map(|o| o.inner).unwrap_or_default();
-    let pool = match threads {
-        Some(0) => return Err(option_error("threads", "must be >= 1 (None: all cores)").into()),
-        Some(n) if n > grasp_core::batch::MAX_THREADS => {
-            let limit = grasp_core::batch::MAX_THREADS;
-            return Err(
-                option_error("threads", format!("{n} exceeds the limit of {limit}")).into(),
-            );
-        }
-        Some(n) => Some(
+    // The pool is built here rather than by the core, so that this thread
+    // stays free to poll for Ctrl-C while it works.
+    let pool = threads
+        .map(|n| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
-                .map_err(|e| option_error("threads", e.to_string()))?,
-        ),
-        None => None,
-    };
+                .map_err(|e| option_error("threads", e.to_string()))
+        })
+        .transpose()?;
     let (cancel, done) = (AtomicBool::new(false), AtomicUsize::new(0));
     let batch = BatchOptions {
+        threads: None,
         seed,
         cancel: Some(&cancel),
         done: Some(&done),

@@ -1,4 +1,5 @@
-//! Collision meshes, obstacle lists and collision reports across the boundary.
+//! Obstacle lists and collision reports across the boundary (the meshes are
+//! `collision_mesh.rs`).
 
 use std::sync::Arc;
 
@@ -12,115 +13,11 @@ use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
+use crate::collision_mesh::PyCollisionMesh;
 use crate::conv::{isometry, isometry_to_py, rows3_to_py, vec_to_py};
 use crate::errors::{shape_error, PyGraspError};
 use crate::hand::PyHand;
 use crate::run::run;
-
-/// A triangle mesh with a bounding-volume hierarchy, in its object frame (m).
-///
-/// Built by ``pinchgrasp.Mesh.core``; use :class:`pinchgrasp.Mesh` instead.
-///
-/// Parameters
-/// ----------
-/// vertices : ndarray, shape (V, 3), float64
-///     Vertices, object frame, metres.
-/// faces : ndarray, shape (F, 3), int64
-///     Triangles as vertex indices.
-/// name : str
-///     Label used in collision reports.
-#[pyclass(name = "CollisionMesh", module = "pinchgrasp", frozen)]
-#[derive(Debug, Clone)]
-pub(crate) struct PyCollisionMesh {
-    pub(crate) inner: Arc<ObjectMesh>,
-}
-
-#[pymethods]
-impl PyCollisionMesh {
-    #[new]
-    #[pyo3(signature = (vertices, faces, name = String::new()))]
-    #[allow(clippy::needless_pass_by_value)]
-    fn new(
-        py: Python<'_>,
-        vertices: PyReadonlyArray2<'_, f64>,
-        faces: PyReadonlyArray2<'_, i64>,
-        name: String,
-    ) -> PyResult<Self> {
-        let v = vertices.as_array();
-        let f = faces.as_array();
-        if v.ncols() != 3 {
-            return Err(shape_error("vertices", "(V, 3)", format!("{:?}", v.shape())).into());
-        }
-        if f.ncols() != 3 {
-            return Err(shape_error("faces", "(F, 3)", format!("{:?}", f.shape())).into());
-        }
-        let verts: Vec<Vector3<f64>> = v
-            .rows()
-            .into_iter()
-            .map(|r| Vector3::new(r[0], r[1], r[2]))
-            .collect();
-        let mut tris = Vec::with_capacity(f.nrows());
-        for r in f.rows() {
-            let idx = |i: i64| {
-                u32::try_from(i).map_err(|_| {
-                    PyGraspError(grasp_core::Error::InvalidMesh {
-                        name: name.clone(),
-                        message: format!("face index {i} out of range"),
-                    })
-                })
-            };
-            tris.push([idx(r[0])?, idx(r[1])?, idx(r[2])?]);
-        }
-        let mesh = run(py, move || ObjectMesh::new(&name, &verts, &tris))?;
-        Ok(Self {
-            inner: Arc::new(mesh),
-        })
-    }
-
-    /// The mesh's name.
-    #[getter]
-    fn name(&self) -> &str {
-        self.inner.name()
-    }
-
-    /// Number of triangles.
-    #[getter]
-    fn n_triangles(&self) -> usize {
-        self.inner.n_triangles()
-    }
-
-    /// True when the mesh is closed and consistently oriented, so that points
-    /// inside it are recognised.
-    #[getter]
-    fn is_oriented(&self) -> bool {
-        self.inner.is_oriented()
-    }
-
-    /// Return the signed distance (m) of a world point to the mesh placed at
-    /// ``pose`` (X_WO, (4, 4)), negative inside when oriented.
-    #[pyo3(signature = (point, pose = None))]
-    fn signed_distance(&self, point: [f64; 3], pose: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
-        let x_wo = pose
-            .map(|p| isometry(p, "pose"))
-            .transpose()?
-            .unwrap_or_else(Isometry3::identity);
-        if !point.iter().all(|v| v.is_finite()) {
-            return Err(PyGraspError(grasp_core::Error::NonFinite {
-                what: "point".into(),
-            })
-            .into());
-        }
-        Ok(self.inner.signed_distance(&x_wo, &Vector3::from(point)).0)
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "CollisionMesh({:?}, {} triangles)",
-            self.inner.name(),
-            self.inner.n_triangles()
-        )
-    }
-}
 
 /// One colliding link of a solution.
 #[pyclass(name = "Collision", module = "pinchgrasp", frozen, get_all)]
@@ -207,16 +104,6 @@ impl PyCollision {
             point: (point[0], point[1], point[2]),
         })
     }
-}
-
-/// The hand's collision model, built on first use and cached on the Hand.
-pub(crate) fn hand_model(py: Python<'_>, hand: &PyHand) -> PyResult<Arc<HandCollision>> {
-    if let Some(m) = hand.collision.get() {
-        return Ok(Arc::clone(m));
-    }
-    let core = Arc::clone(&hand.inner);
-    let model = Arc::new(run(py, move || HandCollision::new(&core))?);
-    Ok(Arc::clone(hand.collision.get_or_init(|| model)))
 }
 
 /// Collision keyword arguments shared by `solve` and `solve_batch`.
@@ -311,57 +198,8 @@ pub(crate) fn scene_from_args(
         depth,
         ..CollisionSettings::default()
     };
-    let model = hand_model(py, hand)?;
+    let model = hand.collision_model(py)?;
     let scene =
         CollisionScene::new(&hand.inner, model, obstacles, settings).map_err(PyGraspError)?;
     Ok((Some(Arc::new(scene)), names))
-}
-
-/// The hand's collision shapes as dicts (see `Hand.link_shapes` in the stubs).
-pub(crate) fn link_shapes<'py>(py: Python<'py>, hand: &PyHand) -> PyResult<Bound<'py, PyList>> {
-    let model = hand_model(py, hand)?;
-    let out = PyList::empty(py);
-    for s in model.shapes() {
-        let d = PyDict::new(py);
-        d.set_item("link", &hand.inner.links()[s.link].name)?;
-        d.set_item("origin", isometry_to_py(py, &s.origin))?;
-        d.set_item("fallback", s.fallback)?;
-        match &s.kind {
-            ShapeKind::Box { size } => {
-                d.set_item("kind", "box")?;
-                d.set_item("size", vec_to_py(py, size.as_slice()))?;
-            }
-            ShapeKind::Cylinder { radius, length } => {
-                d.set_item("kind", "cylinder")?;
-                d.set_item("radius", *radius)?;
-                d.set_item("length", *length)?;
-            }
-            ShapeKind::Sphere { radius } => {
-                d.set_item("kind", "sphere")?;
-                d.set_item("radius", *radius)?;
-            }
-            ShapeKind::Capsule { a, b, radius } => {
-                d.set_item("kind", "capsule")?;
-                d.set_item("a", vec_to_py(py, a.as_slice()))?;
-                d.set_item("b", vec_to_py(py, b.as_slice()))?;
-                d.set_item("radius", *radius)?;
-            }
-            ShapeKind::Convex { vertices, faces } => {
-                d.set_item("kind", "convex")?;
-                let rows: Vec<[f64; 3]> = vertices.iter().map(|v| [v.x, v.y, v.z]).collect();
-                d.set_item("vertices", rows3_to_py(py, &rows))?;
-                let f: Vec<Vec<i64>> = faces
-                    .iter()
-                    .map(|t| t.iter().map(|&i| i64::from(i)).collect())
-                    .collect();
-                d.set_item(
-                    "faces",
-                    PyArray2::from_vec2(py, &f)
-                        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?,
-                )?;
-            }
-        }
-        out.append(d)?;
-    }
-    Ok(out)
 }

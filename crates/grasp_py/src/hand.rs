@@ -11,8 +11,8 @@ use pyo3::types::{PyDict, PyMapping};
 use crate::conv::{isometry_to_py, vec_to_py};
 use crate::errors::{option_error, PyGraspError};
 use crate::finger::PyFingerSpec;
+use crate::joint_names::JointNames;
 use crate::run::run;
-use crate::solution::JointNames;
 
 /// A robot hand: the URDF kinematic tree plus a `FingerSpec` per finger.
 ///
@@ -50,6 +50,14 @@ impl PyHand {
             inner: Arc::new(hand),
             collision: Arc::default(),
         }
+    }
+
+    /// The hand's collision model, built on first use and cached.
+    pub(crate) fn collision_model(
+        &self,
+        py: Python<'_>,
+    ) -> PyResult<Arc<grasp_core::collision::HandCollision>> {
+        crate::hand_shapes::hand_model(py, &self.inner, &self.collision)
     }
 }
 
@@ -224,14 +232,15 @@ impl PyHand {
     /// ``"a"``/``"b"`` (capsule ends, shape frame, m), ``"vertices"`` ((V, 3),
     /// m) and ``"faces"`` ((F, 3)) for convex hulls of URDF meshes.
     fn link_shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyList>> {
-        crate::collision::link_shapes(py, self)
+        let model = self.collision_model(py)?;
+        crate::hand_shapes::link_shapes(py, &self.inner, &model)
     }
 
     /// What the collision model substituted: links whose mesh could not be
     /// read, or a hand without collision geometry (fallback capsules).
     #[getter]
     fn collision_notes(&self, py: Python<'_>) -> PyResult<Vec<String>> {
-        Ok(crate::collision::hand_model(py, self)?.notes().to_vec())
+        Ok(self.collision_model(py)?.notes().to_vec())
     }
 
     /// The URDF text the hand was built from (also for built-in hands).

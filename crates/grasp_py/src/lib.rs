@@ -12,12 +12,16 @@
 
 mod batch;
 mod collision;
+mod collision_mesh;
 mod constraints;
+mod contact_report;
 mod conv;
 mod errors;
 mod finger;
 mod generate;
 mod hand;
+mod hand_shapes;
+mod joint_names;
 mod options;
 mod run;
 mod solution;
@@ -31,7 +35,11 @@ mod _core {
     #[pymodule_export]
     use super::batch::{solve_batch, PyBatchResult};
     #[pymodule_export]
-    use super::collision::{PyCollision, PyCollisionMesh};
+    use super::collision::PyCollision;
+    #[pymodule_export]
+    use super::collision_mesh::PyCollisionMesh;
+    #[pymodule_export]
+    use super::contact_report::PyContactReport;
     #[pymodule_export]
     use super::errors::{
         CancelledError, FingerSpecError, HandFileError, HandTreeError, InternalError,
@@ -48,7 +56,7 @@ mod _core {
     #[pymodule_export]
     use super::options::PySolveOptions;
     #[pymodule_export]
-    use super::solution::{PyContactReport, PySolution};
+    use super::solution::PySolution;
     #[pymodule_export]
     use super::solve::solve;
 

@@ -1,4 +1,5 @@
-//! `Solution` and `ContactReport`: a solve's answer with every name resolved.
+//! `Solution`: a solve's answer with every name resolved (its contacts are
+//! `ContactReport`s, `contact_report.rs`).
 //!
 //! A `Solution` of a solve shares its joint names with the `Hand` and formats
 //! the reason of an infeasible answer only when it is read: making one costs no
@@ -14,98 +15,10 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::collision::PyCollision;
+use crate::contact_report::PyContactReport;
 use crate::conv::{isometry, isometry_to_py, vec_to_py};
 use crate::errors::option_error;
-
-/// The verification figures of one contact (from the configuration clamped into the limits).
-#[pyclass(name = "ContactReport", module = "pinchgrasp", frozen, get_all)]
-#[derive(Debug, Clone)]
-#[allow(clippy::struct_excessive_bools)] // one flag per verified condition, as in the Python API
-pub(crate) struct PyContactReport {
-    /// Finger name.
-    finger: String,
-    /// "pinch" or "precision".
-    grasp: &'static str,
-    /// Distance (m) from the offset contact to the segment (pinch) or tip-sphere centre (precision).
-    position_error: f64,
-    /// axis . n: distal segment direction against the contact normal.
-    axis_dot: f64,
-    /// pad . n (pinch: must be below `pad_max_dot`).
-    pad_dot: f64,
-    /// Distance along the segment from its start to the contact (m); None for precision.
-    slide: Option<f64>,
-    /// Position within tolerance.
-    position_ok: bool,
-    /// Orientation condition holds.
-    orientation_ok: bool,
-    /// Pinch: the pad faces the object (always True for precision).
-    pad_ok: bool,
-    /// Every condition holds.
-    ok: bool,
-}
-
-#[pymethods]
-impl PyContactReport {
-    fn __repr__(&self) -> String {
-        format!(
-            "ContactReport(finger={:?}, grasp={:?}, position_error={:.3} mm, axis_dot={:.4}, \
-             pad_dot={:.4}, ok={})",
-            self.finger,
-            self.grasp,
-            self.position_error * 1e3,
-            self.axis_dot,
-            self.pad_dot,
-            if self.ok { "True" } else { "False" }
-        )
-    }
-}
-
-impl PyContactReport {
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("finger", &self.finger)?;
-        d.set_item("grasp", self.grasp)?;
-        d.set_item("position_error", self.position_error)?;
-        d.set_item("axis_dot", self.axis_dot)?;
-        d.set_item("pad_dot", self.pad_dot)?;
-        d.set_item("slide", self.slide)?;
-        d.set_item("position_ok", self.position_ok)?;
-        d.set_item("orientation_ok", self.orientation_ok)?;
-        d.set_item("pad_ok", self.pad_ok)?;
-        d.set_item("ok", self.ok)?;
-        Ok(d)
-    }
-}
-
-/// Joint names (a hand's movable joints, topological order, or a `from_dict`'s),
-/// with their Python strings, made on the first `Solution.joints` read and then
-/// reused by every solution sharing the names.
-pub(crate) struct JointNames {
-    text: Vec<String>,
-    py: PyOnceLock<Py<PyTuple>>,
-}
-
-impl JointNames {
-    pub(crate) fn new(text: Vec<String>) -> Self {
-        Self {
-            text,
-            py: PyOnceLock::new(),
-        }
-    }
-
-    /// The names as a tuple of Python strings.
-    fn py<'py>(&self, py: Python<'py>) -> PyResult<&Bound<'py, PyTuple>> {
-        self.py
-            .get_or_try_init(py, || PyTuple::new(py, &self.text).map(Bound::unbind))
-            .map(|t| t.bind(py))
-    }
-}
-
-impl std::fmt::Debug for JointNames {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.text.fmt(f)
-    }
-}
+use crate::joint_names::JointNames;
 
 /// What the reason of an infeasible solve is formatted from, and the text once it is.
 #[derive(Debug, Clone)]

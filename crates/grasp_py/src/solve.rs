@@ -2,7 +2,8 @@
 
 use std::sync::Arc;
 
-use grasp_core::{Error, GraspProblem, GraspType, Initial, SolveOptions};
+use grasp_core::batch::{BatchOptions, BatchProblem};
+use grasp_core::{Error, GraspType, Initial, SolveOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyMapping;
 
@@ -195,26 +196,23 @@ pub(crate) fn solve(
     let options: SolveOptions = options.map(|o| o.inner).unwrap_or_default();
     let core = Arc::clone(&hand.inner);
     let solution = run(py, move || {
-        let names: Vec<&str> = fingers.iter().map(String::as_str).collect();
-        let mut problem = GraspProblem::new(&core, &points, &normals, &names, &grasp)?;
-        if let Some(w) = fixed {
-            problem = problem.with_fixed_wrist(w)?;
-        }
-        if let Some(b) = wrist_box {
-            problem = problem.with_wrist_box(b);
-        }
-        if let Some(c) = approach {
-            problem = problem.with_approach(c);
-        }
-        if !hold.is_empty() {
-            problem = problem.with_held_joints(&core, &named(&hold))?;
-        }
-        if !rest.is_empty() {
-            problem = problem.with_rest_posture(&core, &named(&rest))?;
-        }
-        if let Some(scene) = scene {
-            problem = problem.with_collision_scene(scene);
-        }
+        let (hold, rest) = (named(&hold), named(&rest));
+        let raw = BatchProblem {
+            points,
+            normals,
+            fingers,
+            grasp,
+            fixed_wrist: fixed,
+            wrist_box,
+        };
+        let build = BatchOptions {
+            scene: scene.as_ref(),
+            approach,
+            hold: &hold,
+            rest: &rest,
+            ..BatchOptions::default()
+        };
+        let problem = build.problem(&core, &raw)?;
         grasp_core::solve(&core, &problem, &options, &start, seed)
     })?;
     Ok(PySolution::new(

@@ -26,8 +26,8 @@ use super::hand_shapes::HandCollision;
 use super::query::{link_pair_depth, penetration_beyond, shape_frames, Exclusion};
 use super::scene::{CollisionDepth, CollisionScene};
 use crate::error::Result;
-use crate::hand::Hand;
-use crate::problem::Contact;
+use crate::model::contact::Contact;
+use crate::model::hand::Hand;
 
 /// What a link collides with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -15,11 +15,12 @@
 //!   and contact queries (on triangles and between links) only where an
 //!   overlap bound along separating directions leaves a penetration deeper
 //!   than the tolerance possible (`query.rs`).
-//! * Avoidance (`avoid`): probes on the hand's shapes closer than a
+//! * Avoidance: probes on the hand's shapes closer than a
 //!   clearance margin to an obstacle (by a signed field on the grid's
 //!   lattice, `field.rs`) or to a non-adjacent link (by parry's point
 //!   projections) become penalty residuals in the same Levenberg-Marquardt
-//!   problem (`avoid.rs` states the rows and their Jacobian). A start whose
+//!   problem (the solver's `terms/avoidance.rs` states the rows and their
+//!   Jacobian). A start whose
 //!   verified answer collides, no deeper than 12 mm, is repaired with them;
 //!   the answer is returned once it verifies and the check finds it
 //!   collision-free.
@@ -27,26 +28,28 @@
 //! Frames: world `W`, hand root `H` (`X_WH` is the wrist pose), link `L`,
 //! shape `S`, object `O`. Lengths in metres.
 
-pub(crate) mod avoid;
-mod check;
-mod convert;
+pub(crate) mod check;
+pub(crate) mod convert;
 mod field;
 mod grid;
+mod hand_model;
 mod hand_shapes;
 mod hull_support;
 mod mesh_file;
 mod object;
 mod probes;
 mod query;
-mod scene;
+pub(crate) mod scene;
+mod shape;
 
 pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
 pub(crate) use check::{check_until_first_hit, find_collisions, proven_object_depth};
 pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
-pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
+pub use hand_shapes::{HandCollision, LinkShape};
 pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
 pub use object::{ObjectMesh, MAX_TRIANGLES};
 pub use scene::{CollisionDepth, CollisionScene, CollisionSettings, Obstacle};
+pub use shape::ShapeKind;
 
 #[cfg(test)]
 pub(crate) mod test_shapes {
@@ -59,8 +62,9 @@ pub(crate) mod test_shapes {
     use rand_chacha::ChaCha8Rng;
 
     use super::{CollisionScene, CollisionSettings, HandCollision, ObjectMesh, Obstacle};
-    use crate::generate::{reachable, GeneratedProblem};
-    use crate::problem::{GraspProblem, GraspType};
+    use crate::model::contact::GraspType;
+    use crate::problem::generate::{reachable, GeneratedProblem};
+    use crate::problem::grasp_problem::GraspProblem;
     use crate::Hand;
 
     /// A reachable thumb-index pinch of `hand` drawn from `seed`, with one box

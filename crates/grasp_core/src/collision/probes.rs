@@ -21,7 +21,7 @@ use std::f64::consts::{PI, TAU};
 
 use nalgebra::{Isometry3, Point3, Vector3};
 
-use super::hand_shapes::ShapeKind;
+use super::shape::ShapeKind;
 
 /// Largest distance between neighbouring probes (m).
 pub(crate) const PROBE_SPACING: f64 = 4e-3;

@@ -8,7 +8,7 @@ use nalgebra::Isometry3;
 use super::hand_shapes::HandCollision;
 use super::object::ObjectMesh;
 use crate::error::{Error, Result};
-use crate::hand::Hand;
+use crate::model::hand::Hand;
 
 /// An object mesh placed in the world by `X_WO` (world ← object).
 #[derive(Debug, Clone)]
