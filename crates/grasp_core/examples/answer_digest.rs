@@ -197,7 +197,7 @@ fn ycb(hand: &Hand, groups: &mut Vec<Group>) -> Res<()> {
     };
     let model = Arc::new(HandCollision::new(hand)?);
     let mut names: Vec<String> = std::fs::read_dir(shared.join("assets/objects/ycb"))?
-        .filter_map(|e| e.ok())
+        .filter_map(Result::ok)
         .filter(|e| e.path().join("textured.obj").is_file())
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();

@@ -13,10 +13,16 @@
 //! The method: the contact constraints (position, orientation, pad side) become
 //! quadratic penalties, the joint limits and the slide of the virtual prismatic
 //! joint exponential ones ([`penalty`]); their sum is minimised as nonlinear
-//! least squares by Levenberg-Marquardt with analytic Jacobians (`kinematics`,
-//! `residuals`), the penalties increasing stage by stage. Every answer is
-//! re-checked by [`verify()`], independently of the penalty value, on the
-//! configuration clamped into the joint limits.
+//! least squares by Levenberg-Marquardt with analytic Jacobians
+//! (`model/kinematics.rs`, `solver/evaluator.rs`), the penalties increasing
+//! stage by stage. Every answer is re-checked by [`verify()`], independently of
+//! the penalty value, on the configuration clamped into the joint limits.
+//!
+//! The source folders are the crate's layers, each importing only from those
+//! below it: `model/` (the hand), `collision/`, `problem/`, `report/` (the
+//! verification and the solution) and `solver/`, over the shared vocabulary at
+//! the root (errors, options, penalties, transforms); `docs/layers.md` draws
+//! them. The public paths are the re-exports below.
 //!
 //! Units: metres and radians throughout.
 

@@ -264,6 +264,7 @@ fn per_problem<T: Clone>(
                       collision_depth='first')"
 )]
 #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
+#[allow(clippy::too_many_lines)] // to be split into named steps (arguments, problems, pool, run)
 pub(crate) fn solve_batch(
     py: Python<'_>,
     hand: &PyHand,

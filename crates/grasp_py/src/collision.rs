@@ -4,20 +4,17 @@
 use std::sync::Arc;
 
 use grasp_core::collision::{
-    CollisionDepth, CollisionOther, CollisionReport, CollisionScene, CollisionSettings,
-    HandCollision, ObjectMesh, Obstacle, ShapeKind,
+    CollisionDepth, CollisionOther, CollisionReport, CollisionScene, CollisionSettings, Obstacle,
 };
 use grasp_core::Hand;
-use nalgebra::{Isometry3, Vector3};
-use numpy::{PyArray2, PyReadonlyArray2};
+use nalgebra::Isometry3;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::collision_mesh::PyCollisionMesh;
-use crate::conv::{isometry, isometry_to_py, rows3_to_py, vec_to_py};
+use crate::conv::isometry;
 use crate::errors::{shape_error, PyGraspError};
 use crate::hand::PyHand;
-use crate::run::run;
 
 /// One colliding link of a solution.
 #[pyclass(name = "Collision", module = "pinchgrasp", frozen, get_all)]

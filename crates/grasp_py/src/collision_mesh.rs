@@ -3,12 +3,11 @@
 use std::sync::Arc;
 
 use grasp_core::collision::ObjectMesh;
-use nalgebra::Vector3;
-use numpy::{PyArray2, PyReadonlyArray2};
+use nalgebra::{Isometry3, Vector3};
+use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::conv::{isometry, isometry_to_py, rows3_to_py, vec_to_py};
+use crate::conv::isometry;
 use crate::errors::{shape_error, PyGraspError};
 use crate::run::run;
 

@@ -1,7 +1,7 @@
 //! `ContactReport`: the verification figures of one contact.
 
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyDict;
 
 /// The verification figures of one contact (from the configuration clamped into the limits).
 #[pyclass(name = "ContactReport", module = "pinchgrasp", frozen, get_all)]

@@ -11,8 +11,7 @@ use grasp_core::{Hand, SolveOptions};
 use nalgebra::Isometry3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyList};
 
 use crate::collision::PyCollision;
 use crate::contact_report::PyContactReport;

@@ -92,6 +92,7 @@ fn tree_error(message: String) -> Error {
     Error::InvalidTree { message }
 }
 
+#[allow(clippy::too_many_lines)] // the checks of a hand are one pass over its tree
 fn build(robot: &UrdfRobot, urdf_text: String, specs: Vec<FingerSpec>) -> Result<Hand> {
     if robot.links.len() > MAX_LINKS || robot.joints.len() > MAX_LINKS {
         return Err(tree_error(format!(

@@ -106,6 +106,7 @@ fn zero_spans(first: &[usize]) -> Vec<std::ops::Range<usize>> {
 const FROZEN_RANGE: f64 = 1e-12;
 
 impl Layout {
+    #[allow(clippy::too_many_lines)] // the variable order is one pass
     pub(crate) fn new(hand: &Hand, problem: &GraspProblem) -> Self {
         let n_dofs = hand.n_dofs();
         // How many contact fingers each DOF moves.

@@ -295,6 +295,8 @@ pub(crate) fn damped_solve(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::options::SolveOptions;
+    use crate::problem::grasp_problem::GraspProblem;
 
     #[test]
     fn cholesky_solves_a_known_system() {

@@ -123,6 +123,7 @@ struct Gram {
 /// (`None` when none improved on `base`) and the residual evaluations used.
 /// With the joint-margin objective every joint keeps at least `base`'s
 /// smallest margin of its range from its limits.
+#[allow(clippy::too_many_lines)] // to be split into named steps
 pub(crate) fn refine(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,

@@ -133,12 +133,12 @@ pub(crate) fn repair(
 /// collided last (at first, the start's deepest hit).
 pub(crate) struct RepairTest {
     /// The link tested first.
-    first: usize,
+    pub(crate) first: usize,
     /// The accepted configuration: its verification, wrist and (empty) report.
-    accepted: Option<(Verification, Isometry3<f64>, CollisionReport)>,
+    pub(crate) accepted: Option<(Verification, Isometry3<f64>, CollisionReport)>,
     /// Every verification of the repair is made into this one; an accepted
     /// one is moved out.
-    scratch: Verification,
+    pub(crate) scratch: Verification,
 }
 
 impl RepairTest {
@@ -156,7 +156,7 @@ impl RepairTest {
     }
 
     /// Whether `s` verifies and is collision-free (then kept in `accepted`).
-    fn accepts(&mut self, ctx: &Context<'_>, scene: &CollisionScene, s: &State) -> bool {
+    pub(crate) fn accepts(&mut self, ctx: &Context<'_>, scene: &CollisionScene, s: &State) -> bool {
         let v = &mut self.scratch;
         verify_into(v, ctx.hand, ctx.problem, &s.wrist, &s.q, ctx.options);
         if !v.feasible() {
@@ -173,7 +173,7 @@ impl RepairTest {
 
     /// Whether `s` does not verify yet collides nowhere: the avoidance rows
     /// have pushed the hand off its contacts.
-    fn pushed_off_contacts(
+    pub(crate) fn pushed_off_contacts(
         &mut self,
         ctx: &Context<'_>,
         scene: &CollisionScene,

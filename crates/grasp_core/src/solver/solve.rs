@@ -99,6 +99,7 @@ pub const MAX_VARIABLES: usize = 2048;
 /// let sol = solve(&hand, &problem, &SolveOptions::default(), &Initial::default(), 0).unwrap();
 /// assert!(sol.feasible, "{}", sol.reason(&hand, &SolveOptions::default()));
 /// ```
+#[allow(clippy::too_many_lines)] // to be split into named steps (a search state)
 pub fn solve(
     hand: &Hand,
     problem: &GraspProblem,
@@ -442,11 +443,14 @@ fn finish(
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::Vector3;
+    use nalgebra::{Isometry3, Vector3};
 
     use super::*;
     use crate::collision::test_shapes::thumb_index_pinch_with_box;
     use crate::model::contact::GraspType;
+    use crate::report::verify::Verification;
+    use crate::solver::layout::Layout;
+    use crate::solver::repair::RepairTest;
 
     /// A generated thumb-index pinch with one box obstacle of half size `half`
     /// at the contacts' midpoint moved by `offset` (m), avoidance on; and the

@@ -127,6 +127,7 @@ struct Motion<'a> {
 /// Adds the avoidance rows at wrist `X_WH` and DOF `q` into `out`, with
 /// `sw = √w / tol_pos`; returns `Σ r²`.
 #[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_lines)] // to be split into named steps
 pub(crate) fn add_avoidance_rows(
     hand: &Hand,
     problem: &GraspProblem,
