@@ -38,7 +38,7 @@ pub struct LinkShape {
     /// an inscribed core; see [`shape_samples`].
     pub(crate) samples: Vec<(Vector3<f64>, f64)>,
     /// Points on the surface, link frame (m), for the avoidance rows; see
-    /// [`shape_probes`].
+    /// [`shape_probes`](super::probes::shape_probes).
     pub(crate) probes: Probes,
     /// A ball holding the shape, link frame: centre (m) and radius (m).
     pub(crate) ball: (Vector3<f64>, f64),

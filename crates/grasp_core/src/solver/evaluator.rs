@@ -533,15 +533,15 @@ fn bound_term(g: f64, dg_dx: f64, kappa: f64, cap: f64) -> Option<BoundValue> {
 
 /// Adds the `R` rows of one contact, `vals[slot][k]` the value of row `k`
 /// (residual `r[k]`) in column `cols[slot]` (ascending, inside the envelope),
-/// to `JᵀJ` and `Jᵀr`: the very sums [`add_row`] gives row by row.
+/// to `JᵀJ` and `Jᵀr`: the very sums `add_row` gives row by row.
 ///
 /// Each entry of `JᵀJ` and `Jᵀr` takes the same products in the same order
 /// (row `0` first), one entry at a time, so it reads the short columns once
-/// for all rows. [`add_row`] skips a column whose value is zero; adding its
+/// for all rows. `add_row` skips a column whose value is zero; adding its
 /// product `±0` instead changes nothing when every value is finite (the entries
 /// start at `+0` and a sum is never `−0`), so the zero test is dropped then;
 /// with a value or residual that is not finite, the rows go through the same
-/// steps as [`add_row`].
+/// steps as `add_row`.
 fn add_rows<const R: usize>(
     out: &mut NormalEquations,
     n: usize,

@@ -61,7 +61,8 @@ pub(crate) struct Layout {
     /// First structurally non-zero column of each row of the normal matrix.
     pub(crate) first: Vec<usize>,
     /// The envelope as a few index ranges of `jtj` (`n × n` row-major) that
-    /// [`Evaluator::evaluate`] zeroes: see [`zero_spans`].
+    /// [`Evaluator::evaluate`](crate::solver::evaluator::Evaluator::evaluate)
+    /// zeroes: see [`zero_spans`].
     pub(crate) zero_spans: Vec<std::ops::Range<usize>>,
     /// The arrowhead blocks, when no DOF is shared between contacts' fingers.
     pub(crate) blocks: Option<crate::solver::schur::Arrowhead>,

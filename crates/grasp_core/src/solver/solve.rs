@@ -1,6 +1,7 @@
 //! The solve: penalty continuation (`pᵉ, pᵇ → ∞`, paper section 3.3) around
 //! Levenberg-Marquardt, stopping as soon as a configuration verifies; a first
-//! stage whose cost levels off hands over to the next ([`STALL_DECREASE`]).
+//! stage whose cost levels off hands over to the next
+//! ([`STALL_DECREASE`](crate::solver::starts::STALL_DECREASE)).
 //! The starts: the caller's (or the mid-range hand rigidly fitted to the
 //! contacts), then an open hand fitted the same way, then seeded random ones
 //! (with collision avoidance and no start from the caller, the open hand goes
@@ -10,14 +11,14 @@
 //! With a secondary objective each verified start is refined
 //! ([`crate::solver::refine`]) and `objective_starts` of them are compared. With
 //! collision avoidance a verified start that collides is repaired at once
-//! with the avoidance rows on (`collision::avoid`), their weight scaled down
-//! when many probes are in reach ([`REPAIR_PROBES`]); a start deeper than
+//! with the avoidance rows on (`terms/avoidance.rs`), their weight scaled down
+//! when many probes are in reach (`REPAIR_PROBES` in `repair.rs`); a start deeper than
 //! [`DEEPEST_REPAIR`] is never repaired (nor checked exactly when the
 //! distance grid alone proves it so, and it is no less deep than the least
 //! colliding answer so far); a repair ends early once its cost levels off (as
 //! a first stage does), and one that ends collision-free but off its contacts
 //! goes on with the contact weight and bound sharpness raised
-//! ([`STIFF_REPAIR_ITERATIONS`]);
+//! (`STIFF_REPAIR_ITERATIONS` in `repair.rs`);
 //! after [`MAX_REPAIRS`] repairs, or [`MAX_COLLIDING_STARTS`] colliding
 //! starts, the least colliding answer is returned.
 
