@@ -12,13 +12,17 @@
 
 mod batch;
 mod collision;
+mod collision_mesh;
 mod constraints;
+mod contact_report;
 mod contacts;
 mod conv;
 mod errors;
 mod finger;
 mod generate;
 mod hand;
+mod hand_shapes;
+mod joint_names;
 mod options;
 mod run;
 mod solution;
@@ -33,7 +37,11 @@ mod _core {
     #[pymodule_export]
     use super::batch::{solve_batch, PyBatchResult};
     #[pymodule_export]
-    use super::collision::{PyCollision, PyCollisionMesh};
+    use super::collision::PyCollision;
+    #[pymodule_export]
+    use super::collision_mesh::PyCollisionMesh;
+    #[pymodule_export]
+    use super::contact_report::PyContactReport;
     #[pymodule_export]
     use super::contacts::{contact_sets, contact_wrenches, ferrari_canny, hull_epsilon};
     #[pymodule_export]
@@ -52,7 +60,7 @@ mod _core {
     #[pymodule_export]
     use super::options::PySolveOptions;
     #[pymodule_export]
-    use super::solution::{PyContactReport, PySolution};
+    use super::solution::PySolution;
     #[pymodule_export]
     use super::solve::solve;
     #[pymodule_export]
