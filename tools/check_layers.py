@@ -38,7 +38,7 @@ MAX_LINES = 800
 # the ones below. A file at the crate root is in the "root" layer when listed
 # in ROOT_FILES; other root files and folders not listed here are reported as
 # unfiled and not checked (code being added, to be filed in a layer).
-LAYERS = ("root", "model", "collision", "problem", "report", "solver")
+LAYERS = ("root", "model", "collision", "planning", "problem", "report", "solver")
 ROOT_FILES = frozenset({"lib", "error", "options", "penalty", "transform"})
 # Files over MAX_LINES accepted for now (path relative to the repository root).
 ALLOWED_LONG: frozenset[str] = frozenset()
