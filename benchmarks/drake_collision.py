@@ -20,8 +20,9 @@ fill the scan's concavities, so an answer free against the true mesh can be judg
 colliding here; pinchgrasp's own verdict is reported beside.
 
 Timing, single thread for both: pinchgrasp's ``solve`` per set (avoidance on); Drake's
-program construction and its solves per set. Neither includes the judge; building the
-plant and the decomposition is done once per object, untimed.
+solves per set (its program is built before, untimed, as in ``drake_ik.solve_problems``).
+Neither includes the judge; the plant and the decomposition are built once per object,
+untimed, and pinchgrasp's per-mesh distance structures by one untimed solve.
 
 Run: ``python benchmarks/drake_collision.py [--objects 025_mug 026_sponge ...] [--sets N]
 [--restarts K] [--out FILE]``.
@@ -41,7 +42,7 @@ from typing import Any
 
 import numpy as np
 from common import REPO, HandCase, Problem, load_hands, shared_dir, verify
-from drake_ik import DrakeSolver
+from drake_ik import DrakeSolver, start_dofs
 from numpy.typing import NDArray
 
 import pinchgrasp as pg
@@ -194,22 +195,13 @@ class DrakeCollisionSolver(DrakeSolver):
 
         kin = self.paper.kin
         rng = np.random.default_rng(seed)
-        start = time.perf_counter()
-        ik, c = self._program(problem)
+        ik, c = self._program(problem)  # untimed, as in drake_ik.solve_problems
         ik.AddMinimumDistanceLowerBoundConstraint(-TOLERANCE, INFLUENCE)
         prog = ik.get_mutable_prog()
-        seconds = time.perf_counter() - start
+        seconds = 0.0
         for k in range(restarts + 1):
             t0 = time.perf_counter()
-            if k == 0:
-                dofs = {d: kin.mid(d) for d in kin.dofs}
-            else:
-                dofs = {}
-                for d in kin.dofs:
-                    j = kin.joints[d]
-                    lo, hi = (j.lower, j.upper) if np.isfinite(j.lower) else (-np.pi, np.pi)
-                    dofs[d] = float(rng.uniform(lo, hi))
-            result = Solve(prog, self._initial(c, dofs))
+            result = Solve(prog, self._initial(c, start_dofs(kin, k, rng)))
             wrist, joints = self.answer(result.GetSolution(ik.q()))
             seconds += time.perf_counter() - t0
             if self.judge(problem, wrist, joints):

@@ -32,6 +32,7 @@ import time
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from common import HandCase, Problem, verify
@@ -101,6 +102,21 @@ def stripped_urdf(urdf: Path, out_dir: Path) -> Path:
     out = out_dir / urdf.name
     tree.write(out)
     return out
+
+
+def start_dofs(kin: Any, k: int, rng: np.random.Generator) -> dict[str, float]:
+    """Return the joint values of start `k`: mid range first, then seeded random in the limits.
+
+    Continuous joints (no limits) draw from ``[-pi, pi]``.
+    """
+    if k == 0:
+        return {d: kin.mid(d) for d in kin.dofs}
+    dofs = {}
+    for d in kin.dofs:
+        j = kin.joints[d]
+        lo, hi = (j.lower, j.upper) if np.isfinite(j.lower) else (-np.pi, np.pi)
+        dofs[d] = float(rng.uniform(lo, hi))
+    return dofs
 
 
 class DrakeSolver:
@@ -254,15 +270,7 @@ class DrakeSolver:
         rng = np.random.default_rng(seed)
         ans = Answer(None, None)
         for k in range(restarts + 1):
-            if k == 0:
-                dofs = {d: kin.mid(d) for d in kin.dofs}
-            else:
-                dofs = {}
-                for d in kin.dofs:
-                    j = kin.joints[d]
-                    lo, hi = (j.lower, j.upper) if np.isfinite(j.lower) else (-np.pi, np.pi)
-                    dofs[d] = float(rng.uniform(lo, hi))
-            q0 = self._initial(c, dofs)
+            q0 = self._initial(c, start_dofs(kin, k, rng))
             result = Solve(prog, q0)
             X_WH, joints = self.answer(result.GetSolution(ik.q()))
             ans = Answer(X_WH, joints, restarts=k, info=str(result.get_solver_id().name()))
