@@ -181,6 +181,7 @@ class Hand:
         fingers: Sequence[FingerSpec] | None = None,
         *,
         sidecar: _StrPath | None = None,
+        tips: Sequence[str] | None = None,
     ) -> Hand:
         """Load a hand from a URDF file.
 
@@ -190,9 +191,15 @@ class Hand:
             The URDF file.
         fingers : sequence of FingerSpec, optional
             The finger specs. If None, they are read from `sidecar`, or else
-            from ``<urdf stem>.hand.toml`` beside the URDF.
+            from ``<urdf stem>.hand.toml`` beside the URDF, or else inferred
+            from the kinematic tree and the collision geometry (see
+            docs/hands.md; ``hand.finger_specs`` shows them).
         sidecar : str or os.PathLike, optional
             A sidecar TOML file giving the finger specs.
+        tips : sequence of str, optional
+            Names of the fingertip links, one per finger: the specs are
+            inferred for exactly these fingers. Not with `fingers` or
+            `sidecar` (OptionError).
 
         Raises
         ------

@@ -29,6 +29,7 @@ pub mod finger;
 pub mod generate;
 pub mod hand;
 mod hand_construction;
+pub mod infer;
 mod initial;
 mod kinematics;
 mod lm;

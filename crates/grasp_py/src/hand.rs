@@ -87,14 +87,17 @@ impl PyHand {
     /// Load a hand from a URDF file.
     ///
     /// Finger specs come from `fingers`; if None, from `sidecar`; if None, from
-    /// `<urdf stem>.hand.toml` beside the URDF.
+    /// `<urdf stem>.hand.toml` beside the URDF; if there is none, they are
+    /// inferred from the tree and collision geometry (`tips`, when given,
+    /// names the tip links and always infers).
     #[staticmethod]
-    #[pyo3(signature = (path, fingers=None, *, sidecar=None))]
+    #[pyo3(signature = (path, fingers=None, *, sidecar=None, tips=None))]
     fn from_urdf(
         py: Python<'_>,
         path: PathBuf,
         fingers: Option<Vec<PyRef<'_, PyFingerSpec>>>,
         sidecar: Option<PathBuf>,
+        tips: Option<Vec<String>>,
     ) -> PyResult<Self> {
         let fingers = fingers.map(|f| specs(&f));
         if !path.is_file() {
@@ -104,25 +107,43 @@ impl PyHand {
             })
             .into());
         }
-        let hand = run(py, move || match (fingers, sidecar) {
-            (Some(f), _) => Hand::from_urdf_file(&path, f),
-            (None, Some(s)) => Hand::from_sidecar_file(&s, Some(&path)),
-            (None, None) => {
+        if tips.is_some() && (fingers.is_some() || sidecar.is_some()) {
+            return Err(option_error(
+                "tips",
+                "names tip links to infer the fingers from; give it without fingers or sidecar",
+            )
+            .into());
+        }
+        let hand = run(py, move || match (fingers, sidecar, tips) {
+            (_, _, Some(t)) => Hand::from_urdf_file_inferred(&path, Some(&t)),
+            (Some(f), _, None) => Hand::from_urdf_file(&path, f),
+            (None, Some(s), None) => Hand::from_sidecar_file(&s, Some(&path)),
+            (None, None, None) => {
                 let s = default_sidecar(&path);
                 if s.is_file() {
                     Hand::from_sidecar_file(&s, Some(&path))
                 } else {
-                    Err(Error::MalformedSidecar {
-                        message: format!(
-                            "no finger specs for {}: fingers=None, sidecar=None, and no {} beside it",
-                            path.display(),
-                            s.display()
-                        ),
-                    })
+                    Hand::from_urdf_file_inferred(&path, None)
                 }
             }
         })?;
         Ok(Self::wrap(hand))
+    }
+
+    /// Load a hand from an MJCF file, compiled by MuJoCo (`pinchgrasp.mjcf`).
+    #[staticmethod]
+    #[pyo3(signature = (path, fingers=None, *, tips=None))]
+    fn from_mjcf(
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        fingers: Option<&Bound<'_, PyAny>>,
+        tips: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let loaded = py
+            .import("pinchgrasp.mjcf")?
+            .getattr("load")?
+            .call1((path, fingers, tips))?;
+        Ok(loaded.cast::<Self>()?.get().clone())
     }
 
     /// Load a hand from a sidecar TOML; the URDF is `urdf`, else the sidecar's `urdf` key.

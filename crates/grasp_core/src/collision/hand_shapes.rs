@@ -372,7 +372,7 @@ impl HandCollision {
 }
 
 /// The parry shape of a URDF geometry and the turn from the URDF shape frame to parry's.
-fn urdf_shape(
+pub(crate) fn urdf_shape(
     geometry: &Geometry,
     base: Option<&Path>,
 ) -> std::result::Result<(ShapeKind, SharedShape, Isometry3<f64>), String> {

@@ -43,6 +43,7 @@ mod scene;
 pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport};
 pub(crate) use check::{check_until_first_hit, find_collisions, proven_object_depth};
 pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
+pub(crate) use hand_shapes::urdf_shape;
 pub use hand_shapes::{HandCollision, LinkShape, ShapeKind};
 pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
 pub use object::{ObjectMesh, MAX_TRIANGLES};
