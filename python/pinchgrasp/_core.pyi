@@ -207,6 +207,39 @@ class Hand:
         FingerSpecError, SidecarError
         """
     @staticmethod
+    def from_mjcf(
+        path: _StrPath,
+        fingers: Sequence[FingerSpec] | None = None,
+        *,
+        tips: Sequence[str] | None = None,
+    ) -> Hand:
+        """Load a hand from an MJCF file, compiled by MuJoCo (needs the ``mjcf`` extra).
+
+        The compiled model is written as URDF (bodies as links in their body frames, hinge
+        and slide joints, collision geoms, linear joint equalities as mimic couplings) to a
+        cache folder; see :mod:`pinchgrasp.mjcf`. The hand frame is the root body's frame.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The MJCF file.
+        fingers : sequence of FingerSpec, optional
+            Finger specs on body names; inferred from the model when None.
+        tips : sequence of str, optional
+            Tip body names to infer the fingers from (not with `fingers`).
+
+        Raises
+        ------
+        pinchgrasp.mjcf.MjcfError
+            mujoco is missing, or the model holds what cannot be expressed (ball joints,
+            nonlinear joint couplings).
+
+        Warns
+        -----
+        pinchgrasp.mjcf.MjcfCouplingWarning
+            For each coupling not enforced (tendons), saying what was done.
+        """
+    @staticmethod
     def from_sidecar(path: _StrPath, *, urdf: _StrPath | None = None) -> Hand:
         """Load a hand from a sidecar TOML; the URDF is `urdf`, else the sidecar's ``urdf`` key."""
     @staticmethod

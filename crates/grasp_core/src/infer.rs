@@ -13,7 +13,8 @@
 //!
 //! * the *tip point*: the origin of the named tip link, else of a link fixed
 //!   to `D` whose name holds `tip` or `anchor`, else of the only link fixed to
-//!   `D` without children; none when there is no such link;
+//!   `D` without children; none when there is no such link or it lies on the
+//!   joint axis;
 //! * the collision geometry of the distal body as triangles (boxes, spheres,
 //!   cylinders tessellated; meshes as their convex hulls, as the collision
 //!   model uses them);
@@ -50,6 +51,9 @@ const MAX_ITERATIONS: usize = 50;
 
 /// The fixed point is reached when the end moves less than this (m).
 const SETTLED: f64 = 1e-8;
+
+/// A tip frame closer than this to the distal joint axis is not used (m).
+const MIN_TIP_OFFSET: f64 = 1e-3;
 
 /// Where along the geometry's reach the first radius is measured, tried in
 /// order (the pieces of a distal body may leave gaps between them).
@@ -359,7 +363,7 @@ fn infer_one(
     }
     let axis = joint.axis;
     let (start, end, radius) = fit_segment(&triangles, &axis, finger.tip)
-        .ok_or_else(|| invalid(&name, "the segment fit did not settle on the geometry"))?;
+        .ok_or_else(|| invalid(&name, "no distal segment fits the collision geometry (no cross-section, or the end lies on the joint axis); give the specs or tips"))?;
     let flexion = if joint.upper + joint.lower >= 0.0 {
         1.0
     } else {
@@ -440,7 +444,9 @@ fn tessellate(kind: &ShapeKind) -> (Vec<Vector3<f64>>, Vec<[usize; 3]>) {
             let (mut vertices, mut faces) = sphere(*radius);
             let n = vertices.len();
             let (v2, f2) = sphere(*radius);
-            vertices.iter_mut().for_each(|v| *v += a);
+            for v in &mut vertices {
+                *v += a;
+            }
             vertices.extend(v2.iter().map(|v| v + b));
             faces.extend(f2.iter().map(|f| [f[0] + n, f[1] + n, f[2] + n]));
             faces.extend((0..n).map(|i| [i, i + n, (i + 1) % n + n]));
@@ -554,14 +560,18 @@ fn cross_section(
 }
 
 /// The distal segment `(start, end)` and radius (m, distal link frame) by the
-/// fixed point described in the module docs; `None` when it does not settle
-/// or the geometry gives no cross-section.
+/// fixed point described in the module docs (the last iterate when it has not
+/// settled within [`MAX_ITERATIONS`]); `None` when the geometry gives no
+/// cross-section there or the end falls on the joint axis.
 fn fit_segment(
     triangles: &Triangles,
     axis: &Unit<Vector3<f64>>,
     tip: Option<Vector3<f64>>,
 ) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
     let a = axis.into_inner();
+    // A tip frame on the joint axis (an MJCF tip body at the distal body's
+    // origin) tells nothing about the segment's direction.
+    let tip = tip.filter(|t| (t - a * a.dot(t)).norm() > MIN_TIP_OFFSET);
     let centroid =
         triangles.vertices.iter().sum::<Vector3<f64>>() / triangles.vertices.len() as f64;
     let mut end = tip.unwrap_or(centroid);
