@@ -112,3 +112,23 @@ def test_hand_without_geometry_is_an_error(tmp_path: Path) -> None:
     )
     with pytest.raises(pg.FingerSpecError, match="no usable collision geometry"):
         pg.Hand.from_urdf(urdf)
+
+
+def test_cli_describe_prints_a_sidecar_that_loads(
+    shared_hands: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pinchgrasp.cli import main
+
+    urdf = shared_hands / "barrett_hand/urdf/bhand_model.urdf"
+    assert main(["hands", "describe", str(urdf)]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("# pinchgrasp hand sidecar for bhand_model.urdf")
+    sidecar = tmp_path / "barrett.hand.toml"
+    sidecar.write_text(text)
+    again = pg.Hand.from_urdf(urdf, sidecar=sidecar)
+    for got, want in zip(again.finger_specs, pg.Hand.from_urdf(urdf).finger_specs):
+        assert (got.name, got.link) == (want.name, want.link)
+        np.testing.assert_allclose(got.segment, want.segment, atol=1e-7)
+        np.testing.assert_allclose(got.radius, want.radius, atol=1e-7)
+    assert main(["hands", "describe", str(tmp_path / "missing.urdf")]) == 2
+    assert "error" in capsys.readouterr().err

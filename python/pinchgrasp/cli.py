@@ -6,7 +6,8 @@ demo
     Solve a built-in example (a thumb-index pinch read off the DLR Hand II with
     seed 0) and print the result.
 hands
-    List the built-in hands.
+    List the built-in hands; ``hands describe FILE`` prints a URDF or MJCF hand's
+    finger specs (inferred when it has no sidecar) as a sidecar TOML to edit.
 plan
     Ranked, verified grasps of an object mesh; JSON result, PNG and HTML pictures.
 solve
@@ -103,9 +104,12 @@ def _parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="solve a built-in thumb-index pinch on the DLR Hand II")
     demo.add_argument("--seed", type=int, default=0, help="problem and solver seed (default 0)")
     demo.set_defaults(func=_demo)
-    hands = sub.add_parser("hands", help="list the built-in hands")
+    hands = sub.add_parser("hands", help="list the built-in hands; `hands describe FILE`")
     hands.set_defaults(func=_hands)
     from pinchgrasp.commands import bench, plan, solve
+    from pinchgrasp.commands import hands as hands_command
+
+    hands_command.add_parser(hands)
 
     for command in (plan, solve, bench):
         command.add_parser(sub)

@@ -18,8 +18,8 @@ def add_hand_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--hand",
         default="dlr2",
-        help="a built-in hand (see `pinchgrasp hands`), a URDF file, or a .hand.toml "
-        "sidecar (default dlr2)",
+        help="a built-in hand (see `pinchgrasp hands`), a URDF file, an MJCF .xml file, or "
+        "a .hand.toml sidecar (default dlr2)",
     )
     parser.add_argument(
         "--sidecar", default=None, help="finger specs (TOML) for a URDF given to --hand"
@@ -42,6 +42,8 @@ def load_hand(spec: str, sidecar: str | None = None) -> Hand:
     if path.is_file():
         if path.name.endswith(".toml"):
             return Hand.from_sidecar(path)
+        if path.suffix.lower() == ".xml":
+            return Hand.from_mjcf(path)
         return Hand.from_urdf(path, sidecar=sidecar)
     if spec in Hand.builtin_names():
         return Hand.builtin(spec)
