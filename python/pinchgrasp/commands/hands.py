@@ -77,7 +77,7 @@ def sidecar_text(hand: Hand, source: Path) -> str:
         f"# URDF written from the MJCF: {urdf}\n# Load with Hand.from_mjcf({source.name!r}, "
         "fingers=Hand.from_sidecar(THIS_FILE, urdf=THAT_URDF).finger_specs).\n"
         if source.suffix.lower() == ".xml"
-        else f"# Save as {source.stem}.hand.toml beside {source.name}: Hand.from_urdf then reads it.\n"
+        else f"# Save as {source.stem}.hand.toml beside {source.name}; Hand.from_urdf reads it.\n"
     )
     header = (
         f"# pinchgrasp hand sidecar for {source.name} ({hand.name}): finger specs as loaded,\n"
