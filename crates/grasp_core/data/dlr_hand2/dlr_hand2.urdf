@@ -33,7 +33,7 @@
   * Public model, single unverified source (S4): the four finger-base poses in the palm, and the 0.029 m
     distal-joint-to-tip-centre offset.
   * Estimates: fingertip radius 0.014, tip end 0.043 m, every collision/visual shape (link cross-sections from the
-    S4 collision boxes), the palm box, joint effort.
+    S4 collision boxes), the palm box (ESTIMATE from the S4 finger-base poses, see the palm link), joint effort.
 
   UNCERTAINTIES
   * Two joint-limit sets exist. Used here (proposed; S3 "physical limits" = S4, DLR 2022):
@@ -68,19 +68,24 @@
   <material name="finger_grey"><color rgba="0.35 0.35 0.4 1"/></material>
   <material name="tip_black"><color rgba="0.1 0.1 0.1 1"/></material>
 
-  <!-- ROOT: palm frame (see header). Collision/visual: ESTIMATE. A deliberately modest box lying inside the
-       convex hull of the four finger-base origins and the palm-frame origin (mounting interface), with a 1.1 mm
-       margin, so that it cannot produce spurious contacts with the fingers. The real palm is larger; S4's own palm
-       box (about 0.10 x 0.10 x 0.30 m) is too coarse to use. Axis-aligned in the palm frame. -->
+  <!-- ROOT: palm frame (see header). Collision/visual: ESTIMATE, a box spanning the finger bases (no published
+       palm drawing or dimensions exist; S1 gives none, S4's palm box, about 0.10 x 0.10 x 0.30 m, is too coarse).
+       Derived from the S4 finger-base poses (shared/research/dlr_hand2.md section 4) and the proximal-link
+       cross-section (36 mm, S4 boxes): across the palm (y) from 18 mm beyond the ring base (y = -0.0623) to 18 mm
+       beyond the index base (y = 0.0236), i.e. one proximal half-width each side; along the hand (z) from the
+       mounting interface (z = 0) to 0.090 m, 31 mm below the lowest base (ring, z = 0.1208) so that no proximal
+       link, whose box corners reach 25.5 mm from the flexion axis, meets it over its flexion range; through the
+       palm (x) 40 mm thick, centred on the mean x of the three finger bases (-0.0442). The thumb base (x = +0.050)
+       stands off the palmar face (x = -0.024); its mounting arm is not modelled. Axis-aligned in the palm frame. -->
   <link name="palm">
     <visual>
-      <origin xyz="-0.0172 -0.0027 0.0948" rpy="0 0 0"/>
-      <geometry><box size="0.019 0.032 0.032"/></geometry>
+      <origin xyz="-0.0442 -0.0193 0.045" rpy="0 0 0"/>
+      <geometry><box size="0.040 0.122 0.090"/></geometry>
       <material name="palm_grey"/>
     </visual>
     <collision>
-      <origin xyz="-0.0172 -0.0027 0.0948" rpy="0 0 0"/>
-      <geometry><box size="0.019 0.032 0.032"/></geometry>
+      <origin xyz="-0.0442 -0.0193 0.045" rpy="0 0 0"/>
+      <geometry><box size="0.040 0.122 0.090"/></geometry>
     </collision>
     <inertial>
       <origin xyz="0 0 0.07" rpy="0 0 0"/>
