@@ -134,7 +134,8 @@ def test_link_poses_mimic_joint_sets_its_dof(dlr: pg.Hand) -> None:
 def test_load_via_sidecar_beside_urdf(tmp_path: Path) -> None:
     urdf = tmp_path / "one.urdf"
     urdf.write_text(ONE_FINGER_URDF)
-    with pytest.raises(pg.SidecarError, match="one.hand.toml"):
+    # Without a sidecar the specs are inferred; this URDF has no geometry to infer from.
+    with pytest.raises(pg.FingerSpecError, match="no usable collision geometry"):
         pg.Hand.from_urdf(urdf)
     (tmp_path / "one.hand.toml").write_text(ONE_FINGER_SIDECAR)
     hand = pg.Hand.from_urdf(urdf)
