@@ -186,6 +186,7 @@ class Hand:
         fingers: Sequence[FingerSpec] | None = None,
         *,
         sidecar: _StrPath | None = None,
+        tips: Sequence[str] | None = None,
     ) -> Hand:
         """Load a hand from a URDF file.
 
@@ -195,14 +196,53 @@ class Hand:
             The URDF file.
         fingers : sequence of FingerSpec, optional
             The finger specs. If None, they are read from `sidecar`, or else
-            from ``<urdf stem>.hand.toml`` beside the URDF.
+            from ``<urdf stem>.hand.toml`` beside the URDF, or else inferred
+            from the kinematic tree and the collision geometry (see
+            docs/hands.md; ``hand.finger_specs`` shows them).
         sidecar : str or os.PathLike, optional
             A sidecar TOML file giving the finger specs.
+        tips : sequence of str, optional
+            Names of the fingertip links, one per finger: the specs are
+            inferred for exactly these fingers. Not with `fingers` or
+            `sidecar` (OptionError).
 
         Raises
         ------
         HandFileError, UrdfError, HandTreeError, JointLimitsError, MimicError,
         FingerSpecError, SidecarError
+        """
+    @staticmethod
+    def from_mjcf(
+        path: _StrPath,
+        fingers: Sequence[FingerSpec] | None = None,
+        *,
+        tips: Sequence[str] | None = None,
+    ) -> Hand:
+        """Load a hand from an MJCF file, compiled by MuJoCo (needs the ``mjcf`` extra).
+
+        The compiled model is written as URDF (bodies as links in their body frames, hinge
+        and slide joints, collision geoms, linear joint equalities as mimic couplings) to a
+        cache folder; see :mod:`pinchgrasp.mjcf`. The hand frame is the root body's frame.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The MJCF file.
+        fingers : sequence of FingerSpec, optional
+            Finger specs on body names; inferred from the model when None.
+        tips : sequence of str, optional
+            Tip body names to infer the fingers from (not with `fingers`).
+
+        Raises
+        ------
+        pinchgrasp.mjcf.MjcfError
+            mujoco is missing, or the model holds what cannot be expressed (ball joints,
+            nonlinear joint couplings).
+
+        Warns
+        -----
+        pinchgrasp.mjcf.MjcfCouplingWarning
+            For each coupling not enforced (tendons), saying what was done.
         """
     @staticmethod
     def from_sidecar(path: _StrPath, *, urdf: _StrPath | None = None) -> Hand:

@@ -24,7 +24,9 @@ def load_hand(hand: Hand | str | os.PathLike[str], sidecar: str | None = None) -
     hand : Hand, str or os.PathLike
         A :class:`Hand` (returned as it is); a name of :meth:`Hand.builtin_names`
         (``"dlr2"``); a ``.urdf`` file (with its ``.hand.toml`` sidecar beside it, or
-        `sidecar`); or a ``.toml`` sidecar (which names its URDF).
+        `sidecar`, or finger specs inferred from the model); an MJCF ``.xml`` file
+        (:meth:`Hand.from_mjcf`, the ``mjcf`` extra); or a ``.toml`` sidecar (which names
+        its URDF).
     sidecar : str, optional
         The finger specs (TOML) of a URDF given as `hand`.
 
@@ -61,7 +63,12 @@ def load_hand(hand: Hand | str | os.PathLike[str], sidecar: str | None = None) -
         return Hand.from_sidecar(path)
     if suffix == ".urdf":
         return Hand.from_urdf(path, sidecar=sidecar)
-    raise HandFileError(f"a hand file must be a .urdf or a .toml sidecar, got {path}")
+    if suffix == ".xml":
+        _no_sidecar(sidecar, "an MJCF file")
+        return Hand.from_mjcf(path)
+    raise HandFileError(
+        f"a hand file must be a .urdf, an MJCF .xml or a .toml sidecar, got {path}"
+    )
 
 
 def _no_sidecar(sidecar: str | None, what: str) -> None:

@@ -43,6 +43,7 @@ mod test_alloc;
 #[cfg(test)]
 mod test_jacobian;
 
+pub use collision::infer;
 pub use model::{finger, hand, sidecar, urdf};
 pub use problem::{generate, reach, wrist_limits};
 pub use report::{solution, verify};

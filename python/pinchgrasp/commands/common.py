@@ -32,8 +32,8 @@ def add_hand_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--hand",
         default="dlr2",
-        help="a built-in hand (see `pinchgrasp hands`), a URDF file, or a .hand.toml "
-        "sidecar (default dlr2)",
+        help="a built-in hand (see `pinchgrasp hands`), a URDF file, an MJCF .xml file, or "
+        "a .hand.toml sidecar (default dlr2)",
     )
     parser.add_argument(
         "--sidecar", default=None, help="finger specs (TOML) for a URDF given to --hand"

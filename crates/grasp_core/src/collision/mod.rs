@@ -35,6 +35,7 @@ mod grid;
 mod hand_model;
 mod hand_shapes;
 mod hull_support;
+pub mod infer;
 mod mesh_file;
 mod object;
 mod probes;
@@ -46,6 +47,7 @@ pub use check::{check_collisions, CollisionHit, CollisionOther, CollisionReport}
 pub(crate) use check::{check_until_first_hit, find_collisions, proven_object_depth};
 pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
 pub use hand_shapes::{HandCollision, LinkShape};
+pub(crate) use hand_model::urdf_shape;
 pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
 pub use object::{ObjectMesh, MAX_TRIANGLES};
 pub use scene::{CollisionDepth, CollisionScene, CollisionSettings, Obstacle};
