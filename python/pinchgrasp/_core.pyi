@@ -45,6 +45,7 @@ __all__ = [
     "generate_problem",
     "solve_batch",
     "solve",
+    "squeeze",
 ]
 
 __version__: Final[str]
@@ -871,4 +872,54 @@ def generate_problem(
         ``"fingers"`` (list of str), ``"grasp"`` (list of str); for reachable
         problems also ``"wrist"`` ((4, 4) ``X_WH``) and ``"joints"`` (joint name
         -> value, rad or m) of the configuration the contacts were read off.
+    """
+
+def squeeze(
+    hand: Hand,
+    wrist: ArrayLike,
+    joints: Mapping[str, float],
+    points: ArrayLike,
+    normals: ArrayLike,
+    fingers: Sequence[str],
+    *,
+    depth: float = 0.003,
+) -> dict[str, Any]:
+    """Return joint values that press each contact `depth` further into the object.
+
+    Each contact's finger point (the offset contact ``p + r n`` on the distal
+    segment, fixed to the distal link at ``joints``) is moved to
+    ``p + r n - depth n``, the wrist held at ``wrist``, by damped Gauss-Newton
+    on the finger Jacobians with every DOF kept within its limits: the targets
+    of a position-controlled hand that squeezes the grasp.
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand.
+    wrist : array_like, shape (4, 4)
+        Wrist pose ``X_WH`` (world <- URDF root link), metres.
+    joints : mapping of str to float
+        The solved joint values (rad or m), e.g. ``Solution.joints``; joints not
+        given are at mid range.
+    points, normals : array_like, shape (n, 3)
+        Contact points (m) and outward unit normals, world frame.
+    fingers : sequence of str
+        The finger of each contact.
+    depth : float
+        Press depth along each inward normal, metres, >= 0.
+
+    Returns
+    -------
+    dict
+        ``"joints"`` (joint name -> value, rad or m, mimic joints included),
+        ``"dofs"`` ((n_dofs,) float64), ``"depths"`` ((n,) float64: how far
+        each finger point moved along the inward normal, m; less than `depth`
+        where a limit stops it) and ``"max_error"`` (largest distance of a finger
+        point from its target, m).
+
+    Raises
+    ------
+    ShapeError, NonFiniteError, NormalError, UnknownNameError,
+    RepeatedFingerError, TransformError, OptionError
+        For invalid input.
     """

@@ -22,6 +22,7 @@ mod options;
 mod run;
 mod solution;
 mod solve;
+mod squeeze;
 
 use pyo3::prelude::*;
 
@@ -51,6 +52,8 @@ mod _core {
     use super::solution::{PyContactReport, PySolution};
     #[pymodule_export]
     use super::solve::solve;
+    #[pymodule_export]
+    use super::squeeze::squeeze;
 
     use pyo3::prelude::*;
 

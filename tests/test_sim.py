@@ -1,0 +1,147 @@
+"""pinchgrasp.sim: grasps with known physical outcomes (MuJoCo)."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+import pinchgrasp as pg
+
+pytest.importorskip("mujoco")
+
+from pinchgrasp import sim  # noqa: E402
+
+HX, HY, HZ = 0.02, 0.02, 0.04
+
+#: Shorter disturbances than the default 2 s keep the tests quick; a slip shows within them.
+FAST = sim.SimSettings(disturb_time=0.5)
+
+
+def box() -> pg.Mesh:
+    """A 4 x 4 x 8 cm box, object frame at its centre, outward-facing triangles."""
+    v = [[sx * HX, sy * HY, sz * HZ] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    faces = [
+        [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+        [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],
+    ]  # fmt: skip
+    return pg.Mesh(np.array(v), np.array(faces), name="box")
+
+
+@pytest.fixture(scope="module")
+def hand() -> pg.Hand:
+    return pg.Hand.dlr_hand2()
+
+
+@pytest.fixture(scope="module")
+def pinch(hand: pg.Hand) -> pg.Solution:
+    """Thumb and index on opposite faces of the box, collision-free."""
+    points = np.array([[HX, 0.0, 0.0], [-HX, 0.0, 0.0]])
+    normals = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    sol = pg.solve(
+        hand, points, normals, fingers=["thumb", "index"], obstacles=[box()], avoid_collisions=True
+    )
+    assert sol.feasible and sol.collision_free, sol.reason
+    return sol
+
+
+def test_opposed_pinch_holds(hand: pg.Hand, pinch: pg.Solution) -> None:
+    (result,) = sim.validate(hand, box(), [pinch], workers=1, settings=FAST)
+    assert result.held, result
+    assert result.failed is None
+    assert result.displacement < 0.01
+    assert result.contact_forces["thumb_distal"] > 0.5
+    assert result.contact_forces["index_distal"] > 0.5
+    assert all(abs(d - 0.003) < 1e-4 for d in result.squeeze_depths)
+
+
+def test_wrist_moved_away_fails(hand: pg.Hand, pinch: pg.Solution) -> None:
+    away = pinch.wrist[:3, 3] / np.linalg.norm(pinch.wrist[:3, 3])
+    wrist = pinch.wrist.copy()
+    wrist[:3, 3] += 0.03 * away
+    points, normals, fingers = sim.contacts_of(hand, box(), pinch, np.eye(4))
+    (result,) = sim.validate(
+        hand,
+        box(),
+        [(wrist, pinch.joints)],
+        contacts=[(points + 0.03 * away, normals, fingers)],
+        workers=1,
+        settings=FAST,
+    )
+    assert not result.held
+    assert result.failed == "+x"
+    assert result.contact_forces == {}
+
+
+def test_contacts_on_one_side_fail(hand: pg.Hand) -> None:
+    sol = pg.solve(
+        hand,
+        np.array([[HX, 0.0, 0.0]]),
+        np.array([[1.0, 0.0, 0.0]]),
+        fingers=["index"],
+        grasp="precision",
+        obstacles=[box()],
+        avoid_collisions=True,
+    )
+    assert sol.feasible and sol.collision_free, sol.reason
+    (result,) = sim.validate(hand, box(), [sol], workers=1, settings=FAST)
+    assert not result.held
+    assert result.failed is not None and result.failed != "penetration"
+
+
+def test_deterministic_across_runs_and_workers(hand: pg.Hand, pinch: pg.Solution) -> None:
+    problem = pg.generate_problem(hand, ["thumb", "index"], seed=4)
+    other = pg.solve(hand, problem["points"], problem["normals"], fingers=["thumb", "index"])
+    grasps = [pinch, other, pinch]
+    contacts = [None, (problem["points"], problem["normals"], ["thumb", "index"]), None]
+    seen = []
+    for workers in (1, 2, 1):
+        calls: list[tuple[int, int]] = []
+        results = sim.validate(
+            hand,
+            box(),
+            grasps,
+            contacts=contacts,
+            workers=workers,
+            settings=FAST,
+            progress=lambda done, total, calls=calls: calls.append((done, total)),
+        )
+        assert calls[-1] == (3, 3)
+        seen.append(repr(results))
+    assert seen[0] == seen[1] == seen[2]
+
+
+def test_squeeze_moves_finger_points_inward(hand: pg.Hand, pinch: pg.Solution) -> None:
+    points, normals, fingers = sim.contacts_of(hand, box(), pinch, np.eye(4))
+    out = sim.squeeze(hand, pinch.wrist, pinch.joints, points, normals, fingers, depth=0.004)
+    specs = {s.name: s for s in hand.finger_specs}
+    before, after = hand.link_poses(pinch.joints), hand.link_poses(out["joints"])
+    for p, n, f in zip(points, normals, fingers):
+        spec = specs[f]
+        anchor = p + spec.radius * n
+        x0 = pinch.wrist @ before[spec.link]
+        local = np.linalg.solve(x0, np.r_[anchor, 1.0])
+        moved = (pinch.wrist @ after[spec.link] @ local)[:3]
+        assert abs(float(np.dot(anchor - moved, n)) - 0.004) < 1e-5
+        assert np.linalg.norm(moved - (anchor - 0.004 * n)) <= out["max_error"] + 1e-9
+    np.testing.assert_allclose(out["depths"], 0.004, atol=1e-5)
+    assert out["max_error"] < 5e-4
+
+
+def test_criteria_and_settings_refuse_bad_values() -> None:
+    with pytest.raises(pg.OptionError):
+        sim.Criteria(max_displacement=0.0)
+    with pytest.raises(pg.OptionError):
+        sim.SimSettings(squeeze_depth=-1.0)
+    with pytest.raises(pg.OptionError):
+        sim.ObjectSettings(mass=float("nan"))
+
+
+def test_missing_mujoco_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    from pinchgrasp.sim import _deps
+
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    with pytest.raises(sim.SimDependencyError, match=r"pip install pinchgrasp\[sim\]"):
+        _deps.require_mujoco()
+    assert issubclass(sim.SimDependencyError, pg.PinchGraspError)
