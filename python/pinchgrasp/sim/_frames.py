@@ -50,10 +50,18 @@ def quat_from_matrix(r: NDArray[np.float64]) -> NDArray[np.float64]:
     return out if out[0] >= 0.0 else -out
 
 
+#: Most vertices MuJoCo keeps of a mesh's convex hull (``maxhullvert``): its convex
+#: collisions search the hull's vertices, and a 16 384-triangle scan's hull has thousands.
+MAX_HULL_VERTICES = 128
+
+
 def mesh_asset(name: str, vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> str:
     """Return an MJCF ``<mesh>`` asset of vertices (V, 3) m and triangles (F, 3)."""
     face = " ".join(str(int(k)) for k in np.ravel(faces))
-    return f'<mesh name="{name}" vertex="{fmt(vertices)}" face="{face}"/>'
+    return (
+        f'<mesh name="{name}" vertex="{fmt(vertices)}" face="{face}" '
+        f'maxhullvert="{MAX_HULL_VERTICES}"/>'
+    )
 
 
 def fmt(values: object) -> str:

@@ -198,8 +198,7 @@ class Simulator:
         checks = max(1, round(s.disturb_time / (per_check * s.timestep)))
         moved = turned = 0.0
         for _ in range(checks):
-            for _ in range(per_check):
-                mj.mj_step(m, d)
+            mj.mj_step(m, d, nstep=per_check)
             moved, turned = self._offset(com0, quat0)
             if moved >= c.max_displacement or turned >= c.max_rotation:
                 d.xfrc_applied[self._body] = 0.0
