@@ -79,6 +79,7 @@ def run_object(
         contacts=[c for _, c in grasps],  # type: ignore[misc]
         workers=args.workers,
         decompose=args.decompose,
+        settings=sim.SimSettings(disturb_time=args.disturb_time),
     )
     sim_s = time.perf_counter() - t1
     rows = []
@@ -104,6 +105,12 @@ def run_object(
     return rows
 
 
+def _rate(count: object, seconds: object) -> str:
+    """Return ``count / seconds`` to two decimals, or "-" for no time."""
+    s = float(seconds)  # type: ignore[arg-type]
+    return f"{float(count) / s:.2f}" if s > 0.0 else "-"  # type: ignore[arg-type]
+
+
 def main() -> int:
     """Run every object, write the table; exit status 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -112,6 +119,9 @@ def main() -> int:
     parser.add_argument("--decompose", default="hull", choices=("hull", "coacd", "auto"))
     parser.add_argument("--objects", default="")
     parser.add_argument("--precision", action="store_true")
+    parser.add_argument(
+        "--disturb-time", type=float, default=2.0, help="seconds per direction (DexGraspBench: 2)"
+    )
     parser.add_argument("--out", default=str(REPO / "benchmarks" / "out" / "simulate.md"))
     args = parser.parse_args()
     root = shared_dir() / "assets" / "objects" / "ycb"
@@ -126,7 +136,8 @@ def main() -> int:
         "# Simulated grasps (MuJoCo), DLR Hand II on the YCB scans",
         "",
         f"Command: `nice -n 5 python benchmarks/simulate.py {' '.join(sys.argv[1:])}`",
-        f"(object pieces: `{args.decompose}`; {args.workers} worker processes).",
+        f"(object pieces: `{args.decompose}`; {args.workers} worker processes; "
+        f"{args.disturb_time} s per disturbance direction).",
         "",
         "| object | grasp | objective | sets | verified collision-free | held | share held "
         "| failed first (direction count) | median total force (N) | grasps/s end to end "
@@ -149,7 +160,7 @@ def main() -> int:
                 lines.append(
                     f"| {name} | {kind} | {objective} | {row['sets']} | {kept} | {held} | {share} "
                     f"| {row['failed']} | {row['force']:.2f} "
-                    f"| {kept / float(row['total_s']):.2f} | {kept / float(row['sim_s']):.2f} |"  # type: ignore[arg-type]
+                    f"| {_rate(kept, row['total_s'])} | {_rate(kept, row['sim_s'])} |"  # type: ignore[arg-type]
                 )
                 print(lines[-1], flush=True)
     lines += [
@@ -162,7 +173,7 @@ def main() -> int:
         share = f"{100.0 * held / kept:.1f} %" if kept else "-"
         lines.append(
             f"| {kind} | {objective} | {int(kept)} | {int(held)} | {share} "
-            f"| {kept / total_s:.2f} | {kept / sim_s:.2f} |"
+            f"| {_rate(kept, total_s)} | {_rate(kept, sim_s)} |"
         )
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines[-len(totals) - 3 :]))
