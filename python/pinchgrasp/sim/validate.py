@@ -87,6 +87,13 @@ def validate(
     list of GraspResult
         One per grasp, input order.
 
+    Notes
+    -----
+    With ``workers > 1`` the workers are spawned: the calling program's ``__main__``
+    must be importable and guarded by ``if __name__ == "__main__":``, as for any
+    spawn pool; each worker compiles the scene once (seconds), so batch the grasps
+    of one object into one call.
+
     Raises
     ------
     ShapeError
