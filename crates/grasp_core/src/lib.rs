@@ -59,6 +59,7 @@ pub use model::hand_construction::MAX_LINKS;
 pub use options::{Objective, SolveOptions};
 pub use problem::initial::Initial;
 pub use problem::reach::Unreachability;
+pub use problem::squeeze::{squeeze, Squeeze};
 pub use problem::wrist_limits::{ApproachCone, WristBox};
 pub use problem::GraspProblem;
 pub use report::criteria::Criteria;

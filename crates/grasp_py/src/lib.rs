@@ -27,6 +27,7 @@ mod options;
 mod run;
 mod solution;
 mod solve;
+mod squeeze;
 mod transform;
 
 use pyo3::prelude::*;
@@ -63,6 +64,8 @@ mod _core {
     use super::solution::PySolution;
     #[pymodule_export]
     use super::solve::solve;
+    #[pymodule_export]
+    use super::squeeze::squeeze;
     #[pymodule_export]
     use super::transform::check_rigid_transform;
 

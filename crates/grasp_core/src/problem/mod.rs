@@ -8,6 +8,7 @@ pub mod generate;
 pub(crate) mod grasp_problem;
 pub(crate) mod initial;
 pub mod reach;
+pub mod squeeze;
 pub mod wrist_limits;
 
 pub use crate::model::contact::{Contact, GraspType};
