@@ -923,3 +923,8 @@ def ferrari_canny(
     contact_radius: float = 0.005,
 ) -> float:
     """Ferrari-Canny epsilon of one contact set (0 when not force closure)."""
+
+def read_mesh(
+    path: str | os.PathLike[str], scale: float = 1.0
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Read an STL, OBJ or PLY file in the core: (V, 3) vertices (m, scaled), (F, 3) faces."""

@@ -1,14 +1,16 @@
 """Triangle meshes of objects: loading, validation and the core's collision mesh.
 
 A :class:`Mesh` holds vertices in its own object frame ``O`` (metres) and
-triangles as vertex indices. Files (STL, OBJ, PLY, and whatever else trimesh
-reads) are loaded with trimesh, then passed as arrays into the Rust core, which
-builds a bounding-volume hierarchy over the triangles for collision queries.
+triangles as vertex indices. STL, OBJ and PLY files are read by the Rust core
+(``stl_io``, ``tobj``, ``ply-rs-bw``); other formats that trimesh reads are
+loaded with trimesh when it is installed (the ``plan`` extra). The arrays go
+into the Rust core, which builds a bounding-volume hierarchy over the
+triangles for collision queries.
 
 Real scans have quirks that :meth:`Mesh.load` copes with: OBJ files naming a
 missing ``.mtl`` library, several ``o`` objects in one OBJ (merged into one
-mesh), polygon faces with more than three corners (triangulated by trimesh),
-and meshes written in millimetres (pass ``scale=0.001``).
+mesh), polygon faces with more than three corners (triangulated), and meshes
+written in millimetres (pass ``scale=0.001``).
 """
 
 from __future__ import annotations
@@ -20,12 +22,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pinchgrasp._core import HandFileError, NonFiniteError, ShapeError
+from pinchgrasp._core import HandFileError, MeshError, NonFiniteError, ShapeError, read_mesh
 
 if TYPE_CHECKING:
     from pinchgrasp._core import CollisionMesh
 
 __all__ = ["Mesh"]
+
+#: File suffixes read by the Rust core (others go through trimesh).
+CORE_FORMATS = frozenset({".stl", ".obj", ".ply"})
 
 
 class Mesh:
@@ -94,7 +99,7 @@ class Mesh:
     def load(
         cls, path: str | os.PathLike[str], scale: float = 1.0, name: str | None = None
     ) -> Mesh:
-        """Load a mesh file (STL, OBJ, PLY, ...) with trimesh.
+        """Load a mesh file: STL, OBJ and PLY in the Rust core, others with trimesh.
 
         Parameters
         ----------
@@ -110,36 +115,48 @@ class Mesh:
         Returns
         -------
         Mesh
-            Vertices scaled into metres; several objects in one file are merged.
+            Vertices scaled into metres (file frame); several objects in one file
+            are merged, polygons triangulated.
 
         Raises
         ------
         HandFileError
-            The file is missing or trimesh cannot read a triangle mesh from it.
+            The file is missing or cannot be opened.
+        MeshError
+            Malformed contents; or a format other than STL, OBJ and PLY when
+            trimesh (``pip install 'pinchgrasp[plan]'``) is missing or cannot
+            read it.
         ShapeError
-            The file holds no triangle.
+            A scale that is not positive and finite, or a file with no triangle.
         """
-        try:
-            import trimesh
-        except ImportError as exc:  # the plan extra is optional
-            raise ImportError(
-                "Mesh.load reads files with trimesh: pip install 'pinchgrasp[plan]' "
-                "(or build a Mesh from vertex and face arrays)"
-            ) from exc
-
         p = Path(path)
         if not (np.isfinite(scale) and scale > 0.0):
             raise ShapeError(f"mesh scale must be positive and finite, got {scale!r}")
         if not p.is_file():
             raise HandFileError(f"mesh file not found: {p}")
+        label = name if name is not None else (p.parent.name if p.stem == "textured" else p.stem)
+        if p.suffix.lower() in CORE_FORMATS:
+            vertices, faces = read_mesh(p, scale)
+            return cls(vertices, faces, name=label)
+        return cls._load_with_trimesh(p, scale, label)
+
+    @classmethod
+    def _load_with_trimesh(cls, p: Path, scale: float, label: str) -> Mesh:
+        """Formats the core does not read, through trimesh (the ``plan`` extra)."""
+        try:
+            import trimesh
+        except ImportError as exc:
+            raise MeshError(
+                f"reading {p.suffix or 'this'} mesh files needs trimesh: "
+                "pip install 'pinchgrasp[plan]' (STL, OBJ and PLY need nothing extra)"
+            ) from exc
         try:
             loaded: Any = trimesh.load(p, force="mesh", process=False, skip_materials=True)
         except Exception as exc:  # trimesh raises many types for malformed files
-            raise HandFileError(f"cannot read mesh {p}: {exc}") from exc
+            raise MeshError(f"cannot read mesh {p}: {exc}") from exc
         faces = np.asarray(getattr(loaded, "faces", np.zeros((0, 3))))
         if faces.ndim != 2 or faces.shape[0] == 0:
             raise ShapeError(f"mesh file {p} holds no triangle")
-        label = name if name is not None else (p.parent.name if p.stem == "textured" else p.stem)
         return cls(np.asarray(loaded.vertices, dtype=np.float64) * scale, faces, name=label)
 
     @property

@@ -19,6 +19,7 @@ mod errors;
 mod finger;
 mod generate;
 mod hand;
+mod mesh_file;
 mod options;
 mod run;
 mod solution;
@@ -48,6 +49,8 @@ mod _core {
     use super::generate::generate_problem;
     #[pymodule_export]
     use super::hand::PyHand;
+    #[pymodule_export]
+    use super::mesh_file::read_mesh;
     #[pymodule_export]
     use super::options::PySolveOptions;
     #[pymodule_export]

@@ -1,6 +1,7 @@
-//! Reading triangle meshes from STL (binary or ASCII, with `stl_io`) and OBJ
+//! Reading triangle meshes from STL (binary or ASCII, with `stl_io`), OBJ
 //! (with `tobj`: polygons triangulated, several `o` objects merged, a missing
-//! `.mtl` library ignored). Coordinates are multiplied by a per-axis `scale`
+//! `.mtl` library ignored) and PLY (ASCII or binary, with `ply-rs-bw`:
+//! polygons triangulated as fans). Coordinates are multiplied by a per-axis `scale`
 //! (the URDF `scale` attribute; `0.001` for a file in millimetres).
 
 use std::io::BufReader;
@@ -30,10 +31,11 @@ pub fn read_mesh_file(path: &Path, scale: &Vector3<f64>) -> Result<MeshData> {
     let format = match ext.as_deref() {
         Some("stl") => MeshFormat::Stl,
         Some("obj") => MeshFormat::Obj,
+        Some("ply") => MeshFormat::Ply,
         other => {
             return Err(invalid(format!(
-                "unsupported mesh format {:?} (STL and OBJ are read here; load others with \
-                 trimesh in Python)",
+                "unsupported mesh format {:?} (STL, OBJ and PLY are read here; load others \
+                 with trimesh in Python)",
                 other.unwrap_or("")
             )))
         }
@@ -55,6 +57,8 @@ pub enum MeshFormat {
     Stl,
     /// Wavefront OBJ.
     Obj,
+    /// Stanford PLY (ASCII or binary).
+    Ply,
 }
 
 /// Parses mesh file contents; coordinates multiplied by `scale`.
@@ -70,6 +74,7 @@ pub fn parse_mesh(bytes: &[u8], format: MeshFormat, scale: &Vector3<f64>) -> Res
     let (vertices, triangles) = match format {
         MeshFormat::Stl => read_stl(&mut reader).map_err(invalid)?,
         MeshFormat::Obj => read_obj(&mut reader).map_err(invalid)?,
+        MeshFormat::Ply => read_ply(&mut reader).map_err(invalid)?,
     };
     if triangles.is_empty() {
         return Err(invalid("no triangle".into()));
@@ -122,6 +127,65 @@ fn read_obj<R: std::io::BufRead>(reader: &mut R) -> Result<MeshData, String> {
         );
         for t in mesh.indices.chunks_exact(3) {
             triangles.push([base + t[0], base + t[1], base + t[2]]);
+        }
+    }
+    Ok((vertices, triangles))
+}
+
+fn read_ply<R: std::io::BufRead>(reader: &mut R) -> Result<MeshData, String> {
+    use ply_rs_bw::ply::{DefaultElement, Property};
+    let parser = ply_rs_bw::parser::Parser::<DefaultElement>::new();
+    let ply = parser
+        .read_ply(reader)
+        .map_err(|e| format!("malformed PLY: {e}"))?;
+    let scalar = |p: Option<&Property>| -> Option<f64> {
+        Some(match p? {
+            Property::Float(x) => f64::from(*x),
+            Property::Double(x) => *x,
+            Property::Char(x) => f64::from(*x),
+            Property::UChar(x) => f64::from(*x),
+            Property::Short(x) => f64::from(*x),
+            Property::UShort(x) => f64::from(*x),
+            Property::Int(x) => f64::from(*x),
+            Property::UInt(x) => f64::from(*x),
+            _ => return None,
+        })
+    };
+    let vertices = ply
+        .payload
+        .get("vertex")
+        .map(|rows| {
+            rows.iter()
+                .map(|v| {
+                    let c = |k: &str| scalar(v.get(k)).ok_or_else(|| format!("vertex without {k}"));
+                    Ok(Vector3::new(c("x")?, c("y")?, c("z")?))
+                })
+                .collect::<Result<Vec<_>, String>>()
+        })
+        .transpose()?
+        .unwrap_or_default();
+    let mut triangles = Vec::new();
+    for face in ply.payload.get("face").into_iter().flatten() {
+        let list = face
+            .get("vertex_indices")
+            .or_else(|| face.get("vertex_index"))
+            .ok_or("face without vertex_indices")?;
+        let corners: Vec<i64> = match list {
+            Property::ListChar(v) => v.iter().map(|&i| i64::from(i)).collect(),
+            Property::ListUChar(v) => v.iter().map(|&i| i64::from(i)).collect(),
+            Property::ListShort(v) => v.iter().map(|&i| i64::from(i)).collect(),
+            Property::ListUShort(v) => v.iter().map(|&i| i64::from(i)).collect(),
+            Property::ListInt(v) => v.iter().map(|&i| i64::from(i)).collect(),
+            Property::ListUInt(v) => v.iter().map(|&i| i64::from(i)).collect(),
+            _ => return Err("face vertex_indices is not a list of integers".into()),
+        };
+        let index = |i: i64| u32::try_from(i).map_err(|_| format!("face index {i} out of range"));
+        for k in 1..corners.len().saturating_sub(1) {
+            triangles.push([
+                index(corners[0])?,
+                index(corners[k])?,
+                index(corners[k + 1])?,
+            ]);
         }
     }
     Ok((vertices, triangles))
