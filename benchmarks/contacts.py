@@ -34,7 +34,7 @@ OLD_MODULES = ("quality", "surface", "contacts")
 
 
 def old_sampler(ref: str) -> types.ModuleType:
-    """The former `contacts` module at git `ref`, with its `surface` and `quality`."""
+    """Import the former `contacts` module at git `ref`, with its `surface` and `quality`."""
     folder = Path(tempfile.mkdtemp(prefix="old_contacts_"))
     for name in OLD_MODULES:
         text = subprocess.run(
@@ -53,12 +53,14 @@ def old_sampler(ref: str) -> types.ModuleType:
 
 
 def shared_dir() -> Path:
+    """Return `PINCHGRASP_SHARED`, else `<repo>/../shared`."""
     import os
 
     return Path(os.environ.get("PINCHGRASP_SHARED", REPO.parent / "shared"))
 
 
 def main() -> None:
+    """Time both samplers, print the table and write it to `--out`."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--object", default="025_mug")
     ap.add_argument("--count", type=int, default=32)

@@ -71,7 +71,9 @@ def box_mesh() -> Mesh:
         for sign in (-1, 1):
             a, b, c, d = [i for i, x in enumerate(corners) if np.sign(x[axis]) == sign]
             for tri in ((a, b, d), (a, d, c)):
-                normal = np.cross(corners[tri[1]] - corners[tri[0]], corners[tri[2]] - corners[tri[0]])
+                normal = np.cross(
+                    corners[tri[1]] - corners[tri[0]], corners[tri[2]] - corners[tri[0]]
+                )
                 faces.append(tri if normal[axis] * sign > 0 else tri[::-1])
     return Mesh(corners, faces, name="box")
 
@@ -89,7 +91,13 @@ def meshes() -> list[Mesh]:
 def test_rust_epsilon_matches_scipy_qhull(mesh: Mesh, n_contacts: int) -> None:
     tris = triangles(mesh)
     sets: ContactSets = contact_sets_on(
-        tris, n_contacts, 8, seed=5, friction=FRICTION, samples=800, edges=EDGES,
+        tris,
+        n_contacts,
+        8,
+        seed=5,
+        friction=FRICTION,
+        samples=800,
+        edges=EDGES,
         contact_radius=RADIUS,
     )
     assert len(sets) > 0

@@ -45,6 +45,11 @@ __all__ = [
     "generate_problem",
     "solve_batch",
     "solve",
+    "contact_sets",
+    "contact_wrenches",
+    "ferrari_canny",
+    "hull_epsilon",
+    "read_mesh",
 ]
 
 __version__: Final[str]

@@ -142,7 +142,7 @@ class Mesh:
 
     @classmethod
     def _load_with_trimesh(cls, p: Path, scale: float, label: str) -> Mesh:
-        """Formats the core does not read, through trimesh (the ``plan`` extra)."""
+        """Load a format the core does not read through trimesh (the ``plan`` extra)."""
         try:
             import trimesh
         except ImportError as exc:

@@ -4,6 +4,12 @@ use grasp_core::planning::{
     self, ContactModel, ContactSetOptions, Surface, Wrench, DEFAULT_CONTACT_RADIUS, DEFAULT_EDGES,
     DEFAULT_MIN_SEPARATION, WRENCH_DIM,
 };
+
+// The signatures below spell the core's defaults as literals (so that Python's
+// `help()` and stubtest see the values); they must stay equal to these.
+const _: () = assert!(DEFAULT_EDGES == 8);
+const _: () = assert!(DEFAULT_CONTACT_RADIUS.to_bits() == 0.005f64.to_bits());
+const _: () = assert!(DEFAULT_MIN_SEPARATION.to_bits() == 0.01f64.to_bits());
 use nalgebra::Vector3;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
@@ -101,8 +107,8 @@ fn model(
 #[pyfunction]
 #[pyo3(signature = (
     vertices, faces, n_contacts, count, *, seed=0, friction=0.5, samples=2000,
-    min_separation=DEFAULT_MIN_SEPARATION, max_span=None, side_spacing=None,
-    edges=DEFAULT_EDGES as i128, contact_radius=DEFAULT_CONTACT_RADIUS
+    min_separation=0.01, max_span=None, side_spacing=None,
+    edges=8, contact_radius=0.005
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn contact_sets<'py>(
@@ -172,9 +178,10 @@ pub(crate) fn contact_sets<'py>(
 ///     or edges when friction * contact_radius is 0.
 #[pyfunction]
 #[pyo3(signature = (
-    points, normals, *, friction, center, length, edges=DEFAULT_EDGES as i128,
-    contact_radius=DEFAULT_CONTACT_RADIUS
+    points, normals, *, friction, center, length, edges=8,
+    contact_radius=0.005
 ))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn contact_wrenches<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
@@ -230,9 +237,10 @@ pub(crate) fn hull_epsilon(py: Python<'_>, wrenches: &Bound<'_, PyAny>) -> PyRes
 ///     Epsilon, dimensionless (unit total normal force, torques divided by length).
 #[pyfunction]
 #[pyo3(signature = (
-    points, normals, *, friction, center, length, edges=DEFAULT_EDGES as i128,
-    contact_radius=DEFAULT_CONTACT_RADIUS
+    points, normals, *, friction, center, length, edges=8,
+    contact_radius=0.005
 ))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn ferrari_canny(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,

@@ -11,6 +11,9 @@ use pyo3::prelude::*;
 use crate::errors::option_error;
 use crate::run::run;
 
+/// Vertices `(V, 3)` and faces `(F, 3)` as NumPy arrays.
+type MeshArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>);
+
 /// Read a triangle mesh file (STL, OBJ or PLY, by extension) in the Rust core.
 ///
 /// Parameters
@@ -35,11 +38,7 @@ use crate::run::run;
 ///     Another extension, malformed contents, or no triangle.
 #[pyfunction]
 #[pyo3(signature = (path, scale=1.0))]
-pub(crate) fn read_mesh<'py>(
-    py: Python<'py>,
-    path: PathBuf,
-    scale: f64,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>)> {
+pub(crate) fn read_mesh(py: Python<'_>, path: PathBuf, scale: f64) -> PyResult<MeshArrays<'_>> {
     if !(scale > 0.0 && scale.is_finite()) {
         return Err(
             option_error("scale", format!("must be positive and finite, got {scale}")).into(),

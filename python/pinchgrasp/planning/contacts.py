@@ -46,6 +46,7 @@ DEFAULT_MIN_SEPARATION = 0.01
 #: direction back to the anchor (three or more contacts).
 OPPOSITION_ANGLE = float(np.radians(60.0))
 
+
 @dataclass(frozen=True)
 class ContactSets:
     """Candidate contact sets, best first.

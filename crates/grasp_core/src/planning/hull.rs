@@ -1,6 +1,6 @@
 //! Force closure and the Ferrari-Canny epsilon from the convex hull of the
 //! primitive wrenches in 6-D, computed by Qhull (the `qhull` crate builds its
-//! C sources; the same library as SciPy's `ConvexHull`, with the same options).
+//! C sources; the same library as `SciPy`'s `ConvexHull`, with the same options).
 //!
 //! The grasp is force closure when the origin lies strictly inside the hull;
 //! the epsilon (L1 measure: total normal force at most 1) is the distance from
@@ -19,7 +19,7 @@ const RANK_TOLERANCE: f64 = 1e-9;
 /// An epsilon at most this is reported as 0 (origin on the boundary, rounding).
 const EPSILON_FLOOR: f64 = 1e-12;
 
-/// Qhull's options: triangulated output, as SciPy's `ConvexHull` asks; in 5-D
+/// Qhull's options: triangulated output, as `SciPy`'s `ConvexHull` asks; in 5-D
 /// and higher Qhull merges exactly (`Qx`) by default.
 const QHULL_OPTIONS: [&str; 1] = ["Qt"];
 
@@ -76,7 +76,9 @@ fn spans_wrench_space(wrenches: &[Wrench]) -> bool {
             *m += c;
         }
     }
-    mean.iter_mut().for_each(|m| *m /= k as f64);
+    for m in &mut mean {
+        *m /= k as f64;
+    }
     let centred = DMatrix::from_fn(k, WRENCH_DIM, |i, j| wrenches[i][j] - mean[j]);
     let singular = centred.singular_values();
     let largest = singular.max();

@@ -82,7 +82,7 @@ pub(crate) fn opposed_set<R: Rng>(
 /// `None` when every weight is 0.
 fn weighted_pick<R: Rng>(weights: &[f64], rng: &mut R) -> Option<usize> {
     let total: f64 = weights.iter().sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return None;
     }
     let target = rng.random::<f64>() * total;

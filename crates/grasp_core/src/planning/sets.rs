@@ -127,7 +127,7 @@ impl ContactSetOptions {
             );
         }
         if let Some(span) = self.max_span {
-            if !(span > 0.0) {
+            if span.is_nan() || span <= 0.0 {
                 return bad("max_span", format!("must be > 0 m, got {span}"));
             }
         }

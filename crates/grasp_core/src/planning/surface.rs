@@ -100,7 +100,9 @@ impl Surface {
             six_volume += a.dot(&b.cross(&c));
         }
         if six_volume < 0.0 {
-            normals.iter_mut().for_each(|n| *n = -*n);
+            for n in &mut normals {
+                *n = -*n;
+            }
         }
         let cumulative: Vec<f64> = areas
             .iter()
@@ -110,7 +112,7 @@ impl Surface {
             })
             .collect();
         let total = cumulative.last().copied().unwrap_or(0.0);
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return Err(invalid("no face of positive area".into()));
         }
         let last_positive = areas.iter().rposition(|&a| a > 0.0).unwrap_or(0);

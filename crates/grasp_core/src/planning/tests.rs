@@ -1,5 +1,8 @@
 //! Tests of sampling, antipodal pairs, contact sets and the epsilon.
 
+// An epsilon of exactly 0 is the answer for no force closure, not a rounding.
+#![allow(clippy::float_cmp)]
+
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use rand::SeedableRng;
