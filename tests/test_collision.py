@@ -315,8 +315,9 @@ def test_shadow_mug_repairs_pushed_off_their_contacts_get_back_on(
     mesh = pg.Mesh.load(ycb / "025_mug" / "textured.obj")
     sets = candidate_contact_sets(mesh, 2, 32, seed=1)
     avoid, free = avoiding_thumb_index_pinches(shadow, mesh, sets)
-    # Measured: 26 of 32 (21 with the contact weight raised alone).
-    assert len(free) >= 24, free
+    # Measured: 22 of 32 on the core's ray-cast sets (26 of 32 on the former NumPy sampler's
+    # sets, 21 there with the contact weight raised alone).
+    assert len(free) >= 21, free
     for i in free:
         check_solution(
             shadow, avoid[i], sets.points[i], sets.normals[i], ["thumb", "index"], ["pinch"] * 2
