@@ -2,7 +2,7 @@
 
 Both run on the same YCB mesh with the same arguments (sets, samples, friction,
 seed). The former sampler (``python/pinchgrasp/planning/{surface,quality,contacts}.py``
-at ``git main`` before the move to ``grasp_core::planning``) is read from git into a
+at commit ``e68f510``, before the move to ``grasp_core::planning``) is read from git into a
 temporary module, so the comparison needs no copy of it in the package. Each
 method runs ``--repeats`` times after one warm-up, alternating; the ratio is
 reported as the median with the min-max spread of the per-repeat ratios.
@@ -10,7 +10,7 @@ reported as the median with the min-max spread of the per-repeat ratios.
 Usage::
 
     python benchmarks/contacts.py [--object 025_mug] [--count 32] [--fingers 2]
-        [--repeats 5] [--ref main] [--out benchmarks/out/contacts.md]
+        [--repeats 5] [--ref e68f510] [--out benchmarks/out/contacts.md]
 """
 
 from __future__ import annotations
@@ -67,7 +67,8 @@ def main() -> None:
     ap.add_argument("--fingers", type=int, default=2)
     ap.add_argument("--samples", type=int, default=2000)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--ref", default="main")
+    # The last commit with the NumPy/SciPy sampler in the package.
+    ap.add_argument("--ref", default="e68f510")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args()
 
