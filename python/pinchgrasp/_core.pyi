@@ -48,6 +48,11 @@ __all__ = [
     "solve_batch",
     "solve",
     "squeeze",
+    "contact_sets",
+    "contact_wrenches",
+    "ferrari_canny",
+    "hull_epsilon",
+    "read_mesh",
 ]
 
 __version__: Final[str]
@@ -1035,3 +1040,8 @@ def squeeze(
     RepeatedFingerError, TransformError, OptionError
         For invalid input.
     """
+
+def read_mesh(
+    path: str | os.PathLike[str], scale: float = 1.0
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Read an STL, OBJ or PLY file in the core: (V, 3) vertices (m, scaled), (F, 3) faces."""

@@ -23,6 +23,7 @@ mod generate;
 mod hand;
 mod hand_shapes;
 mod joint_names;
+mod mesh_file;
 mod options;
 mod run;
 mod solution;
@@ -58,6 +59,8 @@ mod _core {
     use super::generate::generate_problem;
     #[pymodule_export]
     use super::hand::PyHand;
+    #[pymodule_export]
+    use super::mesh_file::read_mesh;
     #[pymodule_export]
     use super::options::PySolveOptions;
     #[pymodule_export]
