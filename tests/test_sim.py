@@ -142,6 +142,6 @@ def test_missing_mujoco_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None
     from pinchgrasp.sim import _deps
 
     monkeypatch.setitem(sys.modules, "mujoco", None)
-    with pytest.raises(sim.SimDependencyError, match=r"pip install pinchgrasp\[sim\]"):
+    with pytest.raises(sim.SimDependencyError, match=r"pip install .pinchgrasp\[sim\]."):
         _deps.require_mujoco()
     assert issubclass(sim.SimDependencyError, pg.PinchGraspError)

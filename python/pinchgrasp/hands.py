@@ -66,9 +66,7 @@ def load_hand(hand: Hand | str | os.PathLike[str], sidecar: str | None = None) -
     if suffix == ".xml":
         _no_sidecar(sidecar, "an MJCF file")
         return Hand.from_mjcf(path)
-    raise HandFileError(
-        f"a hand file must be a .urdf, an MJCF .xml or a .toml sidecar, got {path}"
-    )
+    raise HandFileError(f"a hand file must be a .urdf, an MJCF .xml or a .toml sidecar, got {path}")
 
 
 def _no_sidecar(sidecar: str | None, what: str) -> None:

@@ -3,7 +3,7 @@
 A :class:`Mesh` holds vertices in its own object frame ``O`` (metres) and
 triangles as vertex indices. STL, OBJ and PLY files are read by the Rust core
 (``stl_io``, ``tobj``, ``ply-rs-bw``); other formats that trimesh reads are
-loaded with trimesh when it is installed (the ``plan`` extra). The arrays go
+loaded with trimesh when it is installed (the ``mesh`` extra). The arrays go
 into the Rust core, which builds a bounding-volume hierarchy over the
 triangles for collision queries.
 
@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pinchgrasp._core import HandFileError, MeshError, NonFiniteError, ShapeError, read_mesh
+from pinchgrasp._extras import require
 
 if TYPE_CHECKING:
     from pinchgrasp._core import CollisionMesh
@@ -124,7 +125,7 @@ class Mesh:
             The file is missing or cannot be opened.
         MeshError
             Malformed contents; or a format other than STL, OBJ and PLY when
-            trimesh (``pip install 'pinchgrasp[plan]'``) is missing or cannot
+            trimesh (``pip install 'pinchgrasp[mesh]'``) is missing or cannot
             read it.
         ShapeError
             A scale that is not positive and finite, or a file with no triangle.
@@ -142,14 +143,8 @@ class Mesh:
 
     @classmethod
     def _load_with_trimesh(cls, p: Path, scale: float, label: str) -> Mesh:
-        """Load a format the core does not read through trimesh (the ``plan`` extra)."""
-        try:
-            import trimesh
-        except ImportError as exc:
-            raise MeshError(
-                f"reading {p.suffix or 'this'} mesh files needs trimesh: "
-                "pip install 'pinchgrasp[plan]' (STL, OBJ and PLY need nothing extra)"
-            ) from exc
+        """Load a format the core does not read through trimesh (the ``mesh`` extra)."""
+        trimesh = require("trimesh", "mesh", f"reading {p.suffix or 'this'} mesh files")
         try:
             loaded: Any = trimesh.load(p, force="mesh", process=False, skip_materials=True)
         except Exception as exc:  # trimesh raises many types for malformed files

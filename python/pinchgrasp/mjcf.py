@@ -40,7 +40,8 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 from numpy.typing import NDArray
 
-from ._core import FingerSpec, Hand, PinchGraspError
+from pinchgrasp._core import FingerSpec, Hand, PinchGraspError
+from pinchgrasp._extras import require
 
 if TYPE_CHECKING:
     from os import PathLike
@@ -81,13 +82,7 @@ class _Urdf:
 
 
 def _mujoco() -> Any:
-    try:
-        import mujoco
-    except ImportError as exc:
-        raise MjcfError(
-            "reading MJCF needs the mujoco package: pip install 'pinchgrasp[mjcf]'"
-        ) from exc
-    return mujoco
+    return require("mujoco", "mjcf", "reading MJCF")
 
 
 def _num(v: float) -> str:

@@ -1,36 +1,23 @@
-"""The optional dependency of :mod:`pinchgrasp.sim`: MuJoCo, imported once with a clear error."""
+"""The optional dependencies of :mod:`pinchgrasp.sim`: MuJoCo, and CoACD for non-convex objects."""
 
 from __future__ import annotations
 
 from types import ModuleType
-from typing import cast
 
-from pinchgrasp._core import PinchGraspError
+from pinchgrasp._core import MissingDependencyError
+from pinchgrasp._extras import require
 
-__all__ = ["SimDependencyError", "require_mujoco"]
+__all__ = ["SimDependencyError", "require_coacd", "require_mujoco"]
 
-
-class SimDependencyError(PinchGraspError):
-    """MuJoCo (or CoACD, for a non-convex object) is missing: ``pip install pinchgrasp[sim]``."""
+#: The error of a missing simulation package (the package's one class for missing extras).
+SimDependencyError = MissingDependencyError
 
 
 def require_mujoco() -> ModuleType:
-    """Return the ``mujoco`` module, or raise :class:`SimDependencyError` naming the extra."""
-    try:
-        import mujoco
-    except ImportError as exc:
-        raise SimDependencyError(
-            "pinchgrasp.sim needs MuJoCo: pip install pinchgrasp[sim]"
-        ) from exc
-    return cast(ModuleType, mujoco)
+    """Return the ``mujoco`` module, or raise the error naming the ``sim`` extra."""
+    return require("mujoco", "sim", "pinchgrasp.sim")
 
 
 def require_coacd() -> ModuleType:
-    """Return the ``coacd`` module, or raise :class:`SimDependencyError` naming the extra."""
-    try:
-        import coacd
-    except ImportError as exc:
-        raise SimDependencyError(
-            "a non-convex object needs CoACD for its convex pieces: pip install pinchgrasp[sim]"
-        ) from exc
-    return cast(ModuleType, coacd)
+    """Return the ``coacd`` module, or raise the error naming the ``sim`` extra."""
+    return require("coacd", "sim", "the convex pieces of a non-convex object")
