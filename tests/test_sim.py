@@ -145,3 +145,17 @@ def test_missing_mujoco_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None
     with pytest.raises(sim.SimDependencyError, match=r"pip install .pinchgrasp\[sim\]."):
         _deps.require_mujoco()
     assert issubclass(sim.SimDependencyError, pg.PinchGraspError)
+
+
+def test_plan_simulate_ranks_held_grasps_first(hand: pg.Hand) -> None:
+    """``plan(simulate=True)``: every collision-free grasp carries its simulation, and among
+    them the held ones come before the dropped ones."""
+    from pinchgrasp.planning import plan
+
+    result = plan(box(), hand, ["thumb", "index"], candidates=6, top=6, seed=1, simulate=True)
+    free = [g for g in result.grasps if g.collision_free]
+    assert free, "no collision-free grasp: nothing was simulated"
+    assert all(g.simulation is not None for g in free)
+    held = [g.simulation.held for g in free if g.simulation is not None]
+    assert held == sorted(held, reverse=True), held
+    assert "simulate" in result.timings

@@ -42,6 +42,11 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=0, help="sampling and solver seed (default 0)")
     p.add_argument("--threads", type=int, default=None, help="solver threads (default all)")
     add_collision_arguments(p)
+    p.add_argument(
+        "--simulate",
+        action="store_true",
+        help="test the collision-free grasps in MuJoCo and rank the held ones first (extra sim)",
+    )
     p.add_argument("--out", default=None, help="write the JSON result here")
     p.add_argument("--render", default=None, help="write a PNG of the best grasp here")
     p.add_argument("--html", default=None, help="write an offline 3-D HTML viewer here")
@@ -54,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     from pinchgrasp.planning.plan import DEFAULT_CANDIDATES, plan
     from pinchgrasp.planning.result_json import plan_result_to_dict, write_json
 
-    _require_picture_packages(args)
+    _require_extras(args)
     hand = load_hand(args.hand, args.sidecar)
     mesh = load_object(args.object, args.scale)
     bar = ProgressBar("solving", progress_enabled(args))
@@ -72,12 +77,17 @@ def run(args: argparse.Namespace) -> int:
             avoid_collisions=avoid_collisions(args),
             collision_depth=args.collision_depth or "first",
             progress=bar,
+            simulate=args.simulate,
         )
     finally:
         bar.close()
     avoided = "avoided" if result.collisions_avoided else "checked only"
+    held = ""
+    if args.simulate:
+        simulated = [g.simulation for g in result.grasps if g.simulation is not None]
+        held = f", of the top {len(result.grasps)} {sum(s.held for s in simulated)} held"
     print(
-        f"{hand.name} on {mesh.name}: {result.stages.summary()} (collisions {avoided}); "
+        f"{hand.name} on {mesh.name}: {result.stages.summary()} (collisions {avoided}{held}); "
         f"{result.timings['total']:.2f} s"
     )
     for g in result.grasps:
@@ -88,10 +98,13 @@ def run(args: argparse.Namespace) -> int:
             False: "colliding",
             None: "collisions unchecked",
         }[g.collision_free]
+        simulation = ""
+        if g.simulation is not None:
+            simulation = ", held" if g.simulation.held else f", dropped ({g.simulation.failed})"
         print(
             f"  #{g.rank + 1}: quality {g.quality:.4f}, max error "
             f"{sol.max_position_error * 1e3:.3f} mm, min joint margin {margin:.3f}, "
-            f"{collision}, candidate {g.candidate}"
+            f"{collision}{simulation}, candidate {g.candidate}"
         )
     if args.out:
         write_json(
@@ -113,10 +126,12 @@ def run(args: argparse.Namespace) -> int:
     return 0 if result.grasps else 1
 
 
-def _require_picture_packages(args: argparse.Namespace) -> None:
-    """Fail before any work when ``--render`` or ``--html`` lacks its packages."""
+def _require_extras(args: argparse.Namespace) -> None:
+    """Fail before any work when ``--render``, ``--html`` or ``--simulate`` lacks packages."""
     from pinchgrasp._extras import require
 
+    if args.simulate:
+        require("mujoco", "sim", "--simulate")
     for flag, value, modules in (
         ("--render", args.render, ("matplotlib", "trimesh")),
         ("--html", args.html, ("plotly", "trimesh")),

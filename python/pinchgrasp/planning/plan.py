@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -38,6 +39,9 @@ from pinchgrasp.planning.pipeline import (
 )
 from pinchgrasp.planning.transforms import rigid_transform, transform_directions, transform_points
 
+if TYPE_CHECKING:
+    from pinchgrasp.sim import GraspResult
+
 #: Default number of candidate contact sets solved.
 DEFAULT_CANDIDATES = 32
 
@@ -47,8 +51,8 @@ GRASP_TYPES = ("pinch", "precision")
 #: Order of the collision verdicts in the ranking: free, unknown (no check), colliding.
 _COLLISION_RANK = {True: 0, None: 1, False: 2}
 
-#: The key a verified solution is ranked by (smallest first) and its candidate index.
-_RankKey = tuple[int, float, float, int]
+#: The key a verified solution is ranked by (smallest first).
+_RankKey = tuple[int, int, float, float, int]
 
 Progress = Callable[[int, int], object]
 
@@ -81,6 +85,9 @@ class PlannedGrasp:
         object and itself; None when the build does not check collisions.
     collisions : list of Collision
         The collisions found (empty when free or not checked).
+    simulation : pinchgrasp.sim.GraspResult or None
+        Whether the grasp held the object in MuJoCo (``plan(simulate=True)``); None when
+        not simulated.
     """
 
     rank: int
@@ -95,6 +102,7 @@ class PlannedGrasp:
     solution: Solution
     collision_free: bool | None
     collisions: list[Collision] = field(default_factory=list)
+    simulation: GraspResult | None = None
 
 
 @dataclass(frozen=True)
@@ -205,6 +213,7 @@ def plan(
     collision_depth: str = "first",
     threads: int | None = None,
     progress: Progress | None = None,
+    simulate: bool = False,
 ) -> PlanResult:
     """Plan grasps of an object: ranked, verified hand configurations.
 
@@ -250,6 +259,9 @@ def plan(
         Solver threads; None uses every core. The result does not depend on it.
     progress : callable, optional
         ``progress(done, total)`` during the solves.
+    simulate : bool
+        Test every verified collision-free grasp in MuJoCo (:func:`pinchgrasp.sim.validate`,
+        the ``sim`` extra, DexGraspBench's criteria) and rank the held ones first.
 
     Returns
     -------
@@ -295,7 +307,8 @@ def plan(
         progress=progress,
     )
     t_solve = time.perf_counter()
-    ranked = _ranked(batch.solutions, sets.quality)
+    held = _simulate(hand, mesh, x_wo, batch.solutions, threads) if simulate else {}
+    ranked = _ranked(batch.solutions, sets.quality, held)
     points_w = transform_points(x_wo, sets.points)
     normals_w = transform_directions(x_wo, sets.normals)
     grasps = []
@@ -317,6 +330,7 @@ def plan(
                 solution=sol,
                 collision_free=verdict,
                 collisions=hits,
+                simulation=held.get(i),
             )
         )
     counts = stage_counts(sets, batch)
@@ -339,25 +353,50 @@ def plan(
         timings={
             "contacts": t_contacts - t0,
             "solve": t_solve - t_contacts,
+            **({"simulate": t_end - t_solve} if simulate else {}),
             "total": t_end - t0,
         },
     )
 
 
+def _simulate(
+    hand: Hand,
+    mesh: Mesh,
+    x_wo: NDArray[np.float64],
+    solutions: Sequence[Solution | None],
+    threads: int | None,
+) -> dict[int, GraspResult]:
+    """Simulate the verified collision-free solutions; candidate index -> GraspResult."""
+    from pinchgrasp._extras import require
+
+    require("mujoco", "sim", "simulate")
+    from pinchgrasp.sim import validate
+
+    chosen = {
+        i: s for i, s in enumerate(solutions) if s is not None and s.feasible and s.collision_free
+    }
+    results = validate(hand, mesh, list(chosen.values()), object_pose=x_wo, workers=threads)
+    return dict(zip(chosen, results))
+
+
 def _ranked(
-    solutions: Sequence[Solution | None], quality: NDArray[np.float64]
+    solutions: Sequence[Solution | None],
+    quality: NDArray[np.float64],
+    held: dict[int, GraspResult],
 ) -> list[tuple[_RankKey, int]]:
     """Return the verified solutions' rank keys and indices, best first.
 
-    Collision free before unknown before colliding, then higher quality, then larger
-    smallest joint margin, then lower candidate index.
+    Collision free before unknown before colliding, then held in simulation before not
+    simulated before dropped (`held`: candidate index -> GraspResult), then higher
+    quality, then larger smallest joint margin, then lower candidate index.
     """
     found = []
     for i, sol in enumerate(solutions):
         if sol is None or not sol.feasible:
             continue
         margin = float(sol.criteria.get("min_joint_margin", 0.0))
-        key = (_COLLISION_RANK[sol.collision_free], -float(quality[i]), -margin, i)
+        simulated = 1 if i not in held else (0 if held[i].held else 2)
+        key = (_COLLISION_RANK[sol.collision_free], simulated, -float(quality[i]), -margin, i)
         found.append((key, i))
     found.sort()
     return found

@@ -164,7 +164,7 @@ def _json_safe(value: Any) -> Any:
 
 
 def _grasp_entry(g: PlannedGrasp, seed: int, checked: bool) -> dict[str, Any]:
-    return solution_entry(
+    entry = solution_entry(
         g.solution,
         g.points,
         g.normals,
@@ -181,6 +181,14 @@ def _grasp_entry(g: PlannedGrasp, seed: int, checked: bool) -> dict[str, Any]:
         points_object=g.points_object,
         normals_object=g.normals_object,
     )
+    if g.simulation is not None:
+        entry["simulation"] = {
+            "held": bool(g.simulation.held),
+            "displacement": _finite(float(g.simulation.displacement)),
+            "rotation": _finite(float(g.simulation.rotation)),
+            "failed": g.simulation.failed,
+        }
+    return entry
 
 
 def envelope(kind: str, metadata: dict[str, Any], grasps: list[dict[str, Any]]) -> dict[str, Any]:
