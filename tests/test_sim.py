@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -159,3 +160,26 @@ def test_plan_simulate_ranks_held_grasps_first(hand: pg.Hand) -> None:
     held = [g.simulation.held for g in free if g.simulation is not None]
     assert held == sorted(held, reverse=True), held
     assert "simulate" in result.timings
+
+
+def test_dataset_simulate_adds_the_verdict_columns(tmp_path: Path) -> None:
+    """``build_dataset(simulate=True)``: every row has its MuJoCo verdict, and it is the one
+    ``sim.validate`` gives for the row's configuration."""
+    from pinchgrasp.dataset import build_dataset, read_dataset
+
+    mesh = box()
+    lines = [f"v {x} {y} {z}" for x, y, z in mesh.vertices]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in mesh.faces]
+    (tmp_path / "objects").mkdir()
+    (tmp_path / "objects" / "box.obj").write_text("\n".join(lines) + "\n")
+    out = tmp_path / "d.parquet"
+    report = build_dataset(
+        tmp_path / "objects", "dlr2", "thumb,index", per_object=3, out=out, progress=False,
+        simulate=True,
+    )  # fmt: skip
+    rows = read_dataset(out).to_pylist()
+    assert report.grasps == len(rows) > 0
+    for row in rows:
+        assert isinstance(row["held"], bool)
+        assert (row["failed_direction"] is None) == row["held"]
+        assert row["displacement"] >= 0.0

@@ -64,6 +64,12 @@ def add_parser(sub: Any) -> None:
         help="no collision check at all: every verified grasp is a row",
     )
     p.add_argument(
+        "--simulate",
+        action="store_true",
+        help="test every row's grasp in MuJoCo: columns held, displacement, rotation, "
+        "failed_direction (extra sim)",
+    )
+    p.add_argument(
         "--keep-colliding",
         action="store_true",
         help="also write colliding grasps (collision_free false)",
@@ -101,6 +107,7 @@ def run(args: argparse.Namespace) -> int:
         check_collisions=not args.no_collisions,
         avoid_collisions=not args.no_collisions and avoid_collisions(args),
         keep_colliding=args.keep_colliding,
+        simulate=args.simulate,
         progress=progress_enabled(args),
     )
     state = "complete" if report.complete else "incomplete: run again to resume"

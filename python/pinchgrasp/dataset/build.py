@@ -16,6 +16,7 @@ from pinchgrasp._core import (
     SolveOptions,
     UnknownNameError,
 )
+from pinchgrasp._extras import require
 from pinchgrasp.dataset.chunk import chunk_counts
 from pinchgrasp.dataset.local import run_local
 from pinchgrasp.dataset.objects import find_objects
@@ -128,6 +129,7 @@ def build_dataset(
     check_collisions: bool = True,
     avoid_collisions: bool | None = None,
     keep_colliding: bool = False,
+    simulate: bool = False,
     threads: int | None = None,
     cpus_per_task: int = 1,
     max_retries: int = 3,
@@ -192,6 +194,10 @@ def build_dataset(
         checked. False: only check the answers (faster, but most pinches then collide).
     keep_colliding : bool
         Also write colliding grasps as rows (``collision_free`` False).
+    simulate : bool
+        Test each row's grasp in MuJoCo (:mod:`pinchgrasp.sim`, the ``sim`` extra) and add
+        the columns ``held``, ``displacement`` (m), ``rotation`` (rad) and
+        ``failed_direction``; in the Ray workers too.
     threads : int, optional
         Solver threads of the local engine; None uses every core.
     cpus_per_task : int
@@ -223,6 +229,8 @@ def build_dataset(
             "cpus_per_task must be >= 1, max_retries and max_chunks >= 0, got "
             f"{cpus_per_task}, {max_retries}, {max_chunks}"
         )
+    if simulate:
+        require("mujoco", "sim", "simulate")
     the_hand = load_hand(hand)
     finger_names = parse_names(fingers)
     kinds = (grasp,) * len(finger_names) if isinstance(grasp, str) else tuple(grasp)
@@ -240,6 +248,7 @@ def build_dataset(
         check_collisions=check_collisions,
         avoid_collisions=check_collisions if avoid_collisions is None else avoid_collisions,
         keep_colliding=keep_colliding,
+        simulate=simulate,
     )
     sources = find_objects(objects)
     units = plan_units(spec, sources)

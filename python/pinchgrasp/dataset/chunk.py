@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from pinchgrasp._core import Hand, Solution
 from pinchgrasp.dataset.plan import DatasetSpec, WorkUnit
 from pinchgrasp.dataset.schema import grasp_schema
 from pinchgrasp.mesh import Mesh
@@ -89,7 +90,7 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         friction=spec.friction,
         samples=spec.samples,
     )
-    schema = grasp_schema(hand.joint_names)
+    schema = grasp_schema(hand.joint_names, simulated=spec.simulate)
     if len(sets) == 0:
         return _with_counts(schema.empty_table(), {})
     result = solve_candidates(
@@ -144,6 +145,9 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         rows["mean_joint_margin"].append(criteria["mean_joint_margin"])
         rows["max_normal_force"].append(list(criteria["max_normal_force"]))
         rows["collision_free"].append(sol.collision_free)
+    if spec.simulate:
+        kept = [result.solutions[i] for i in rows["candidate"]]
+        _add_simulation(rows, hand, mesh, [s for s in kept if s is not None])
     table = pa.Table.from_pydict(rows, schema=schema)
     counts = {
         "candidates": len(sets),
@@ -152,6 +156,19 @@ def solve_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int | No
         "colliding": colliding,
     }
     return _with_counts(table, counts)
+
+
+def _add_simulation(
+    rows: dict[str, list[Any]], hand: Hand, mesh: Mesh, solutions: list[Solution]
+) -> None:
+    """Fill the simulation columns: each row's grasp tested in MuJoCo in this process."""
+    from pinchgrasp.sim import validate
+
+    for r in validate(hand, mesh, solutions, workers=1):
+        rows["held"].append(r.held)
+        rows["displacement"].append(r.displacement)
+        rows["rotation"].append(r.rotation)
+        rows["failed_direction"].append(r.failed)
 
 
 def _with_counts(table: Any, counts: dict[str, int]) -> Any:

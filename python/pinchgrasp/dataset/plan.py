@@ -98,6 +98,9 @@ class DatasetSpec:
     keep_colliding : bool
         Write colliding grasps as rows too (``collision_free`` False); else only
         collision-free ones (needs `check_collisions`).
+    simulate : bool
+        Test every row's grasp in MuJoCo and add its verdict as columns
+        (:data:`~pinchgrasp.dataset.schema.SIMULATION_COLUMNS`; the ``sim`` extra).
     """
 
     hand: Hand
@@ -112,6 +115,7 @@ class DatasetSpec:
     check_collisions: bool = True
     avoid_collisions: bool = True
     keep_colliding: bool = False
+    simulate: bool = False
 
     def __post_init__(self) -> None:
         """Check the numbers (the solver checks fingers and grasp types)."""
@@ -166,6 +170,7 @@ class DatasetSpec:
             "check_collisions": self.check_collisions,
             "avoid_collisions": self.avoid_collisions,
             "keep_colliding": self.keep_colliding,
+            "simulate": self.simulate,
         }
 
 

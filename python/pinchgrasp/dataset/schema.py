@@ -46,6 +46,14 @@ max_normal_force : list<double>
 collision_free : bool
     True: checked, the hand collides neither with the object nor with itself (every kept
     row); null when the dataset does not check collisions.
+held : bool
+    ``--simulate`` only: the grasp held the object in MuJoCo (:mod:`pinchgrasp.sim`,
+    DexGraspBench's criteria); the next three columns are its figures.
+displacement, rotation : double
+    Largest movement (m) and rotation (rad) of the object over the disturbances.
+failed_direction : string
+    The first disturbance direction that failed (``"+x"``, ..., ``"penetration"``); null
+    when held.
 """
 
 from __future__ import annotations
@@ -56,13 +64,19 @@ from typing import Any
 __all__ = ["grasp_schema"]
 
 
-def grasp_schema(joint_names: Sequence[str]) -> Any:
+#: The columns ``dataset --simulate`` adds (:mod:`pinchgrasp.sim`).
+SIMULATION_COLUMNS = ("held", "displacement", "rotation", "failed_direction")
+
+
+def grasp_schema(joint_names: Sequence[str], simulated: bool = False) -> Any:
     """Return the Arrow schema of a dataset for a hand with these joints.
 
     Parameters
     ----------
     joint_names : sequence of str
         The hand's movable joints, in ``Hand.joint_names`` order.
+    simulated : bool
+        Add the columns of :data:`SIMULATION_COLUMNS`.
 
     Returns
     -------
@@ -98,4 +112,14 @@ def grasp_schema(joint_names: Sequence[str]) -> Any:
             ("max_normal_force", pa.list_(f64)),
             ("collision_free", pa.bool_()),
         ]
+        + (
+            [
+                ("held", pa.bool_()),
+                ("displacement", f64),
+                ("rotation", f64),
+                ("failed_direction", pa.string()),
+            ]
+            if simulated
+            else []
+        )
     )
