@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 const RANK_TOLERANCE: f64 = 1e-9;
 
 /// An epsilon at most this is reported as 0 (origin on the boundary, rounding).
-const EPSILON_FLOOR: f64 = 1e-12;
+pub(crate) const EPSILON_FLOOR: f64 = 1e-12;
 
 /// Qhull's options: triangulated output, as `SciPy`'s `ConvexHull` asks; in 5-D
 /// and higher Qhull merges exactly (`Qx`) by default.

@@ -12,6 +12,7 @@
 //! Frame: the object's own frame `O`; lengths in metres.
 
 mod antipodal;
+mod bound;
 mod hull;
 mod opposed;
 mod sample;

@@ -5,9 +5,11 @@
 //! thumb's) gets partners: for two contacts an antipodal one found by ray
 //! casts ([`super::antipodal`]; both friction cones hold for the circular
 //! cone inscribed in the quality's polygonal one), for three to five the others across from it,
-//! side by side ([`super::opposed`]). Repeated sets are dropped, every set is
+//! side by side ([`super::opposed`]). Repeated sets are dropped, the sets are
 //! scored by [`super::ferrari_canny`] (torque reference: the surface centroid;
-//! characteristic length: the object's radius) and the best `count` are kept.
+//! characteristic length: the object's radius) and the best `count` are kept;
+//! an upper bound of each set's epsilon spares the hulls of the sets that cannot
+//! be among them (`super::bound`).
 //!
 //! Determinism: the pool comes from stream 0 of a `ChaCha8Rng` seeded with
 //! `seed`, anchor `k`'s partners from stream `k + 1`, so the answer does not
@@ -22,11 +24,14 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use super::antipodal::{antipodal_partner, PairLimits};
-use super::hull::epsilon_unchecked;
+use super::bound::epsilon_upper_bound;
+use super::hull::{epsilon_unchecked, EPSILON_FLOOR};
 use super::opposed::{opposed_set, OpposedLimits};
 use super::sample::{sample_surface, SurfacePoint};
 use super::surface::Surface;
-use super::wrench::{wrenches_unchecked, ContactModel, DEFAULT_CONTACT_RADIUS, DEFAULT_EDGES};
+use super::wrench::{
+    wrenches_unchecked, ContactModel, Wrench, DEFAULT_CONTACT_RADIUS, DEFAULT_EDGES,
+};
 use crate::error::{Error, Result};
 
 /// Fewest contacts per set.
@@ -200,14 +205,7 @@ pub fn contact_sets(surface: &Surface, options: &ContactSetOptions) -> Result<Co
         })
         .collect();
     let sets = unique(raw.into_iter().flatten());
-    let quality: Vec<f64> = sets
-        .par_iter()
-        .map(|set| {
-            let points: Vec<_> = set.iter().map(|c| c.point).collect();
-            let normals: Vec<_> = set.iter().map(|c| c.normal).collect();
-            epsilon_unchecked(&wrenches_unchecked(&points, &normals, &model))
-        })
-        .collect();
+    let quality = best_qualities(&sets, &model, options.count);
     let mut order: Vec<usize> = (0..sets.len()).collect();
     order.sort_by(|&a, &b| quality[b].total_cmp(&quality[a]));
     order.truncate(options.count);
@@ -221,6 +219,61 @@ pub fn contact_sets(surface: &Surface, options: &ContactSetOptions) -> Result<Co
         out.quality.push(quality[k]);
     }
     Ok(out)
+}
+
+/// The epsilon of every set that can rank among the best `count`; the others get
+/// `-inf` (their epsilon is below the `count`-th best, so they are never returned).
+///
+/// Sets are scored in the order of their upper bounds ([`epsilon_upper_bound`]),
+/// in parallel batches; once the next bound is below the `count`-th best epsilon
+/// found, no later set can enter the best `count`. A set whose bound is at most the
+/// epsilon floor is not force closure: its epsilon is 0 without a hull. The best
+/// `count` and their order are those of scoring every set.
+fn best_qualities(sets: &[RawSet], model: &ContactModel, count: usize) -> Vec<f64> {
+    let wrenches: Vec<Vec<Wrench>> = sets
+        .par_iter()
+        .map(|set| {
+            let points: Vec<_> = set.iter().map(|c| c.point).collect();
+            let normals: Vec<_> = set.iter().map(|c| c.normal).collect();
+            wrenches_unchecked(&points, &normals, model)
+        })
+        .collect();
+    let bounds: Vec<f64> = wrenches
+        .par_iter()
+        .map(|w| epsilon_upper_bound(w))
+        .collect();
+    let mut by_bound: Vec<usize> = (0..sets.len()).collect();
+    by_bound.sort_by(|&a, &b| bounds[b].total_cmp(&bounds[a]));
+    let mut quality = vec![f64::NEG_INFINITY; sets.len()];
+    let mut found: Vec<f64> = Vec::new();
+    let batch = count.max(rayon::current_num_threads()).max(1);
+    let mut next = 0;
+    while next < by_bound.len() {
+        if found.len() >= count {
+            let threshold = found[count - 1];
+            if threshold > 0.0 && bounds[by_bound[next]] < threshold {
+                break;
+            }
+        }
+        let chunk = &by_bound[next..(next + batch).min(by_bound.len())];
+        let scored: Vec<f64> = chunk
+            .par_iter()
+            .map(|&k| {
+                if bounds[k] <= EPSILON_FLOOR {
+                    0.0
+                } else {
+                    epsilon_unchecked(&wrenches[k])
+                }
+            })
+            .collect();
+        for (&k, &q) in chunk.iter().zip(&scored) {
+            quality[k] = q;
+        }
+        found.extend(scored);
+        found.sort_by(|a, b| b.total_cmp(a));
+        next += chunk.len();
+    }
+    quality
 }
 
 /// `n` indices into a pool of `pool` samples: without repeats when the pool

@@ -288,7 +288,8 @@ mod tests {
         let hand = Hand::dlr_hand2();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let g =
-            crate::problem::generate::reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng).unwrap();
+            crate::problem::generate::reachable(&hand, &[0, 1], &[GraspType::Pinch; 2], &mut rng)
+                .unwrap();
         let names = hand.finger_names();
         let fingers: Vec<&str> = g.fingers.iter().map(|&f| names[f]).collect();
         let problem = GraspProblem::new(&hand, &g.points, &g.normals, &fingers, &g.grasp).unwrap();

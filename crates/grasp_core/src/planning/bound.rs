@@ -1,0 +1,120 @@
+//! A cheap upper bound of the Ferrari-Canny epsilon, so that only the sets that can
+//! rank among the best `count` need their 6-D hull.
+//!
+//! For a wrench set `W` with the origin inside its hull and any unit direction
+//! `u`, the hull lies in the half-space `w . u <= h(u)` with the support value
+//! `h(u) = max_i w_i . u`; the origin is at distance `h(u)` from that plane, so
+//! the largest ball about the origin inside the hull (radius epsilon) has
+//! `epsilon <= h(u)` for every `u`. The bound is `h` minimised over the unit
+//! sphere by projected subgradient descent from a few fixed starts: any `u`
+//! gives a valid bound, the descent only tightens it. When the bound is at
+//! most the epsilon floor, the set is not force closure and its epsilon is 0.
+
+use super::wrench::{Wrench, WRENCH_DIM};
+
+/// Descent steps per start.
+const STEPS: usize = 24;
+
+/// First step length on the sphere (radians, roughly); it shrinks as `1/sqrt(k)`.
+const FIRST_STEP: f64 = 0.5;
+
+/// An upper bound of the epsilon of `wrenches` (`+inf` for an empty set).
+pub(crate) fn epsilon_upper_bound(wrenches: &[Wrench]) -> f64 {
+    let mut best = f64::INFINITY;
+    for start in starts() {
+        best = best.min(descend(wrenches, start));
+    }
+    best
+}
+
+/// The 12 axis directions `+-e_k` and the 2 diagonals `+-(1, ..., 1) / sqrt 6`.
+fn starts() -> impl Iterator<Item = Wrench> {
+    let axes = (0..2 * WRENCH_DIM).map(|k| {
+        let mut u = [0.0; WRENCH_DIM];
+        u[k / 2] = if k % 2 == 0 { 1.0 } else { -1.0 };
+        u
+    });
+    let d = 1.0 / (WRENCH_DIM as f64).sqrt();
+    axes.chain([[d; WRENCH_DIM], [-d; WRENCH_DIM]])
+}
+
+/// `min h(u)` along a projected subgradient descent from `u` (the smallest seen).
+fn descend(wrenches: &[Wrench], mut u: Wrench) -> f64 {
+    let mut best = f64::INFINITY;
+    for k in 0..STEPS {
+        let Some((value, top)) = support(wrenches, &u) else {
+            return best;
+        };
+        best = best.min(value);
+        // The subgradient of h at u is the top wrench; its part along the sphere.
+        let along: f64 = top.iter().zip(&u).map(|(a, b)| a * b).sum();
+        let mut g = [0.0; WRENCH_DIM];
+        for (gi, (ti, ui)) in g.iter_mut().zip(top.iter().zip(&u)) {
+            *gi = ti - along * ui;
+        }
+        let norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm <= f64::EPSILON {
+            return best;
+        }
+        let step = FIRST_STEP / ((k + 1) as f64).sqrt() / norm;
+        for (ui, gi) in u.iter_mut().zip(&g) {
+            *ui -= step * gi;
+        }
+        let length = u.iter().map(|v| v * v).sum::<f64>().sqrt();
+        for ui in &mut u {
+            *ui /= length;
+        }
+    }
+    best
+}
+
+/// `h(u)` and the wrench that attains it; None for an empty set.
+fn support<'a>(wrenches: &'a [Wrench], u: &Wrench) -> Option<(f64, &'a Wrench)> {
+    wrenches
+        .iter()
+        .map(|w| (w.iter().zip(u).map(|(a, b)| a * b).sum::<f64>(), w))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planning::hull::epsilon_unchecked;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn bounds_the_hull_epsilon_from_above() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut positive = 0;
+        for _ in 0..200 {
+            let wrenches: Vec<Wrench> = (0..20)
+                .map(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0) + 0.05))
+                .collect();
+            let exact = epsilon_unchecked(&wrenches);
+            let bound = epsilon_upper_bound(&wrenches);
+            // Not force closure (epsilon 0): the bound may be anything, even negative.
+            assert!(
+                exact == 0.0 || bound >= exact - 1e-12,
+                "bound {bound} < epsilon {exact}"
+            );
+            positive += usize::from(exact > 0.0);
+        }
+        assert!(
+            positive > 20,
+            "too few force-closure sets ({positive}) to test the bound"
+        );
+    }
+
+    #[test]
+    fn a_set_on_one_side_has_a_non_positive_bound() {
+        let wrenches: Vec<Wrench> = (0..10)
+            .map(|k| {
+                let mut w = [0.1 * k as f64; WRENCH_DIM];
+                w[0] = 1.0 + k as f64;
+                w
+            })
+            .collect();
+        assert!(epsilon_upper_bound(&wrenches) <= 0.0);
+    }
+}
