@@ -110,8 +110,8 @@ mod tests {
     fn a_set_on_one_side_has_a_non_positive_bound() {
         let wrenches: Vec<Wrench> = (0..10)
             .map(|k| {
-                let mut w = [0.1 * k as f64; WRENCH_DIM];
-                w[0] = 1.0 + k as f64;
+                let mut w = [0.1 * f64::from(k); WRENCH_DIM];
+                w[0] = 1.0 + f64::from(k);
                 w
             })
             .collect();
