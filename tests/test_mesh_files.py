@@ -57,7 +57,7 @@ def test_obj_loads_without_trimesh(tmp_path: Path, no_trimesh: None) -> None:
 def test_other_formats_without_trimesh_name_the_extra(tmp_path: Path, no_trimesh: None) -> None:
     path = tmp_path / "tetra.off"
     path.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
-    with pytest.raises(pg.MeshError, match=r"pinchgrasp\[plan\]"):
+    with pytest.raises(pg.MissingDependencyError, match=r"pinchgrasp\[mesh\]"):
         pg.Mesh.load(path)
 
 

@@ -170,5 +170,5 @@ def test_missing_mujoco_names_the_extra(
     path = tmp_path / "synthetic.xml"
     path.write_text(SYNTHETIC)
     monkeypatch.setitem(sys.modules, "mujoco", None)
-    with pytest.raises(mjcf.MjcfError, match=r"pinchgrasp\[mjcf\]"):
+    with pytest.raises(pg.MissingDependencyError, match=r"pinchgrasp\[mjcf\]"):
         pg.Hand.from_mjcf(path)
