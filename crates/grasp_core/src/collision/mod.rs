@@ -49,6 +49,7 @@ pub use grid::{MAX_GRID_NODES, MIN_GRID_SPACING};
 pub(crate) use hand_model::urdf_shape;
 pub use hand_shapes::{HandCollision, LinkShape};
 pub use mesh_file::{parse_mesh, read_mesh_file, MeshData, MeshFormat};
+pub(crate) use object::check_mesh_arrays;
 pub use object::{ObjectMesh, MAX_TRIANGLES};
 pub use scene::{CollisionDepth, CollisionScene, CollisionSettings, Obstacle};
 pub use shape::ShapeKind;

@@ -73,21 +73,7 @@ impl ObjectMesh {
                 triangles.len()
             )));
         }
-        if vertices.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
-            return Err(Error::NonFinite {
-                what: format!("vertices of mesh '{name}'"),
-            });
-        }
-        if let Some(bad) = triangles
-            .iter()
-            .flatten()
-            .find(|&&i| i as usize >= vertices.len())
-        {
-            return Err(invalid(format!(
-                "triangle index {bad} out of range for {} vertices",
-                vertices.len()
-            )));
-        }
+        check_mesh_arrays(name, vertices, triangles)?;
         let points: Vec<_> = vertices.iter().map(to_vector).collect();
         let oriented_flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
         let (mesh, oriented) =
@@ -204,4 +190,36 @@ fn triangle_ball(t: &Triangle) -> (Vector, f64) {
         .max((t.b - c).length())
         .max((t.c - c).length());
     (c, r)
+}
+
+/// Checks the arrays of a triangle mesh named `name`: every coordinate finite, every
+/// triangle index within the vertices (the checks every mesh of the core passes).
+///
+/// # Errors
+/// [`Error::NonFinite`] for a NaN or infinite coordinate, [`Error::InvalidMesh`] for
+/// an index out of range.
+pub(crate) fn check_mesh_arrays(
+    name: &str,
+    vertices: &[Vector3<f64>],
+    triangles: &[[u32; 3]],
+) -> Result<()> {
+    if vertices.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
+        return Err(Error::NonFinite {
+            what: format!("vertices of mesh '{name}'"),
+        });
+    }
+    if let Some(bad) = triangles
+        .iter()
+        .flatten()
+        .find(|&&i| i as usize >= vertices.len())
+    {
+        return Err(Error::InvalidMesh {
+            name: name.to_owned(),
+            message: format!(
+                "triangle index {bad} out of range for {} vertices",
+                vertices.len()
+            ),
+        });
+    }
+    Ok(())
 }

@@ -7,6 +7,7 @@ use parry3d_f64::math::Vector;
 use parry3d_f64::query::{Ray, RayCast};
 use parry3d_f64::shape::TriMesh;
 
+use crate::collision::check_mesh_arrays;
 use crate::error::{Error, Result};
 
 /// A surface hit by a ray: where, and the outward normal of the face hit.
@@ -68,21 +69,7 @@ impl Surface {
         if triangles.is_empty() {
             return Err(invalid("no triangle".into()));
         }
-        if vertices.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
-            return Err(Error::NonFinite {
-                what: "mesh vertices".into(),
-            });
-        }
-        if let Some(bad) = triangles
-            .iter()
-            .flatten()
-            .find(|&&i| i as usize >= vertices.len())
-        {
-            return Err(invalid(format!(
-                "triangle index {bad} out of range for {} vertices",
-                vertices.len()
-            )));
-        }
+        check_mesh_arrays("surface", vertices, triangles)?;
         let corners = |t: &[u32; 3]| t.map(|i| vertices[i as usize]);
         let mut normals = Vec::with_capacity(triangles.len());
         let mut areas = Vec::with_capacity(triangles.len());
