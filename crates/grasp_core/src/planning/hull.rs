@@ -1,16 +1,30 @@
 //! Force closure and the Ferrari-Canny epsilon from the convex hull of the
 //! primitive wrenches in 6-D, computed by Qhull (the `qhull` crate builds its
-//! C sources; the same library as `SciPy`'s `ConvexHull`, with the same options).
+//! C sources; the same library as `SciPy`'s `ConvexHull`).
 //!
 //! The grasp is force closure when the origin lies strictly inside the hull;
 //! the epsilon (L1 measure: total normal force at most 1) is the distance from
 //! the origin to the nearest facet, 0 when not force closure or when the hull
 //! is degenerate (the wrenches do not span 6-D, or Qhull fails on them).
+//!
+//! Primitive wrenches are degenerate by construction: a contact's cone edges
+//! lie on a 2-D plane and its torsion generators on a line, so many facets are
+//! coplanar. Qhull's exact merging of coplanar facets (`Qx`, its default in
+//! 6-D) is most of its time on such input. The hull is therefore built from
+//! joggled input (`QJ`: each coordinate moved by a tiny random amount, so every
+//! facet is a simplex and no merge is needed), and the facets whose offsets lie
+//! within [`REFIT_WINDOW`] of the nearest are fitted again through the original
+//! coordinates of their six vertices: a simplex of the joggled hull that lies on
+//! a true facet has its vertices on that facet's hyperplane, so the refit gives
+//! the exact hyperplane, not a joggled one. A refit is kept only when it is a
+//! supporting hyperplane of the original wrenches (every wrench on its inner
+//! side, to [`SUPPORT_TOLERANCE`]); the epsilon is the smallest kept offset.
+//! Qhull's joggle is seeded, so the result is deterministic.
 
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, SMatrix, SVector, Vector3};
 use qhull::Qh;
 
-use super::wrench::{unit_normals, wrenches_unchecked, ContactModel, Wrench, WRENCH_DIM};
+use super::wrench::{dot, unit_normals, wrenches_unchecked, ContactModel, Wrench, WRENCH_DIM};
 use crate::error::{Error, Result};
 
 /// Relative singular-value threshold below which the wrenches do not span 6-D.
@@ -19,9 +33,17 @@ const RANK_TOLERANCE: f64 = 1e-9;
 /// An epsilon at most this is reported as 0 (origin on the boundary, rounding).
 pub(crate) const EPSILON_FLOOR: f64 = 1e-12;
 
-/// Qhull's options: triangulated output, as `SciPy`'s `ConvexHull` asks; in 5-D
-/// and higher Qhull merges exactly (`Qx`) by default.
-const QHULL_OPTIONS: [&str; 1] = ["Qt"];
+/// Qhull's options: joggled input, simplicial facets without merging.
+const QHULL_OPTIONS: [&str; 1] = ["QJ"];
+
+/// Facets whose joggled distance from the origin exceeds the nearest one's by at
+/// most this share of the wrenches' largest norm are fitted again exactly (the
+/// joggle moves a distance by about 1e-11 of that norm).
+const REFIT_WINDOW: f64 = 1e-7;
+
+/// A refitted hyperplane supports the wrenches when none lies beyond it by
+/// more than this share of the wrenches' largest norm.
+const SUPPORT_TOLERANCE: f64 = 1e-10;
 
 /// Distance from the origin to the boundary of the convex hull of `wrenches`.
 ///
@@ -45,26 +67,94 @@ pub(crate) fn epsilon_unchecked(wrenches: &[Wrench]) -> f64 {
     if wrenches.len() <= WRENCH_DIM || !spans_wrench_space(wrenches) {
         return 0.0;
     }
-    let mut coords: Vec<f64> = wrenches.iter().flatten().copied().collect();
-    let Ok(builder) = Qh::builder().qhull_args(QHULL_OPTIONS) else {
+    let Some(joggled) = joggled_facets(wrenches) else {
         return 0.0;
     };
-    let Ok(qh) = builder.build(WRENCH_DIM, &mut coords) else {
-        return 0.0;
+    let scale = wrenches
+        .iter()
+        .map(|w| dot(w, w).sqrt())
+        .fold(0.0, f64::max);
+    let nearest = joggled
+        .iter()
+        .map(|f| f.distance)
+        .fold(f64::INFINITY, f64::min);
+    let refitted = joggled
+        .iter()
+        .filter(|f| f.distance <= nearest + REFIT_WINDOW * scale)
+        .filter_map(|f| exact_distance(wrenches, &f.vertices, scale))
+        .fold(f64::INFINITY, f64::min);
+    let epsilon = if refitted.is_finite() {
+        refitted
+    } else {
+        nearest
     };
-    // Facets: unit normal . x + offset <= 0 inside; the origin's distance to a
-    // facet's hyperplane is -offset.
-    let largest_offset = qh
-        .facets()
-        .filter(|f| f.normal().is_some())
-        .map(|f| f.offset())
-        .fold(f64::NEG_INFINITY, f64::max);
-    let epsilon = -largest_offset;
     if epsilon > EPSILON_FLOOR {
         epsilon
     } else {
         0.0
     }
+}
+
+/// A facet of the joggled hull: the origin's signed distance to its hyperplane
+/// (> 0 when the origin is on the inner side) and its vertices (indices into
+/// the wrenches).
+struct JoggledFacet {
+    distance: f64,
+    vertices: [usize; WRENCH_DIM],
+}
+
+/// The facets of the hull of the joggled wrenches; None when Qhull fails.
+fn joggled_facets(wrenches: &[Wrench]) -> Option<Vec<JoggledFacet>> {
+    let mut coords: Vec<f64> = wrenches.iter().flatten().copied().collect();
+    let qh = Qh::builder()
+        .qhull_args(QHULL_OPTIONS)
+        .ok()?
+        .build(WRENCH_DIM, &mut coords)
+        .ok()?;
+    // Facets: unit normal . x + offset <= 0 inside; the origin's distance to a
+    // facet's hyperplane is -offset.
+    let facets = qh
+        .facets()
+        .filter(|f| f.normal().is_some())
+        .map(|f| {
+            let mut vertices = [0; WRENCH_DIM];
+            let mut n = 0;
+            for v in f.vertices()?.iter() {
+                let id = usize::try_from(v.point_id(&qh).ok()?).ok()?;
+                *vertices.get_mut(n)? = id;
+                n += 1;
+            }
+            (n == WRENCH_DIM && vertices.iter().all(|&i| i < wrenches.len())).then_some(
+                JoggledFacet {
+                    distance: -f.offset(),
+                    vertices,
+                },
+            )
+        })
+        .collect::<Option<Vec<_>>>()?;
+    Some(facets)
+}
+
+/// The origin's distance to the hyperplane through the original wrenches at
+/// `vertices`, when they span it and it supports every wrench; else None.
+fn exact_distance(wrenches: &[Wrench], vertices: &[usize; WRENCH_DIM], scale: f64) -> Option<f64> {
+    // A hyperplane not through the origin: x . w = 1 at the six vertices; its
+    // distance from the origin is 1 / |x|.
+    let m = SMatrix::<f64, WRENCH_DIM, WRENCH_DIM>::from_fn(|r, c| wrenches[vertices[r]][c]);
+    let x = m.lu().solve(&SVector::<f64, WRENCH_DIM>::repeat(1.0))?;
+    let norm = x.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        return None;
+    }
+    let residual = (m * x).iter().map(|r| (r - 1.0).abs()).fold(0.0, f64::max);
+    let distance = 1.0 / norm;
+    let x: Wrench = x.into();
+    let beyond = wrenches
+        .iter()
+        .map(|w| (dot(w, &x) - 1.0) * distance)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (residual * distance <= SUPPORT_TOLERANCE * scale && beyond <= SUPPORT_TOLERANCE * scale)
+        .then_some(distance)
 }
 
 /// Whether the wrenches, centred on their mean, have full rank 6.

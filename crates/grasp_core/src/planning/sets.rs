@@ -221,6 +221,10 @@ pub fn contact_sets(surface: &Surface, options: &ContactSetOptions) -> Result<Co
     Ok(out)
 }
 
+/// Sets scored per thread between two looks at the pruning threshold: small
+/// enough that scoring stops soon after the threshold passes the next bound.
+const SCORE_BATCH_PER_THREAD: usize = 16;
+
 /// The epsilon of every set that can rank among the best `count`; the others get
 /// `-inf` (their epsilon is below the `count`-th best, so they are never returned).
 ///
@@ -246,7 +250,7 @@ fn best_qualities(sets: &[RawSet], model: &ContactModel, count: usize) -> Vec<f6
     by_bound.sort_by(|&a, &b| bounds[b].total_cmp(&bounds[a]));
     let mut quality = vec![f64::NEG_INFINITY; sets.len()];
     let mut found: Vec<f64> = Vec::new();
-    let batch = count.max(rayon::current_num_threads()).max(1);
+    let batch = SCORE_BATCH_PER_THREAD * rayon::current_num_threads().max(1);
     let mut next = 0;
     while next < by_bound.len() {
         if found.len() >= count {

@@ -398,3 +398,85 @@ fn wrenches_have_the_cone_and_torsion_rows() {
         Err(crate::Error::InvalidOption { .. })
     ));
 }
+
+/// The epsilon by brute force, independent of Qhull: every hyperplane through six
+/// affinely independent wrenches that has all wrenches on its origin side is a
+/// supporting hyperplane; the nearest of them lies on the nearest facet. One with
+/// every wrench on its far side puts the origin outside the hull: 0.
+fn brute_force_epsilon(w: &[Wrench]) -> f64 {
+    use nalgebra::{SMatrix, SVector};
+    let n = w.len();
+    let mut best = f64::INFINITY;
+    let mut idx = [0, 1, 2, 3, 4, 5];
+    loop {
+        let m = SMatrix::<f64, 6, 6>::from_fn(|r, c| w[idx[r]][c]);
+        if m.determinant().abs() > 1e-14 {
+            if let Some(x) = m.lu().solve(&SVector::<f64, 6>::repeat(1.0)) {
+                let along: Vec<f64> = w
+                    .iter()
+                    .map(|p| p.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>())
+                    .collect();
+                if along.iter().all(|&s| s <= 1.0 + 1e-9) {
+                    best = best.min(1.0 / x.norm());
+                } else if along.iter().all(|&s| s >= 1.0 - 1e-9) {
+                    // A facet with the origin on its outer side: not force closure.
+                    return 0.0;
+                }
+            }
+        }
+        // Next 6-subset in lexicographic order.
+        let Some(i) = (0..6).rev().find(|&i| idx[i] < n - 6 + i) else {
+            return best;
+        };
+        idx[i] += 1;
+        for j in i + 1..6 {
+            idx[j] = idx[j - 1] + 1;
+        }
+    }
+}
+
+#[test]
+fn joggled_epsilon_equals_facet_enumeration_on_degenerate_contact_wrenches() {
+    // Two and three soft contacts: coplanar cone edges, collinear torsion pairs.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut checked = 0;
+    for _ in 0..6 {
+        for n_contacts in [2_u8, 3] {
+            // Nearly opposed contacts on a sphere of 3 cm: contact k at an angle of
+            // about 2 pi k / n about a random axis, jittered.
+            let mut jitter = || {
+                use rand::RngExt;
+                Vector3::from_fn(|_, _| rng.random_range(-0.006..0.006))
+            };
+            let axis = (Vector3::z() + jitter() * 50.0).normalize();
+            let (t1, t2) = super::wrench::tangent_basis(&axis);
+            let points: Vec<Vector3<f64>> = (0..n_contacts)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * f64::from(k) / f64::from(n_contacts);
+                    ((t1 * a.cos() + t2 * a.sin()) * 0.03 + jitter()).normalize() * 0.03
+                })
+                .collect();
+            let normals: Vec<Vector3<f64>> = points.iter().map(Vector3::normalize).collect();
+            let m = ContactModel {
+                edges: if n_contacts == 2 { 8 } else { 4 },
+                ..model(0.6, 0.005)
+            };
+            let w = contact_wrenches(&points, &normals, &m).unwrap();
+            let exact = brute_force_epsilon(&w);
+            let eps = hull_epsilon(&w).unwrap();
+            if exact.is_finite() && exact > 1e-9 {
+                checked += 1;
+                assert!(
+                    (eps - exact).abs() <= 1e-12 * exact.max(1e-3),
+                    "{n_contacts} contacts: {eps} against {exact}"
+                );
+            } else {
+                assert_eq!(eps, 0.0, "{n_contacts} contacts: not force closure");
+            }
+        }
+    }
+    assert!(
+        checked >= 4,
+        "only {checked} force-closure sets were compared"
+    );
+}

@@ -142,6 +142,11 @@ pub fn unit_normals(
         .collect()
 }
 
+/// The dot product of two wrenches.
+pub(crate) fn dot(a: &Wrench, b: &Wrench) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// Two unit tangents `t1, t2` of the unit normal `n`, right-handed with it.
 pub(crate) fn tangent_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     let helper = if n.x.abs() < 0.9 {
