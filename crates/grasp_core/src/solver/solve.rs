@@ -27,19 +27,19 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::collision::{check_collisions, proven_object_depth, CollisionDepth};
+use crate::collision::{check_collisions, proven_object_depth, CollisionDepth, CollisionScene};
 use crate::error::{Error, Result};
 use crate::model::hand::Hand;
 use crate::options::SolveOptions;
 use crate::problem::grasp_problem::GraspProblem;
 use crate::problem::initial::Initial;
-use crate::problem::reach::certify_unreachable;
+use crate::problem::reach::{certify_unreachable, Unreachability};
 use crate::report::criteria::criteria;
 use crate::report::solution::{Solution, Termination};
 use crate::report::verify::verify;
 use crate::solver::candidate::Candidate;
 use crate::solver::context::Context;
-use crate::solver::layout::State;
+use crate::solver::layout::{Layout, State};
 use crate::solver::lm::LmWorkspace;
 use crate::solver::pool::Pooled;
 use crate::solver::refine::refine;
@@ -100,7 +100,6 @@ pub const MAX_VARIABLES: usize = 2048;
 /// let sol = solve(&hand, &problem, &SolveOptions::default(), &Initial::default(), 0).unwrap();
 /// assert!(sol.feasible, "{}", sol.reason(&hand, &SolveOptions::default()));
 /// ```
-#[allow(clippy::too_many_lines)] // to be split into named steps (a search state)
 pub fn solve(
     hand: &Hand,
     problem: &GraspProblem,
@@ -109,6 +108,46 @@ pub fn solve(
     seed: u64,
 ) -> Result<Solution> {
     options.validate()?;
+    check_initial(hand, initial)?;
+    let started = Instant::now();
+    // The layout, and the LM buffers of an earlier solve of this structure on
+    // this thread (both go back to the thread's pool at the end).
+    let mut pooled = Pooled::take(hand, problem);
+    let (layout, workspace, spare) = pooled.parts();
+    check_size(layout)?;
+    let ctx = Context {
+        deadline: options.time_budget.map(|b| started + b),
+        hand,
+        problem,
+        options,
+        layout,
+    };
+    let mut rng = restart_rng(seed);
+    let certificate = if options.precheck_reach {
+        certify_unreachable(hand, problem, options.position_tolerance)
+    } else {
+        None
+    };
+    if let Some(certificate) = certificate {
+        return Ok(unreachable_answer(&ctx, initial, certificate, &mut rng));
+    }
+    let mut search = Search::new(&ctx, initial, started, rng);
+    for start in 0..=options.max_restarts {
+        let mut x = search.next_start(start);
+        let ws =
+            workspace.get_or_insert_with(|| LmWorkspace::renew(spare.take(), hand, layout, &x));
+        if let Some(answer) = search.run(start, ws, &mut x) {
+            return Ok(answer);
+        }
+    }
+    Err(Error::InvalidOption {
+        option: "max_restarts",
+        message: "no start was run".into(),
+    })
+}
+
+/// The caller's start: DOF values as many as the hand's, a finite wrist pose.
+fn check_initial(hand: &Hand, initial: &Initial) -> Result<()> {
     if let Some(q) = &initial.dofs {
         hand.check_dofs(q).map_err(|e| match e {
             Error::ShapeMismatch { expected, got, .. } => Error::ShapeMismatch {
@@ -126,11 +165,11 @@ pub fn solve(
             });
         }
     }
-    let started = Instant::now();
-    // The layout, and the LM buffers of an earlier solve of this structure on
-    // this thread (both go back to the thread's pool at the end).
-    let mut pooled = Pooled::take(hand, problem);
-    let (layout, workspace, spare) = pooled.parts();
+    Ok(())
+}
+
+/// The solve's unknowns within [`MAX_VARIABLES`].
+fn check_size(layout: &Layout) -> Result<()> {
     if layout.n_vars > MAX_VARIABLES {
         return Err(Error::InvalidOption {
             option: "hand",
@@ -141,228 +180,325 @@ pub fn solve(
             ),
         });
     }
-    let ctx = Context {
-        deadline: options.time_budget.map(|b| started + b),
-        hand,
-        problem,
-        options,
-        layout,
-    };
+    Ok(())
+}
+
+/// The restarts' random stream for `seed`.
+fn restart_rng(seed: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // A stream of its own: `generate` draws its problems from stream 0 of the
     // same seeds, and a restart drawing the very configuration a problem was
     // read off would make a solve look better than it is.
     rng.set_stream(RESTART_STREAM);
-    let certificate = if options.precheck_reach {
-        certify_unreachable(hand, problem, options.position_tolerance)
-    } else {
-        None
+    rng
+}
+
+/// The answer to a problem certified unreachable: the start configuration
+/// and the certificate (no iteration can help).
+fn unreachable_answer(
+    ctx: &Context<'_>,
+    initial: &Initial,
+    certificate: Unreachability,
+    rng: &mut ChaCha8Rng,
+) -> Solution {
+    let (hand, problem, options) = (ctx.hand, ctx.problem, ctx.options);
+    let x = start_state(hand, problem, initial, StartKind::Given, ctx.layout, rng);
+    let verification = verify(hand, problem, &x.wrist, &x.q, options);
+    let violation = verification.violation(options);
+    let start = Candidate {
+        verification,
+        wrist: x.wrist,
+        penalty: 0.0,
+        sharpness: 0.0,
+        violation,
+        collisions: None,
     };
-    if let Some(certificate) = certificate {
-        // Report the start configuration and the certificate; no iteration can help.
-        let x = start_state(hand, problem, initial, StartKind::Given, layout, &mut rng);
-        let verification = verify(hand, problem, &x.wrist, &x.q, options);
-        let violation = verification.violation(options);
-        let start = Candidate {
-            verification,
-            wrist: x.wrist,
-            penalty: 0.0,
-            sharpness: 0.0,
-            violation,
-            collisions: None,
-        };
-        let mut sol = finish(hand, problem, start, Termination::Unreachable, 0, 0);
-        sol.unreachable = Some(certificate);
-        return Ok(sol);
+    let mut sol = finish(hand, problem, start, Termination::Unreachable, 0, 0);
+    sol.unreachable = Some(certificate);
+    sol
+}
+
+/// The multi-start search of one solve: what it draws its starts from, the
+/// best answers so far of each kind, and the counters that end it.
+struct Search<'a> {
+    ctx: &'a Context<'a>,
+    initial: &'a Initial,
+    started: Instant,
+    /// The restarts' stream ([`restart_rng`] of the caller's seed).
+    rng: ChaCha8Rng,
+    /// Once an objective solve has its first refined answer, its further
+    /// starts (`objective_starts`) come from this stream, which depends on
+    /// neither `seed` nor `initial`: every call compares its own optimum with
+    /// the same others, so calls from different seeds or starts agree whenever
+    /// one of those is the best. The first of them is the solver's own
+    /// heuristic (start 0 without the caller's guess) when the caller gave one.
+    explore: ChaCha8Rng,
+    /// The scene, when collisions are avoided.
+    avoid: Option<&'a CollisionScene>,
+    /// The least violating answer that does not verify.
+    best: Option<Candidate>,
+    /// The least colliding verified answer (avoidance on) with its depth (m):
+    /// kept while restarts look for better.
+    colliding: Option<(Candidate, f64)>,
+    /// Repairs made (at most [`MAX_REPAIRS`]).
+    repairs: usize,
+    /// Verified starts that collided (avoidance on).
+    colliding_starts: usize,
+    /// LM iterations of every start, refinement and repair so far.
+    iterations: usize,
+    /// With an objective: the best refined answer with its objective value.
+    optimum: Option<(Candidate, f64)>,
+    /// With an objective: the refined answers so far.
+    optima: usize,
+    /// The solver's own heuristic start was drawn from `explore`.
+    tried_heuristic: bool,
+    /// With the joint-margin objective: the smallest margin of the first
+    /// verified answer.
+    margin_floor: Option<f64>,
+}
+
+impl<'a> Search<'a> {
+    fn new(ctx: &'a Context<'a>, initial: &'a Initial, started: Instant, rng: ChaCha8Rng) -> Self {
+        let problem = ctx.problem;
+        let mut explore = ChaCha8Rng::seed_from_u64(EXPLORE_SEED);
+        explore.set_stream(RESTART_STREAM);
+        Self {
+            ctx,
+            initial,
+            started,
+            rng,
+            explore,
+            avoid: problem
+                .collision
+                .as_deref()
+                .filter(|scene| scene.settings().avoid),
+            best: None,
+            colliding: None,
+            repairs: 0,
+            colliding_starts: 0,
+            iterations: 0,
+            optimum: None,
+            optima: 0,
+            tried_heuristic: false,
+            margin_floor: None,
+        }
     }
-    let avoid = problem
-        .collision
-        .as_deref()
-        .filter(|scene| scene.settings().avoid);
-    let mut best: Option<Candidate> = None;
-    // Verified but colliding (avoidance on): kept while restarts look for better.
-    let mut colliding: Option<(Candidate, f64)> = None;
-    let mut repairs = 0;
-    // Verified starts that collided (avoidance on).
-    let mut colliding_starts = 0;
-    let mut iterations = 0;
-    // With an objective: the refined answers so far, the best kept with its objective value.
-    let objective = !options.objective.is_none();
-    let mut optimum: Option<(Candidate, f64)> = None;
-    let mut optima = 0;
-    let mut tried_heuristic = false;
-    // With the joint-margin objective: the smallest margin of the first verified answer.
-    let mut margin_floor: Option<f64> = None;
-    let given = initial.dofs.is_some() || initial.wrist.is_some();
-    // No fixed wrist, wrist box or approach cone: the solver places the wrist.
-    let free_wrist =
-        problem.fixed_wrist.is_none() && problem.wrist_box.is_none() && problem.approach.is_none();
-    // Once an objective solve has its first refined answer, its further starts
-    // (`objective_starts`) come from a stream that depends on neither `seed`
-    // nor `initial`: every call compares its own optimum with the same others,
-    // so calls from different seeds or starts agree whenever one of those is
-    // the best. The first of them is the solver's own heuristic (start 0
-    // without the caller's guess) when the caller gave one.
-    let mut explore = ChaCha8Rng::seed_from_u64(EXPLORE_SEED);
-    explore.set_stream(RESTART_STREAM);
-    for start in 0..=options.max_restarts {
+
+    /// A secondary objective is set: verified starts are refined and compared.
+    fn objective(&self) -> bool {
+        !self.ctx.options.objective.is_none()
+    }
+
+    /// The caller gave DOF values or a wrist pose.
+    fn given(&self) -> bool {
+        self.initial.dofs.is_some() || self.initial.wrist.is_some()
+    }
+
+    /// No fixed wrist, wrist box or approach cone: the solver places the wrist.
+    fn free_wrist(&self) -> bool {
+        let problem = self.ctx.problem;
+        problem.fixed_wrist.is_none() && problem.wrist_box.is_none() && problem.approach.is_none()
+    }
+
+    /// The state start `start` begins from.
+    fn next_start(&mut self, start: usize) -> State {
+        let ctx = self.ctx;
+        let (hand, problem, layout) = (ctx.hand, ctx.problem, ctx.layout);
         // The start, and whether its wrist is the caller's.
-        let (mut x, callers_wrist) = if objective && optima > 0 {
-            let heuristic = given && optima == 1 && !tried_heuristic;
-            tried_heuristic |= heuristic;
+        let (mut x, callers_wrist) = if self.objective() && self.optima > 0 {
+            let heuristic = self.given() && self.optima == 1 && !self.tried_heuristic;
+            self.tried_heuristic |= heuristic;
             let kind = if heuristic {
                 StartKind::Given
             } else {
                 StartKind::Random
             };
-            let x = start_state(
-                hand,
-                problem,
-                &Initial::default(),
-                kind,
-                layout,
-                &mut explore,
-            );
+            let none = Initial::default();
+            let x = start_state(hand, problem, &none, kind, layout, &mut self.explore);
             (x, false)
         } else {
-            let kind = StartKind::of(start, avoid.is_some() && !given);
-            let x = start_state(hand, problem, initial, kind, layout, &mut rng);
-            (x, kind == StartKind::Given && initial.wrist.is_some())
+            let kind = StartKind::of(start, self.avoid.is_some() && !self.given());
+            let x = start_state(hand, problem, self.initial, kind, layout, &mut self.rng);
+            (x, kind == StartKind::Given && self.initial.wrist.is_some())
         };
         // An avoiding start of the solver's own wrist turns away from the
         // obstacles (`turn_away`); the caller's wrist, or one a wrist box or
         // approach cone constrains, is left as it is.
-        if let (Some(scene), true) = (avoid, !callers_wrist && free_wrist) {
+        if let (Some(scene), true) = (self.avoid, !callers_wrist && self.free_wrist()) {
             x.wrist = turn_away(hand, problem, scene, &x.q, &x.wrist);
         }
-        let ws =
-            workspace.get_or_insert_with(|| LmWorkspace::renew(spare.take(), hand, layout, &x));
-        let (mut found, used) = run_start(&ctx, ws, &mut x);
-        iterations += used;
+        x
+    }
+
+    /// Runs start `start` from `x`: the solve's answer when the search ends
+    /// with it.
+    fn run(&mut self, start: usize, ws: &mut LmWorkspace, x: &mut State) -> Option<Solution> {
+        let (mut found, used) = run_start(self.ctx, ws, x);
+        self.iterations += used;
         let verified = found.verification.feasible();
-        if verified && objective {
-            if margin_floor.is_none() && options.objective.joint_margin > 0.0 {
-                // The first verified answer is what the plain solve returns.
-                let m = criteria(hand, problem, &found.wrist, &found.verification);
-                margin_floor = Some(m.min_joint_margin);
-            }
-            // Each refinement keeps its own start's smallest margin: the later
-            // starts' refinements then do not depend on the caller's start.
-            let (refined, used) = refine(&ctx, ws, &mut x, &found);
-            iterations += used;
-            if let Some(r) = refined {
-                found = r;
-            }
+        if verified && self.objective() {
+            found = self.refined(ws, x, found);
         }
         let accepted = if !verified {
-            if best.as_ref().is_none_or(|b| found.violation < b.violation) {
-                best = Some(found);
+            if self
+                .best
+                .as_ref()
+                .is_none_or(|b| found.violation < b.violation)
+            {
+                self.best = Some(found);
             }
             None
-        } else if let Some(scene) = avoid {
-            // Once an answer collides, a start the distance grid alone proves
-            // deeper than any repair takes, and no less deep than the least
-            // colliding answer so far, can be neither repaired nor returned:
-            // its exact check is skipped (the grid's depth is at most the
-            // check's, see `proven_object_depth`).
-            let proven = colliding.as_ref().and_then(|(_, least)| {
-                let p = proven_object_depth(
-                    hand,
-                    scene,
-                    &found.wrist,
-                    &found.verification.dofs,
-                    &problem.contacts,
-                )
-                .ok()?;
-                (p > DEEPEST_REPAIR && p >= *least).then_some(p)
-            });
-            let depth = match proven {
-                Some(p) => p,
-                None => collision_depth(hand, problem, scene, &mut found),
-            };
-            if depth <= 0.0 {
-                Some(found)
-            } else {
-                colliding_starts += 1;
-                let repaired = if depth > DEEPEST_REPAIR || repairs >= MAX_REPAIRS {
-                    None
-                } else {
-                    repairs += 1;
-                    let (repaired, used) = repair(&ctx, ws, &mut x, &found, scene);
-                    iterations += used;
-                    repaired
-                };
-                // The start's own answer is kept while it is the least colliding.
-                if colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
-                    colliding = Some((found, depth));
-                }
-                repaired
-            }
+        } else if let Some(scene) = self.avoid {
+            self.screen_collisions(ws, x, found, scene)
         } else {
             Some(found)
         };
         let accepted = match accepted {
-            Some(c) if objective => {
-                let value = objective_value(&ctx, ws, &c);
-                // A later start's answer nearer a limit than the first verified
-                // one is not taken (the smallest margin never drops).
-                // The first is always taken: its refinement kept its margin.
-                let floor = margin_floor.unwrap_or(0.0);
-                let kept = optima == 0
-                    || floor <= 0.0
-                    || criteria(hand, problem, &c.wrist, &c.verification).min_joint_margin
-                        >= floor - MARGIN_SLACK;
-                if kept && optimum.as_ref().is_none_or(|(_, v)| value < *v) {
-                    optimum = Some((c, value));
-                }
-                optima += 1;
-                (optima >= options.objective_starts)
-                    .then(|| optimum.take().map(|(c, _)| c))
-                    .flatten()
-            }
+            Some(c) if self.objective() => self.choose_optimum(ws, c),
             other => other,
         };
+        self.finish_start(start, accepted)
+    }
+
+    /// A verified answer refined for the objective (itself when the
+    /// refinement finds no better).
+    fn refined(&mut self, ws: &mut LmWorkspace, x: &mut State, found: Candidate) -> Candidate {
+        let ctx = self.ctx;
+        if self.margin_floor.is_none() && ctx.options.objective.joint_margin > 0.0 {
+            // The first verified answer is what the plain solve returns.
+            let m = criteria(ctx.hand, ctx.problem, &found.wrist, &found.verification);
+            self.margin_floor = Some(m.min_joint_margin);
+        }
+        // Each refinement keeps its own start's smallest margin: the later
+        // starts' refinements then do not depend on the caller's start.
+        let (refined, used) = refine(ctx, ws, x, &found);
+        self.iterations += used;
+        refined.unwrap_or(found)
+    }
+
+    /// A verified answer with collisions avoided: itself when it is
+    /// collision-free, else its repair when one is made and succeeds (the
+    /// answer is kept while it is the least colliding).
+    fn screen_collisions(
+        &mut self,
+        ws: &mut LmWorkspace,
+        x: &mut State,
+        mut found: Candidate,
+        scene: &CollisionScene,
+    ) -> Option<Candidate> {
+        let ctx = self.ctx;
+        // Once an answer collides, a start the distance grid alone proves
+        // deeper than any repair takes, and no less deep than the least
+        // colliding answer so far, can be neither repaired nor returned:
+        // its exact check is skipped (the grid's depth is at most the
+        // check's, see `proven_object_depth`).
+        let proven = self.colliding.as_ref().and_then(|(_, least)| {
+            let p = proven_object_depth(
+                ctx.hand,
+                scene,
+                &found.wrist,
+                &found.verification.dofs,
+                &ctx.problem.contacts,
+            )
+            .ok()?;
+            (p > DEEPEST_REPAIR && p >= *least).then_some(p)
+        });
+        let depth = match proven {
+            Some(p) => p,
+            None => collision_depth(ctx.hand, ctx.problem, scene, &mut found),
+        };
+        if depth <= 0.0 {
+            return Some(found);
+        }
+        self.colliding_starts += 1;
+        let repaired = if depth > DEEPEST_REPAIR || self.repairs >= MAX_REPAIRS {
+            None
+        } else {
+            self.repairs += 1;
+            let (repaired, used) = repair(ctx, ws, x, &found, scene);
+            self.iterations += used;
+            repaired
+        };
+        // The start's own answer is kept while it is the least colliding.
+        if self.colliding.as_ref().is_none_or(|(_, d)| depth < *d) {
+            self.colliding = Some((found, depth));
+        }
+        repaired
+    }
+
+    /// Compares an accepted answer of an objective solve with the optimum so
+    /// far: the optimum once `objective_starts` answers are in.
+    fn choose_optimum(&mut self, ws: &mut LmWorkspace, c: Candidate) -> Option<Candidate> {
+        let ctx = self.ctx;
+        let value = objective_value(ctx, ws, &c);
+        // A later start's answer nearer a limit than the first verified
+        // one is not taken (the smallest margin never drops).
+        // The first is always taken: its refinement kept its margin.
+        let floor = self.margin_floor.unwrap_or(0.0);
+        let kept = self.optima == 0
+            || floor <= 0.0
+            || criteria(ctx.hand, ctx.problem, &c.wrist, &c.verification).min_joint_margin
+                >= floor - MARGIN_SLACK;
+        if kept && self.optimum.as_ref().is_none_or(|(_, v)| value < *v) {
+            self.optimum = Some((c, value));
+        }
+        self.optima += 1;
+        if self.optima >= ctx.options.objective_starts {
+            self.optimum.take().map(|(c, _)| c)
+        } else {
+            None
+        }
+    }
+
+    /// The solve's answer when the search ends with start `start`: the
+    /// accepted answer; on the last start, else the best refined answer, else
+    /// a verified answer that collides, else the least violating one.
+    fn finish_start(&mut self, start: usize, accepted: Option<Candidate>) -> Option<Solution> {
+        let (hand, problem, options) = (self.ctx.hand, self.ctx.problem, self.ctx.options);
         let out_of_time = options
             .time_budget
-            .is_some_and(|budget| started.elapsed() >= budget);
+            .is_some_and(|budget| self.started.elapsed() >= budget);
         // With avoidance, once every repair is spent on colliding answers (or
         // enough starts collided), the least colliding is returned.
-        let repaired_out = avoid.is_some()
-            && colliding.is_some()
-            && (repairs >= MAX_REPAIRS || colliding_starts >= MAX_COLLIDING_STARTS);
+        let repaired_out = self.avoid.is_some()
+            && self.colliding.is_some()
+            && (self.repairs >= MAX_REPAIRS || self.colliding_starts >= MAX_COLLIDING_STARTS);
         let last = out_of_time || start == options.max_restarts || repaired_out;
-        // On the last start: the best refined answer so far, else a verified
-        // answer that collides; either beats one that does not verify.
+        // A verified answer beats one that does not verify.
         let verified = accepted.or_else(|| {
-            last.then(|| optimum.take().or_else(|| colliding.take()))
+            last.then(|| self.optimum.take().or_else(|| self.colliding.take()))
                 .flatten()
                 .map(|(c, _)| c)
         });
         if let Some(c) = verified {
-            return Ok(finish(
+            let termination = Termination::Verified;
+            return Some(finish(
                 hand,
                 problem,
                 c,
-                Termination::Verified,
-                iterations,
+                termination,
+                self.iterations,
                 start,
             ));
         }
-        if last {
-            let termination = if out_of_time {
-                Termination::TimeBudget
-            } else {
-                Termination::RestartsExhausted
-            };
-            if let Some(b) = best.take() {
-                return Ok(finish(hand, problem, b, termination, iterations, start));
-            }
+        if !last {
+            return None;
         }
+        let termination = if out_of_time {
+            Termination::TimeBudget
+        } else {
+            Termination::RestartsExhausted
+        };
+        let best = self.best.take()?;
+        Some(finish(
+            hand,
+            problem,
+            best,
+            termination,
+            self.iterations,
+            start,
+        ))
     }
-    Err(Error::InvalidOption {
-        option: "max_restarts",
-        message: "no start was run".into(),
-    })
 }
 
 /// The secondary objective `½ Σ r²` of a verified candidate, for choosing among
