@@ -49,13 +49,15 @@
 //! contacts' fingers at once (which no hand here has) is left out of the
 //! avoidance and only checked.
 
+use std::ops::Range;
+
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::PointQuery;
 
-use crate::collision::convert::{from_vector, to_vector};
-
 use crate::collision::check::contact_exclusion;
-use crate::collision::scene::CollisionScene;
+use crate::collision::convert::{from_vector, to_vector};
+use crate::collision::scene::{CollisionScene, Obstacle};
+use crate::collision::LinkShape;
 use crate::model::hand::Hand;
 use crate::problem::grasp_problem::GraspProblem;
 use crate::solver::layout::AvoidanceLayout;
@@ -127,7 +129,6 @@ struct Motion<'a> {
 /// Adds the avoidance rows at wrist `X_WH` and DOF `q` into `out`, with
 /// `sw = √w / tol_pos`; returns `Σ r²`.
 #[allow(clippy::too_many_arguments)]
-#[allow(clippy::too_many_lines)] // to be split into named steps
 pub(crate) fn add_avoidance_rows(
     hand: &Hand,
     problem: &GraspProblem,
@@ -139,9 +140,24 @@ pub(crate) fn add_avoidance_rows(
     buffers: &mut AvoidanceBuffers,
     out: &mut NormalEquations,
 ) -> f64 {
-    let settings = scene.settings;
-    let model = &scene.model;
     buffers.probes_in_reach = 0;
+    link_frames(hand, x_wh, q, buffers);
+    buffers.grad.resize(hand.n_dofs(), 0.0);
+    let mut sink = Sink {
+        hand,
+        sw,
+        buffers,
+        out,
+        cost: 0.0,
+    };
+    add_object_rows(problem, scene, layout, x_wh, &mut sink);
+    add_self_rows(scene, layout, &mut sink);
+    sink.cost
+}
+
+/// Every link's pose `X_WL` at wrist `X_WH` and DOF `q`, and every joint's
+/// axis with a point on it (world), into `buffers`.
+fn link_frames(hand: &Hand, x_wh: &Isometry3<f64>, q: &[f64], buffers: &mut AvoidanceBuffers) {
     buffers.x_wl.clear();
     buffers.x_wl.resize(hand.links().len(), *x_wh);
     for j in hand.joints() {
@@ -155,170 +171,263 @@ pub(crate) fn add_avoidance_rows(
             frame.translation.vector,
         ));
     }
-    buffers.grad.resize(hand.n_dofs(), 0.0);
+}
+
+/// Where the rows of one call go: the normal equations, through the call's
+/// buffers, with the running cost `Σ r²`; `sw = √w / tol_pos`.
+struct Sink<'a> {
+    hand: &'a Hand,
+    sw: f64,
+    buffers: &'a mut AvoidanceBuffers,
+    out: &'a mut NormalEquations,
+    cost: f64,
+}
+
+impl Sink<'_> {
+    /// Adds the cluster of `sums` as one row, its probe rows scaled by `s`
+    /// (see [`flush_cluster`]).
+    fn flush(&mut self, motion: &Motion<'_>, sums: &ClusterSums, s: f64) {
+        self.cost += flush_cluster(self.hand, motion, sums, s, self.buffers, self.out);
+    }
+}
+
+/// One link whose probes meet the obstacles: `X_WL`, what moves it, and the
+/// contact region left out (world centre, radius, m).
+struct LinkRows<'a> {
+    link: usize,
+    x_wl: Isometry3<f64>,
+    motion: Motion<'a>,
+    exclude: Option<(Vector3<f64>, f64)>,
+}
+
+/// The rows of every link the layout frees against every obstacle.
+fn add_object_rows(
+    problem: &GraspProblem,
+    scene: &CollisionScene,
+    layout: &AvoidanceLayout,
+    x_wh: &Isometry3<f64>,
+    sink: &mut Sink<'_>,
+) {
     let t_w = x_wh.translation.vector;
-    let mut cost = 0.0;
     for (link, vars) in layout.link_vars.iter().enumerate() {
         let Some(vars) = vars else { continue };
-        let motion = Motion {
-            joints: &layout.link_joints[link],
-            vars,
-            wrist: layout.wrist_var.map(|w| (w, t_w)),
-        };
-        let exclude = contact_exclusion(
-            hand,
-            model,
-            &problem.contacts,
+        let rows = LinkRows {
             link,
-            settings.contact_region,
-        );
-        let x_wlink = buffers.x_wl[link];
+            x_wl: sink.buffers.x_wl[link],
+            motion: Motion {
+                joints: &layout.link_joints[link],
+                vars,
+                wrist: layout.wrist_var.map(|w| (w, t_w)),
+            },
+            exclude: contact_exclusion(
+                sink.hand,
+                &scene.model,
+                &problem.contacts,
+                link,
+                scene.settings.contact_region,
+            ),
+        };
         for obstacle in &scene.obstacles {
-            let x_ow = obstacle.pose.inverse();
-            let x_ol = x_ow * x_wlink;
-            let (r_ol, t_ol) = (x_ol.rotation.to_rotation_matrix(), x_ol.translation.vector);
-            let exclude_o = exclude.map(|(c, r)| ((x_ow * Point3::from(c)).coords, r * r));
-            let (grid, field) = (obstacle.mesh.grid(), obstacle.mesh.field());
-            let margin = settings.margin + FIELD_ALLOWANCE * grid.spacing();
-            for &s in model.link_shapes(link) {
-                let shape = &model.shapes()[s];
-                let (centre, radius) = shape.ball;
-                if grid.lower_exceeds(&(r_ol * centre + t_ol), radius + margin) {
-                    continue;
-                }
-                let probes = &shape.probes;
-                for (centre, radius, range) in &probes.clusters {
-                    let centre_o = r_ol * centre + t_ol;
-                    if grid.lower_exceeds(&centre_o, radius + margin) {
-                        continue;
-                    }
-                    let mut sums = ClusterSums::about((x_wlink * Point3::from(*centre)).coords);
-                    let deep = field
-                        .sample(&centre_o)
-                        .filter(|&(f, _)| f + radius < margin);
-                    if deep.is_some()
-                        && exclude_o
-                            .is_none_or(|(c, r2)| (centre_o - c).norm() > r2.sqrt() + radius)
-                    {
-                        // Every probe is within the margin (the cluster is deep
-                        // in the object, by the field, which changes by about
-                        // the distance at most): its centre stands for them all.
-                        if let Some((f, grad_o)) = deep {
-                            buffers.probes_in_reach += range.len();
-                            let weight = sw * PROBE_WEIGHT * (range.len() as f64).sqrt();
-                            sums.add(&Row {
-                                p: sums.centre,
-                                nrm: -(obstacle.pose.rotation * grad_o),
-                                r: weight * (margin - f),
-                            });
-                            cost += flush_cluster(hand, &motion, &sums, weight, buffers, out);
-                            continue;
-                        }
-                    }
-                    for probe in &probes.points[range.clone()] {
-                        let p_o = r_ol * probe + t_ol;
-                        if exclude_o.is_some_and(|(c, r2)| (p_o - c).norm_squared() < r2) {
-                            continue;
-                        }
-                        let Some((f, grad_o)) = field.sample_below(&p_o, margin) else {
-                            continue;
-                        };
-                        buffers.probes_in_reach += 1;
-                        // Moving p along nrm = −∇f lowers f: r grows by sw·nrm·dp.
-                        let nrm = -(obstacle.pose.rotation * grad_o);
-                        let p = (obstacle.pose * Point3::from(p_o)).coords;
-                        sums.add(&Row {
-                            p,
-                            nrm,
-                            r: sw * PROBE_WEIGHT * (margin - f),
-                        });
-                    }
-                    cost += flush_cluster(hand, &motion, &sums, sw * PROBE_WEIGHT, buffers, out);
-                }
-            }
+            add_obstacle_rows(scene, obstacle, &rows, sink);
         }
     }
-    let margin = settings.margin;
+}
+
+/// The rows of one link's probes against one obstacle: a row per cluster in
+/// reach, at its centre when the cluster is deep inside.
+fn add_obstacle_rows(
+    scene: &CollisionScene,
+    obstacle: &Obstacle,
+    link: &LinkRows<'_>,
+    sink: &mut Sink<'_>,
+) {
+    let model = &scene.model;
+    let x_ow = obstacle.pose.inverse();
+    let x_ol = x_ow * link.x_wl;
+    let (r_ol, t_ol) = (x_ol.rotation.to_rotation_matrix(), x_ol.translation.vector);
+    let exclude_o = link
+        .exclude
+        .map(|(c, r)| ((x_ow * Point3::from(c)).coords, r * r));
+    let (grid, field) = (obstacle.mesh.grid(), obstacle.mesh.field());
+    let margin = scene.settings.margin + FIELD_ALLOWANCE * grid.spacing();
+    let sw = sink.sw;
+    for &s in model.link_shapes(link.link) {
+        let shape = &model.shapes()[s];
+        let (centre, radius) = shape.ball;
+        if grid.lower_exceeds(&(r_ol * centre + t_ol), radius + margin) {
+            continue;
+        }
+        let probes = &shape.probes;
+        for (centre, radius, range) in &probes.clusters {
+            let centre_o = r_ol * centre + t_ol;
+            if grid.lower_exceeds(&centre_o, radius + margin) {
+                continue;
+            }
+            let mut sums = ClusterSums::about((link.x_wl * Point3::from(*centre)).coords);
+            let deep = field
+                .sample(&centre_o)
+                .filter(|&(f, _)| f + radius < margin)
+                .filter(|_| {
+                    exclude_o.is_none_or(|(c, r2)| (centre_o - c).norm() > r2.sqrt() + radius)
+                });
+            if let Some((f, grad_o)) = deep {
+                // Every probe is within the margin (the cluster is deep in
+                // the object, by the field, which changes by about the
+                // distance at most): its centre stands for them all.
+                sink.buffers.probes_in_reach += range.len();
+                let weight = sw * PROBE_WEIGHT * (range.len() as f64).sqrt();
+                sums.add(&Row {
+                    p: sums.centre,
+                    nrm: -(obstacle.pose.rotation * grad_o),
+                    r: weight * (margin - f),
+                });
+                sink.flush(&link.motion, &sums, weight);
+                continue;
+            }
+            for probe in &probes.points[range.clone()] {
+                let p_o = r_ol * probe + t_ol;
+                if exclude_o.is_some_and(|(c, r2)| (p_o - c).norm_squared() < r2) {
+                    continue;
+                }
+                let Some((f, grad_o)) = field.sample_below(&p_o, margin) else {
+                    continue;
+                };
+                sink.buffers.probes_in_reach += 1;
+                // Moving p along nrm = −∇f lowers f: r grows by sw·nrm·dp.
+                let nrm = -(obstacle.pose.rotation * grad_o);
+                let p = (obstacle.pose * Point3::from(p_o)).coords;
+                sums.add(&Row {
+                    p,
+                    nrm,
+                    r: sw * PROBE_WEIGHT * (margin - f),
+                });
+            }
+            sink.flush(&link.motion, &sums, sw * PROBE_WEIGHT);
+        }
+    }
+}
+
+/// Link `b`'s shape as the probes of link `a` meet it: the shape, its parry
+/// frame in the world, and its bounding ball (world centre, radius; m).
+struct SelfTarget<'a> {
+    shape: &'a LinkShape,
+    x_ws: Isometry3<f64>,
+    centre: Vector3<f64>,
+    radius: f64,
+}
+
+/// The rows of every self pair of the layout: link `a`'s probes against
+/// link `b`'s shapes.
+fn add_self_rows(scene: &CollisionScene, layout: &AvoidanceLayout, sink: &mut Sink<'_>) {
+    let model = &scene.model;
+    let margin = scene.settings.margin;
     for pair in &layout.self_pairs {
-        let (xa, xb) = (buffers.x_wl[pair.a], buffers.x_wl[pair.b]);
+        let (xa, xb) = (sink.buffers.x_wl[pair.a], sink.buffers.x_wl[pair.b]);
         let motion = Motion {
             joints: &pair.joints,
             vars: &pair.vars,
             wrist: None,
         };
         for &sb in model.link_shapes(pair.b) {
-            let shape_b = &model.shapes()[sb];
-            let x_wsb = xb * shape_b.parry_origin;
-            let box_b = &shape_b.local_box;
-            let (centre_b, radius_b) = shape_b.ball;
-            let centre_b = (xb * Point3::from(centre_b)).coords;
+            let shape = &model.shapes()[sb];
+            let (centre_b, radius) = shape.ball;
+            let target = SelfTarget {
+                shape,
+                x_ws: xb * shape.parry_origin,
+                centre: (xb * Point3::from(centre_b)).coords,
+                radius,
+            };
             for &sa in model.link_shapes(pair.a) {
                 let shape_a = &model.shapes()[sa];
                 let (centre_a, radius_a) = shape_a.ball;
-                let reach = radius_b + margin;
-                if ((xa * Point3::from(centre_a)).coords - centre_b).norm() > radius_a + reach {
+                let reach = target.radius + margin;
+                if ((xa * Point3::from(centre_a)).coords - target.centre).norm() > radius_a + reach
+                {
                     continue;
                 }
-                for (centre, radius, range) in &shape_a.probes.clusters {
-                    let c_w = (xa * Point3::from(*centre)).coords;
-                    if (c_w - centre_b).norm() > radius + reach {
+                for cluster in &shape_a.probes.clusters {
+                    let Some(sums) = self_cluster_sums(
+                        &shape_a.probes.points,
+                        cluster,
+                        &xa,
+                        &target,
+                        margin,
+                        sink.sw,
+                    ) else {
                         continue;
-                    }
-                    // No probe of a cluster further than its radius beyond the
-                    // margin from b can be within it; nor, inside the cluster,
-                    // a probe nearer its centre than the centre's distance
-                    // beyond the margin (`clear`, from the distance's
-                    // 1-Lipschitz bound). b's box, which holds b, tells the
-                    // first for many clusters without projecting on b.
-                    let c_b = x_wsb.inverse_transform_point(&Point3::from(c_w)).coords;
-                    if box_b.distance_to_local_point(to_vector(&c_b), true) > radius + margin {
-                        continue;
-                    }
-                    let at_centre = shape_b.project_local_point(to_vector(&c_b), false);
-                    let clear = if at_centre.is_inside {
-                        0.0
-                    } else {
-                        (c_b - from_vector(at_centre.point)).norm() - margin
                     };
-                    if clear > *radius {
-                        continue;
-                    }
-                    let mut sums = ClusterSums::about(c_w);
-                    for probe in &shape_a.probes.points[range.clone()] {
-                        if clear > 0.0 && (probe - centre).norm_squared() < clear * clear {
-                            continue;
-                        }
-                        let p = (xa * Point3::from(*probe)).coords;
-                        let local = x_wsb.inverse_transform_point(&Point3::from(p)).coords;
-                        // At least the margin from b's box: outside b, as far.
-                        if box_b.distance_to_local_point(to_vector(&local), true) >= margin {
-                            continue;
-                        }
-                        let proj = shape_b.project_local_point(to_vector(&local), false);
-                        let offset = local - from_vector(proj.point);
-                        let d = offset.norm();
-                        if d < 1e-12 || (!proj.is_inside && d >= margin) {
-                            continue;
-                        }
-                        // Outward normal of b at the probe; the signed distance grows along it.
-                        let outward = if proj.is_inside {
-                            -offset / d
-                        } else {
-                            offset / d
-                        };
-                        let f = if proj.is_inside { -d } else { d };
-                        sums.add(&Row {
-                            p,
-                            nrm: -(x_wsb.rotation * outward),
-                            r: sw * (margin - f),
-                        });
-                    }
-                    cost += flush_cluster(hand, &motion, &sums, sw, buffers, out);
+                    sink.flush(&motion, &sums, sink.sw);
                 }
             }
         }
     }
-    cost
+}
+
+/// The sums of one cluster of link `a`'s probes (`points`, link frame, at
+/// `X_WA`) within `margin` of `b`; `None` when the cluster is out of reach.
+fn self_cluster_sums(
+    points: &[Vector3<f64>],
+    (centre, radius, range): &(Vector3<f64>, f64, Range<usize>),
+    xa: &Isometry3<f64>,
+    b: &SelfTarget<'_>,
+    margin: f64,
+    sw: f64,
+) -> Option<ClusterSums> {
+    let c_w = (xa * Point3::from(*centre)).coords;
+    let reach = b.radius + margin;
+    if (c_w - b.centre).norm() > radius + reach {
+        return None;
+    }
+    // No probe of a cluster further than its radius beyond the margin from
+    // b can be within it; nor, inside the cluster, a probe nearer its centre
+    // than the centre's distance beyond the margin (`clear`, from the
+    // distance's 1-Lipschitz bound). b's box, which holds b, tells the first
+    // for many clusters without projecting on b.
+    let box_b = &b.shape.local_box;
+    let c_b = b.x_ws.inverse_transform_point(&Point3::from(c_w)).coords;
+    if box_b.distance_to_local_point(to_vector(&c_b), true) > radius + margin {
+        return None;
+    }
+    let at_centre = b.shape.project_local_point(to_vector(&c_b), false);
+    let clear = if at_centre.is_inside {
+        0.0
+    } else {
+        (c_b - from_vector(at_centre.point)).norm() - margin
+    };
+    if clear > *radius {
+        return None;
+    }
+    let mut sums = ClusterSums::about(c_w);
+    for probe in &points[range.clone()] {
+        if clear > 0.0 && (probe - centre).norm_squared() < clear * clear {
+            continue;
+        }
+        let p = (xa * Point3::from(*probe)).coords;
+        let local = b.x_ws.inverse_transform_point(&Point3::from(p)).coords;
+        // At least the margin from b's box: outside b, as far.
+        if box_b.distance_to_local_point(to_vector(&local), true) >= margin {
+            continue;
+        }
+        let proj = b.shape.project_local_point(to_vector(&local), false);
+        let offset = local - from_vector(proj.point);
+        let d = offset.norm();
+        if d < 1e-12 || (!proj.is_inside && d >= margin) {
+            continue;
+        }
+        // Outward normal of b at the probe; the signed distance grows along it.
+        let outward = if proj.is_inside {
+            -offset / d
+        } else {
+            offset / d
+        };
+        let f = if proj.is_inside { -d } else { d };
+        sums.add(&Row {
+            p,
+            nrm: -(b.x_ws.rotation * outward),
+            r: sw * (margin - f),
+        });
+    }
+    Some(sums)
 }
 
 /// One avoidance row: probe `p` (world, m), `nrm` the world direction in
