@@ -43,8 +43,10 @@
 //! difference quotient that this leaves (the group's commutator times the
 //! gradient) is removed by the symmetrisation and vanishes with `∇L`.
 
+use nalgebra::Isometry3;
+
 use crate::model::contact::GraspType;
-use crate::options::Objective;
+use crate::options::{Objective, SolveOptions};
 use crate::report::criteria::criteria;
 use crate::report::verify::{verify_into, Verification};
 use crate::solver::boxes::{pin, Boxes};
@@ -123,14 +125,28 @@ struct Gram {
 /// (`None` when none improved on `base`) and the residual evaluations used.
 /// With the joint-margin objective every joint keeps at least `base`'s
 /// smallest margin of its range from its limits.
-#[allow(clippy::too_many_lines)] // to be split into named steps
 pub(crate) fn refine(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,
     x: &mut State,
     base: &Candidate,
 ) -> (Option<Candidate>, usize) {
-    let options = ctx.options;
+    start_at(ctx, x, base);
+    let mut s = Scratch::new(ctx, kept_margin(ctx, base));
+    ws.evaluator.record = Some(s.rows.clone());
+    let weights = RefineWeights::of(ctx.options);
+    let mut sqp = Sqp::start(ctx, ws, &mut s, x, weights, base.sharpness);
+    for _ in 0..ctx.options.refine_iterations {
+        if !sqp.iterate(ctx, ws, &mut s, x, weights) {
+            break;
+        }
+    }
+    ws.evaluator.record = None;
+    (sqp.best, sqp.used)
+}
+
+/// `x` at `base`: its wrist, DOF values and (pinch contacts) slides.
+fn start_at(ctx: &Context<'_>, x: &mut State, base: &Candidate) {
     x.wrist = base.wrist;
     x.q.clone_from(&base.verification.dofs);
     for ((slide, report), contact) in x
@@ -143,136 +159,246 @@ pub(crate) fn refine(
             *slide = report.slide.unwrap_or(*slide);
         }
     }
-    let n = ctx.layout.n_vars;
-    // With the joint-margin objective, no joint may end nearer its limits than
-    // the start's nearest one: the smallest margin never drops.
-    let keep = if options.objective.joint_margin > 0.0 {
+}
+
+/// The normalised margin every joint keeps from its limits: with the
+/// joint-margin objective, no joint may end nearer its limits than `base`'s
+/// nearest one (the smallest margin never drops); else none.
+fn kept_margin(ctx: &Context<'_>, base: &Candidate) -> f64 {
+    if ctx.options.objective.joint_margin > 0.0 {
         criteria(ctx.hand, ctx.problem, &base.wrist, &base.verification)
             .min_joint_margin
             .clamp(0.0, KEEP_MAX)
     } else {
         0.0
-    };
-    let rows = EqualityRows::new(ctx.problem, n);
-    let m = rows.c.len();
-    let mut s = Scratch {
-        boxes: Boxes::new(ctx.hand, ctx.problem, ctx.layout, keep),
-        system: NormalEquations::new(n),
-        saved: NormalEquations::new(n),
-        pinned: vec![false; n],
-        bound: vec![false; n],
-        active: vec![false; n],
-        hessian: vec![0.0; n * n],
-        delta: vec![0.0; n],
-        correction: vec![0.0; n],
-        gradient: vec![0.0; n],
-        work: vec![0.0; n],
-        rows: rows.clone(),
-        mu: vec![0.0; m],
-        rhs: vec![0.0; m],
-        y: vec![0.0; m],
-        gram: Gram {
-            eq: NormalEquations::new(m),
-            first: vec![0; m],
-            factor: vec![0.0; m * m],
-        },
-    };
-    for (j, a) in s.active.iter_mut().enumerate() {
-        *a = s.boxes.is_frozen(j);
     }
-    ws.evaluator.record = Some(rows);
-    let lagrangian = Weights {
-        equality: 1.0,
-        sharpness: options.sharpness_initial * options.sharpness_growth.powi(SHARPNESS_STAGE),
-        objective: options.objective,
-        collision: 0.0,
-        variable_bounds: false,
-    };
-    let projection = Weights {
-        objective: Objective::default(),
-        ..lagrangian
-    };
-    s.boxes.clamp(x);
-    let mut used = project(ctx, ws, &mut s, x, projection);
-    // Every verification of the refinement is made into this one.
-    let mut scratch = Verification::for_problem(ctx.hand, ctx.problem);
-    verify_into(&mut scratch, ctx.hand, ctx.problem, &x.wrist, &x.q, options);
-    let mut merit = if scratch.feasible() {
-        ws.evaluator.evaluate(ctx, x, lagrangian, &mut ws.candidate);
-        used += 1;
-        ws.candidate.cost
-    } else {
-        f64::INFINITY
-    };
-    let mut best = None;
-    let mut trial = x.clone();
-    let mut lambda = LAMBDA_FLOOR;
-    'sqp: for _ in 0..options.refine_iterations {
-        used += step_system(ctx, ws, &mut s, x, lagrangian);
+}
+
+impl Scratch {
+    /// The buffers of a refinement of `ctx`'s problem whose joint ranges keep
+    /// the normalised margin `keep`.
+    fn new(ctx: &Context<'_>, keep: f64) -> Self {
+        let n = ctx.layout.n_vars;
+        let rows = EqualityRows::new(ctx.problem, n);
+        let m = rows.c.len();
+        let mut s = Self {
+            boxes: Boxes::new(ctx.hand, ctx.problem, ctx.layout, keep),
+            system: NormalEquations::new(n),
+            saved: NormalEquations::new(n),
+            pinned: vec![false; n],
+            bound: vec![false; n],
+            active: vec![false; n],
+            hessian: vec![0.0; n * n],
+            delta: vec![0.0; n],
+            correction: vec![0.0; n],
+            gradient: vec![0.0; n],
+            work: vec![0.0; n],
+            rows,
+            mu: vec![0.0; m],
+            rhs: vec![0.0; m],
+            y: vec![0.0; m],
+            gram: Gram {
+                eq: NormalEquations::new(m),
+                first: vec![0; m],
+                factor: vec![0.0; m * m],
+            },
+        };
+        for (j, a) in s.active.iter_mut().enumerate() {
+            *a = s.boxes.is_frozen(j);
+        }
+        s
+    }
+}
+
+/// The weights of the refinement's evaluations: the Lagrangian's terms (the
+/// objective, the contact equalities, the smooth one-sided terms), and the
+/// projection's (the same without the objective).
+#[derive(Clone, Copy)]
+struct RefineWeights {
+    lagrangian: Weights,
+    projection: Weights,
+}
+
+impl RefineWeights {
+    fn of(options: &SolveOptions) -> Self {
+        let lagrangian = Weights {
+            equality: 1.0,
+            sharpness: options.sharpness_initial * options.sharpness_growth.powi(SHARPNESS_STAGE),
+            objective: options.objective,
+            collision: 0.0,
+            variable_bounds: false,
+        };
+        let projection = Weights {
+            objective: Objective::default(),
+            ..lagrangian
+        };
+        Self {
+            lagrangian,
+            projection,
+        }
+    }
+}
+
+/// The SQP iteration of one refinement: the merit, damping and best answer so
+/// far, with the trial point and the verification every check is made into.
+struct Sqp {
+    /// `f` at the current point (`∞` while it does not verify).
+    merit: f64,
+    lambda: f64,
+    /// The point a step leads to.
+    trial: State,
+    /// Every verification of the refinement is made into this one.
+    scratch: Verification,
+    /// The best verified point so far.
+    best: Option<Candidate>,
+    /// The base's bound sharpness, which its answers report.
+    sharpness: f64,
+    /// Residual evaluations so far.
+    used: usize,
+}
+
+impl Sqp {
+    /// Projects `x` (clamped into its box) onto the contact equalities and
+    /// takes its merit when it verifies.
+    fn start(
+        ctx: &Context<'_>,
+        ws: &mut LmWorkspace,
+        s: &mut Scratch,
+        x: &mut State,
+        weights: RefineWeights,
+        sharpness: f64,
+    ) -> Self {
+        s.boxes.clamp(x);
+        let mut used = project(ctx, ws, s, x, weights.projection);
+        let mut scratch = Verification::for_problem(ctx.hand, ctx.problem);
+        verify_into(
+            &mut scratch,
+            ctx.hand,
+            ctx.problem,
+            &x.wrist,
+            &x.q,
+            ctx.options,
+        );
+        let merit = if scratch.feasible() {
+            ws.evaluator
+                .evaluate(ctx, x, weights.lagrangian, &mut ws.candidate);
+            used += 1;
+            ws.candidate.cost
+        } else {
+            f64::INFINITY
+        };
+        Self {
+            merit,
+            lambda: LAMBDA_FLOOR,
+            trial: x.clone(),
+            scratch,
+            best: None,
+            sharpness,
+            used,
+        }
+    }
+
+    /// One SQP iteration from `x`, the damping raised until a step is
+    /// accepted; `false` once the refinement stops (converged, or no step).
+    fn iterate(
+        &mut self,
+        ctx: &Context<'_>,
+        ws: &mut LmWorkspace,
+        s: &mut Scratch,
+        x: &mut State,
+        weights: RefineWeights,
+    ) -> bool {
+        self.used += step_system(ctx, ws, s, x, weights.lagrangian);
         s.system.jtj.copy_from_slice(&ws.current.jtj);
         s.system.jtr.copy_from_slice(&ws.current.jtr);
         loop {
-            if lambda > LAMBDA_MAX {
-                break 'sqp;
+            if self.lambda > LAMBDA_MAX {
+                return false;
             }
             ws.current.jtj.copy_from_slice(&s.system.jtj);
             ws.current.jtr.copy_from_slice(&s.system.jtr);
-            if !solve_in_boxes(ctx, ws, &mut s, x, lambda) {
-                lambda = (lambda * 10.0).max(LAMBDA_RAISED);
+            if !solve_in_boxes(ctx, ws, s, x, self.lambda) {
+                self.lambda = (self.lambda * 10.0).max(LAMBDA_RAISED);
                 continue;
             }
-            // Stop at the first bound the step meets; that unknown is on its
-            // bound at the next step, where the active set decides.
-            let alpha = s.boxes.step_fraction(x, &ws.step);
-            ws.step.iter_mut().for_each(|d| *d *= alpha);
-            x.retract(&ws.step, ctx.layout, &mut trial);
-            s.boxes.clamp(&mut trial);
-            used += project(ctx, ws, &mut s, &mut trial, projection);
-            let v = &mut scratch;
-            verify_into(v, ctx.hand, ctx.problem, &trial.wrist, &trial.q, options);
-            // The answer is the clamped configuration: judge that one.
-            trial.q.clone_from(&v.dofs);
-            ws.evaluator
-                .evaluate(ctx, &trial, lagrangian, &mut ws.candidate);
-            used += 1;
-            let value = ws.candidate.cost;
-            if v.feasible() && value < merit {
-                let decrease = merit - value;
-                merit = value;
-                std::mem::swap(x, &mut trial);
-                let violation = v.violation(options);
-                // The verification moves into the answer, the one it replaces
-                // becomes the scratch (the first answer replaces none: its
-                // scratch is the loop's one allocation).
-                let verification = match best.take() {
-                    Some(Candidate {
-                        verification: mut old,
-                        ..
-                    }) => {
-                        std::mem::swap(&mut old, v);
-                        old
-                    }
-                    None => std::mem::replace(v, Verification::for_problem(ctx.hand, ctx.problem)),
-                };
-                best = Some(Candidate {
-                    verification,
-                    wrist: x.wrist,
-                    penalty: QP_PENALTY,
-                    sharpness: base.sharpness,
-                    violation,
-                    collisions: None,
-                });
-                lambda = (lambda / 3.0).max(LAMBDA_FLOOR);
-                if decrease <= CONVERGED * merit.abs() {
-                    break 'sqp;
-                }
-                break;
+            if let Some(decrease) = self.try_step(ctx, ws, s, x, weights) {
+                self.lambda = (self.lambda / 3.0).max(LAMBDA_FLOOR);
+                return decrease > CONVERGED * self.merit.abs();
             }
-            lambda = (lambda * 4.0).max(LAMBDA_RAISED);
+            self.lambda = (self.lambda * 4.0).max(LAMBDA_RAISED);
         }
     }
-    ws.evaluator.record = None;
-    (best, used)
+
+    /// Takes the solved step `ws.step` from `x`, stopped at the first bound
+    /// it meets, and projects it; when the point verifies and lowers `f`, `x`
+    /// moves there, it becomes the best answer, and the decrease is returned.
+    fn try_step(
+        &mut self,
+        ctx: &Context<'_>,
+        ws: &mut LmWorkspace,
+        s: &mut Scratch,
+        x: &mut State,
+        weights: RefineWeights,
+    ) -> Option<f64> {
+        // Stop at the first bound the step meets; that unknown is on its
+        // bound at the next step, where the active set decides.
+        let alpha = s.boxes.step_fraction(x, &ws.step);
+        ws.step.iter_mut().for_each(|d| *d *= alpha);
+        x.retract(&ws.step, ctx.layout, &mut self.trial);
+        s.boxes.clamp(&mut self.trial);
+        self.used += project(ctx, ws, s, &mut self.trial, weights.projection);
+        let (v, trial) = (&mut self.scratch, &mut self.trial);
+        verify_into(
+            v,
+            ctx.hand,
+            ctx.problem,
+            &trial.wrist,
+            &trial.q,
+            ctx.options,
+        );
+        // The answer is the clamped configuration: judge that one.
+        trial.q.clone_from(&v.dofs);
+        ws.evaluator
+            .evaluate(ctx, trial, weights.lagrangian, &mut ws.candidate);
+        self.used += 1;
+        let value = ws.candidate.cost;
+        if !(v.feasible() && value < self.merit) {
+            return None;
+        }
+        let decrease = self.merit - value;
+        self.merit = value;
+        std::mem::swap(x, &mut self.trial);
+        self.keep(ctx, x.wrist);
+        Some(decrease)
+    }
+
+    /// Moves the verification of the accepted point with wrist `wrist` into
+    /// the best answer; the one it replaces becomes the scratch (the first
+    /// answer replaces none: its scratch is the loop's one allocation).
+    fn keep(&mut self, ctx: &Context<'_>, wrist: Isometry3<f64>) {
+        let violation = self.scratch.violation(ctx.options);
+        let verification = match self.best.take() {
+            Some(Candidate {
+                verification: mut old,
+                ..
+            }) => {
+                std::mem::swap(&mut old, &mut self.scratch);
+                old
+            }
+            None => std::mem::replace(
+                &mut self.scratch,
+                Verification::for_problem(ctx.hand, ctx.problem),
+            ),
+        };
+        self.best = Some(Candidate {
+            verification,
+            wrist,
+            penalty: QP_PENALTY,
+            sharpness: self.sharpness,
+            violation,
+            collisions: None,
+        });
+    }
 }
 
 /// The step's system at `x` into `ws.current` (lower envelope of `jtj`, and
