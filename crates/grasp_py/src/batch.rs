@@ -8,7 +8,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use grasp_core::batch::{solve_batch_into as core_batch_into, BatchOptions, BatchProblem};
-use grasp_core::{Error, GraspType, SolveOptions};
+use grasp_core::{Error, GraspType, SolveOptions, WristBox};
+use nalgebra::Isometry3;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike3};
 use pyo3::prelude::*;
@@ -17,7 +18,7 @@ use pyo3::types::PyList;
 use crate::collision::{scene_from_args, CollisionArgs};
 use crate::constraints::{approach as approach_cone, joint_values, named, wrist_boxes};
 use crate::conv::{count, isometries, non_negative, rows3, OneOrEach};
-use crate::errors::{option_error, shape_error, PyGraspError};
+use crate::errors::{shape_error, PyGraspError};
 use crate::hand::PyHand;
 use crate::joint_names::JointNames;
 use crate::options::PySolveOptions;
@@ -264,7 +265,6 @@ fn per_problem<T: Clone>(
                       collision_depth='first')"
 )]
 #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
-#[allow(clippy::too_many_lines)] // to be split into named steps (arguments, problems, pool, run)
 pub(crate) fn solve_batch(
     py: Python<'_>,
     hand: &PyHand,
@@ -288,6 +288,7 @@ pub(crate) fn solve_batch(
     contact_region: f64,
     collision_depth: &str,
 ) -> PyResult<PyBatchResult> {
+    // The arguments, in the order their errors are raised.
     let (scene, obstacle_names) = scene_from_args(
         py,
         hand,
@@ -308,6 +309,71 @@ pub(crate) fn solve_batch(
     let (hold, rest) = (joint_values(hold), joint_values(rest));
     let seed = non_negative(seed, "seed")?;
     let threads = threads.map(|t| count(t, "threads")).transpose()?;
+    let core = Arc::clone(&hand.inner);
+    let inputs = read_problems(
+        &core,
+        points,
+        normals,
+        fingers,
+        grasp,
+        fixed_wrist,
+        wrist_box,
+    )?;
+    let (hold, rest) = (named(&hold), named(&rest));
+    let shared = BatchOptions {
+        threads,
+        seed,
+        scene: scene.as_ref(),
+        fixed_wrist: inputs.fixed_wrist,
+        wrist_box: inputs.wrist_box,
+        approach,
+        hold: &hold,
+        rest: &rest,
+        ..BatchOptions::default()
+    };
+    // The thread count and the shared constraints raise here, also for an
+    // empty batch.
+    shared.validate(&core).map_err(PyGraspError)?;
+    let options: SolveOptions = options.map(|o| o.inner).unwrap_or_default();
+    // The pool is built here rather than by the core's batch, so that this
+    // thread stays free to poll for Ctrl-C while it works.
+    let pool = shared.thread_pool().map_err(PyGraspError)?;
+    let run = PolledBatch {
+        hand: &core,
+        problems: &inputs.problems,
+        options: &options,
+        pool: pool.as_ref(),
+        progress: progress.as_ref(),
+    };
+    let results = run.run(py, &shared)?;
+    Ok(PyBatchResult {
+        hand: core,
+        joint_names: Arc::clone(&hand.joint_names),
+        options,
+        results,
+        obstacle_names,
+    })
+}
+
+/// The problems of a batch as read from the arguments, with the fixed wrist
+/// and wrist box shared by all (`None` when each problem has its own).
+struct BatchInputs {
+    problems: Vec<BatchProblem>,
+    fixed_wrist: Option<Isometry3<f64>>,
+    wrist_box: Option<WristBox>,
+}
+
+/// Reads one [`BatchProblem`] per set of `points`: its normals, fingers,
+/// grasp types, and its own fixed wrist and wrist box when given per problem.
+fn read_problems(
+    hand: &grasp_core::Hand,
+    points: &Bound<'_, PyAny>,
+    normals: &Bound<'_, PyAny>,
+    fingers: Option<FingersArg>,
+    grasp: BatchGraspArg,
+    fixed_wrist: Option<OneOrEach<Isometry3<f64>>>,
+    wrist_box: Option<OneOrEach<WristBox>>,
+) -> PyResult<BatchInputs> {
     let points = read_sets(points, "points")?;
     let normals = read_sets(normals, "normals")?;
     let b = points.len();
@@ -319,27 +385,8 @@ pub(crate) fn solve_batch(
         )
         .into());
     }
-    let core = Arc::clone(&hand.inner);
-    let all: Vec<String> = core
-        .finger_names()
-        .iter()
-        .map(|s| (*s).to_owned())
-        .collect();
-    let fingers = match fingers {
-        None => vec![all; b],
-        Some(FingersArg::Same(f)) => vec![f; b],
-        Some(FingersArg::Each(f)) => per_problem(None, Some(f), b, "fingers")?,
-    };
-    let grasp: Vec<Vec<GraspType>> = match grasp {
-        BatchGraspArg::Same(g) => per_problem(Some(g.types()?), None, b, "grasp")?,
-        BatchGraspArg::Each(each) => {
-            let parsed: PyResult<Vec<Vec<GraspType>>> = each
-                .iter()
-                .map(|g| GraspArg::Many(g.clone()).types())
-                .collect();
-            per_problem(None, Some(parsed?), b, "grasp")?
-        }
-    };
+    let fingers = finger_lists(hand, fingers, b)?;
+    let grasp = grasp_lists(grasp, b)?;
     let (shared_wrist, wrists) =
         OneOrEach::split(fixed_wrist, b, "fixed_wrist", "(4, 4) or (B, 4, 4)", |n| {
             format!("({n}, 4, 4)")
@@ -351,7 +398,7 @@ pub(crate) fn solve_batch(
         "(lower, upper), each of shape (3,) or (B, 3)",
         |n| format!("lower and upper ({n}, 3)"),
     )?;
-    let problems: Vec<BatchProblem> = points
+    let problems = points
         .into_iter()
         .zip(normals)
         .zip(fingers)
@@ -368,56 +415,86 @@ pub(crate) fn solve_batch(
             },
         )
         .collect();
-    let (hold, rest) = (named(&hold), named(&rest));
-    let shared = BatchOptions {
-        threads,
-        scene: scene.as_ref(),
+    Ok(BatchInputs {
+        problems,
         fixed_wrist: shared_wrist,
         wrist_box: shared_box,
-        approach,
-        hold: &hold,
-        rest: &rest,
-        ..BatchOptions::default()
-    };
-    // The thread count and the shared constraints raise here, also for an
-    // empty batch.
-    shared.validate(&core).map_err(PyGraspError)?;
-    let options: SolveOptions = options.map(|o| o.inner).unwrap_or_default();
-    // The pool is built here rather than by the core, so that this thread
-    // stays free to poll for Ctrl-C while it works.
-    let pool = threads
-        .map(|n| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| option_error("threads", e.to_string()))
-        })
-        .transpose()?;
-    let (cancel, done) = (AtomicBool::new(false), AtomicUsize::new(0));
-    let batch = BatchOptions {
-        threads: None,
-        seed,
-        cancel: Some(&cancel),
-        done: Some(&done),
-        ..shared
-    };
-    // Reserved on this thread, not by the worker that happens to run the job
-    // (see `solve_batch_into`).
-    let mut results = Vec::with_capacity(b);
-    let (hand_ref, problems, out) = (&*core, &problems, &mut results);
-    let work = move || core_batch_into(hand_ref, problems, &options, &batch, out);
-    run_polled(py, pool.as_ref(), &cancel, work, || match &progress {
-        Some(cb) => cb.call1((done.load(Ordering::Relaxed).min(b), b)).map(drop),
-        None => Ok(()),
-    })?;
-    if let Some(cb) = &progress {
-        cb.call1((b, b))?;
-    }
-    Ok(PyBatchResult {
-        hand: core,
-        joint_names: Arc::clone(&hand.joint_names),
-        options,
-        results,
-        obstacle_names,
     })
+}
+
+/// The finger names of each of `b` problems (`None`: every finger of `hand`).
+fn finger_lists(
+    hand: &grasp_core::Hand,
+    fingers: Option<FingersArg>,
+    b: usize,
+) -> PyResult<Vec<Vec<String>>> {
+    match fingers {
+        None => {
+            let all: Vec<String> = hand
+                .finger_names()
+                .iter()
+                .map(|s| (*s).to_owned())
+                .collect();
+            Ok(vec![all; b])
+        }
+        Some(FingersArg::Same(f)) => Ok(vec![f; b]),
+        Some(FingersArg::Each(f)) => per_problem(None, Some(f), b, "fingers"),
+    }
+}
+
+/// The grasp types of each of `b` problems.
+fn grasp_lists(grasp: BatchGraspArg, b: usize) -> PyResult<Vec<Vec<GraspType>>> {
+    match grasp {
+        BatchGraspArg::Same(g) => per_problem(Some(g.types()?), None, b, "grasp"),
+        BatchGraspArg::Each(each) => {
+            let parsed: PyResult<Vec<Vec<GraspType>>> = each
+                .iter()
+                .map(|g| GraspArg::Many(g.clone()).types())
+                .collect();
+            per_problem(None, Some(parsed?), b, "grasp")
+        }
+    }
+}
+
+/// A batch run as one job of `pool` (`None`: rayon's global pool) while the
+/// calling thread polls for Ctrl-C and reports progress.
+struct PolledBatch<'a, 'py> {
+    hand: &'a grasp_core::Hand,
+    problems: &'a [BatchProblem],
+    options: &'a SolveOptions,
+    pool: Option<&'a rayon::ThreadPool>,
+    /// Called with `(done, total)` at every poll and once at the end.
+    progress: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl PolledBatch<'_, '_> {
+    /// The answers of every problem, with `shared`'s constraints and seed
+    /// (its thread count is the pool's).
+    fn run(
+        &self,
+        py: Python<'_>,
+        shared: &BatchOptions<'_>,
+    ) -> PyResult<Vec<Result<grasp_core::Solution, Error>>> {
+        let b = self.problems.len();
+        let (cancel, done) = (AtomicBool::new(false), AtomicUsize::new(0));
+        let batch = BatchOptions {
+            threads: None,
+            cancel: Some(&cancel),
+            done: Some(&done),
+            ..*shared
+        };
+        // Reserved on this thread, not by the worker that happens to run the
+        // job (see `solve_batch_into`).
+        let mut results = Vec::with_capacity(b);
+        let (hand, problems, options, out) = (self.hand, self.problems, self.options, &mut results);
+        let work = move || core_batch_into(hand, problems, options, &batch, out);
+        run_polled(py, self.pool, &cancel, work, || match self.progress {
+            Some(cb) => cb.call1((done.load(Ordering::Relaxed).min(b), b)).map(drop),
+            None => Ok(()),
+        })?;
+        if let Some(cb) = self.progress {
+            cb.call1((b, b))?;
+        }
+        Ok(results)
+    }
 }

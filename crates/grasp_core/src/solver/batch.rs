@@ -92,21 +92,7 @@ impl BatchOptions<'_> {
     /// [`Error::UnknownName`] (and the other errors of
     /// [`GraspProblem::with_held_joints`]) for the joint values.
     pub fn validate(&self, hand: &Hand) -> Result<()> {
-        match self.threads {
-            Some(0) => {
-                return Err(Error::InvalidOption {
-                    option: "threads",
-                    message: "must be >= 1".into(),
-                })
-            }
-            Some(n) if n > MAX_THREADS => {
-                return Err(Error::InvalidOption {
-                    option: "threads",
-                    message: format!("{n} exceeds the limit of {MAX_THREADS}"),
-                })
-            }
-            _ => {}
-        }
+        self.check_threads()?;
         if let Some(w) = &self.fixed_wrist {
             check_fixed_wrist(w)?;
         }
@@ -117,6 +103,44 @@ impl BatchOptions<'_> {
             dofs_within_limits(hand, self.rest, "rest")?;
         }
         Ok(())
+    }
+
+    /// The thread count: at least 1, at most [`MAX_THREADS`].
+    fn check_threads(&self) -> Result<()> {
+        match self.threads {
+            Some(0) => Err(Error::InvalidOption {
+                option: "threads",
+                message: "must be >= 1".into(),
+            }),
+            Some(n) if n > MAX_THREADS => Err(Error::InvalidOption {
+                option: "threads",
+                message: format!("{n} exceeds the limit of {MAX_THREADS}"),
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// The worker pool of [`threads`](Self::threads): a pool of that many
+    /// threads, or `None` for rayon's global pool. A caller that runs the
+    /// batch as a job of the pool (to keep its own thread free) builds it here
+    /// and sets `threads` to `None` in the options it passes on.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] for the thread counts [`validate`](Self::validate)
+    /// refuses, or when the threads cannot be started.
+    pub fn thread_pool(&self) -> Result<Option<rayon::ThreadPool>> {
+        self.check_threads()?;
+        self.threads
+            .map(|n| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| Error::InvalidOption {
+                        option: "threads",
+                        message: e.to_string(),
+                    })
+            })
+            .transpose()
     }
 
     /// Problem `p` as [`solve()`] receives it: the contacts, then the fixed wrist,
@@ -232,18 +256,9 @@ pub fn solve_batch_into(
             .map(one)
             .collect_into_vec(out);
     };
-    match batch.threads {
+    match batch.thread_pool()? {
         None => run(),
-        Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| Error::InvalidOption {
-                    option: "threads",
-                    message: e.to_string(),
-                })?;
-            pool.install(run);
-        }
+        Some(pool) => pool.install(run),
     }
     Ok(())
 }
