@@ -25,7 +25,6 @@ import numpy as np
 from common import REPO, shared_dir
 
 import pinchgrasp as pg
-import pinchgrasp.pickling  # noqa: F401  (the hand travels to the Ray workers)
 from pinchgrasp.dataset import build_dataset, find_objects, plan_units, read_dataset
 from pinchgrasp.dataset.plan import DatasetSpec
 from pinchgrasp.mesh import Mesh

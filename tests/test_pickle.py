@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 import pinchgrasp as pg
-import pinchgrasp.pickling as pgp
 
 from conftest import DATA, THIRD_PARTY
 
@@ -109,9 +108,17 @@ def test_finger_spec_round_trip(dlr: pg.Hand) -> None:
         )
 
 
+def _option_fields(options: pg.SolveOptions) -> dict[str, object]:
+    """The keyword arguments a pickle of `options` rebuilds it from."""
+    _, (cls, args, fields) = options.__reduce__()
+    assert cls is pg.SolveOptions and args == ()
+    assert isinstance(fields, dict)
+    return fields
+
+
 def test_option_fields_cover_the_repr() -> None:
     names = re.findall(r"(\w+)=", repr(pg.SolveOptions()))
-    assert tuple(names) == pgp.SOLVE_OPTION_FIELDS
+    assert tuple(_option_fields(pg.SolveOptions())) == tuple(names)
 
 
 def test_solve_options_round_trip_every_field(dlr: pg.Hand) -> None:
@@ -139,7 +146,7 @@ def test_solve_options_round_trip_every_field(dlr: pg.Hand) -> None:
         objective_starts=2,
     )
     default = repr(pg.SolveOptions())
-    for name in pgp.SOLVE_OPTION_FIELDS:  # every field differs from its default
+    for name in _option_fields(options):  # every field differs from its default
         assert f"{name}={getattr(options, name)!r}" not in default, name
     back = _round_trip(options)
     assert isinstance(back, pg.SolveOptions)

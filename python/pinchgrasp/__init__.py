@@ -58,10 +58,6 @@ from pinchgrasp._core import (
 )
 from pinchgrasp.dataset import DatasetReport, build_dataset, read_dataset
 from pinchgrasp.mesh import Mesh
-from pinchgrasp.pickling import register as _register_pickling
-
-# Pickle reducers for Hand, FingerSpec, SolveOptions, Solution (process pools, Ray workers).
-_register_pickling()
 
 __all__ = [
     "BatchResult",

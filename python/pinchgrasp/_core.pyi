@@ -174,6 +174,8 @@ class FingerSpec:
     @property
     def radius(self) -> float:
         """Fingertip radius, metres."""
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle by the constructor arguments."""
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
 
@@ -323,6 +325,12 @@ class Hand:
         -------
         dict of str to ndarray
             Link name -> (4, 4) float64 homogeneous matrix.
+        """
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle by value: a built-in hand by its name, another by its URDF text.
+
+        The finger specs and the file the hand was read from go with the text; the
+        unpickled hand is read from that file again while it holds the same text.
         """
 
 @final
@@ -483,6 +491,8 @@ class SolveOptions:
     @property
     def time_budget(self) -> float | None:
         """Wall-clock budget in seconds, or None."""
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle by every field: ``SolveOptions(**fields)`` rebuilds the options."""
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
 
@@ -520,6 +530,8 @@ class ContactReport:
     @property
     def ok(self) -> bool:
         """Every condition holds."""
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle by the fields of ``Solution.to_dict()["contacts"]``."""
 
 @final
 class Solution:
@@ -594,6 +606,8 @@ class Solution:
         """Rebuild the Solution a ``to_dict()`` came from (results read back from JSON)."""
     def to_dict(self) -> dict[str, Any]:
         """Return every field as a plain, JSON-serialisable dict."""
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle losslessly by :meth:`to_dict` (:meth:`from_dict` rebuilds it)."""
 
 def solve(
     hand: Hand,

@@ -3,6 +3,8 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::errors::option_error;
+
 /// The verification figures of one contact (from the configuration clamped into the limits).
 #[pyclass(name = "ContactReport", module = "pinchgrasp", frozen, get_all)]
 #[derive(Debug, Clone)]
@@ -44,9 +46,59 @@ impl PyContactReport {
             if self.ok { "True" } else { "False" }
         )
     }
+
+    /// Pickles by its fields, as in `Solution.to_dict()["contacts"]`.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let rebuild = slf.get_type().getattr("_from_dict")?;
+        Ok((rebuild, (slf.get().to_dict(slf.py())?,)))
+    }
+
+    /// The report of the fields of `to_dict` (unpickling).
+    #[staticmethod]
+    #[pyo3(name = "_from_dict")]
+    fn unpickle(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        Self::from_dict(d)
+    }
 }
 
 impl PyContactReport {
+    /// A report from the fields of [`Self::to_dict`] (one contact of a
+    /// solution dict).
+    ///
+    /// # Errors
+    /// `OptionError` naming the solution dict for a missing field or an
+    /// unknown grasp; the extraction's error for a value of the wrong kind.
+    pub(crate) fn from_dict(c: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let field = |key: &'static str| -> PyResult<Bound<'_, PyAny>> {
+            c.get_item(key)?.ok_or_else(|| {
+                option_error("solution dict", format!("contact lacks '{key}'")).into()
+            })
+        };
+        let grasp: String = field("grasp")?.extract()?;
+        Ok(Self {
+            finger: field("finger")?.extract()?,
+            grasp: match grasp.as_str() {
+                "pinch" => "pinch",
+                "precision" => "precision",
+                _ => {
+                    return Err(
+                        option_error("solution dict", format!("unknown grasp '{grasp}'")).into(),
+                    )
+                }
+            },
+            position_error: field("position_error")?.extract()?,
+            axis_dot: field("axis_dot")?.extract()?,
+            pad_dot: field("pad_dot")?.extract()?,
+            slide: field("slide")?.extract()?,
+            position_ok: field("position_ok")?.extract()?,
+            orientation_ok: field("orientation_ok")?.extract()?,
+            pad_ok: field("pad_ok")?.extract()?,
+            ok: field("ok")?.extract()?,
+        })
+    }
+
     pub(crate) fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("finger", &self.finger)?;

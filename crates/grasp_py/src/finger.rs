@@ -2,6 +2,7 @@
 
 use nalgebra::Vector3;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::conv::{rows3, vec3};
 use crate::errors::shape_error;
@@ -85,6 +86,19 @@ impl PyFingerSpec {
     #[getter]
     fn radius(&self) -> f64 {
         self.inner.radius
+    }
+
+    /// Pickles by its constructor arguments (link frame, m).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = slf.get();
+        let args = (
+            s.name().to_owned(),
+            s.link().to_owned(),
+            s.segment(),
+            s.pad(),
+            s.radius(),
+        );
+        (slf.get_type(), args).into_pyobject(slf.py())
     }
 
     fn __repr__(&self) -> String {

@@ -1,12 +1,12 @@
 //! `Hand`: a URDF kinematic tree plus finger specs, shared read-only.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use grasp_core::{Error, Hand};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyMapping};
+use pyo3::types::{PyDict, PyMapping, PyTuple};
 
 use crate::conv::{isometry_to_py, vec_to_py};
 use crate::errors::{option_error, PyGraspError};
@@ -31,6 +31,30 @@ pub(crate) struct PyHand {
 
 fn specs(fingers: &[PyRef<'_, PyFingerSpec>]) -> Vec<grasp_core::FingerSpec> {
     fingers.iter().map(|f| f.inner.clone()).collect()
+}
+
+/// The built-in hand whose URDF text and finger specs are `hand`'s, if any
+/// (the built-in hands are built once per process).
+fn builtin_name(hand: &Hand) -> Option<&'static str> {
+    static BUILTINS: OnceLock<Vec<(&'static str, Hand)>> = OnceLock::new();
+    let builtins = BUILTINS.get_or_init(|| {
+        Hand::builtin_names()
+            .iter()
+            .filter_map(|&name| Hand::builtin(name).ok().map(|h| (name, h)))
+            .collect()
+    });
+    let same = |b: &Hand| {
+        b.urdf_text() == hand.urdf_text()
+            && b.fingers().len() == hand.fingers().len()
+            && b.fingers()
+                .iter()
+                .zip(hand.fingers())
+                .all(|(x, y)| x.spec == y.spec)
+    };
+    builtins
+        .iter()
+        .find(|(_, b)| same(b))
+        .map(|(name, _)| *name)
 }
 
 /// `<dir>/<stem>.hand.toml` for `<dir>/<stem>.urdf`.
@@ -173,6 +197,44 @@ impl PyHand {
         let fingers = specs(&fingers);
         let hand = run(py, move || Hand::from_urdf_str(&text, fingers))?;
         Ok(Self::wrap(hand))
+    }
+
+    /// A pickled hand rebuilt (see `__reduce__`): read from `path` while that
+    /// file still holds `text` (so relative mesh paths in the URDF keep
+    /// resolving), else built from `text`.
+    #[staticmethod]
+    #[pyo3(name = "_unpickle", signature = (text, fingers, path))]
+    #[allow(clippy::needless_pass_by_value)] // pyo3 extracts arguments by value
+    fn unpickle(
+        py: Python<'_>,
+        text: String,
+        fingers: Vec<PyRef<'_, PyFingerSpec>>,
+        path: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let same_file = |p: &PathBuf| std::fs::read_to_string(p).is_ok_and(|t| t == text);
+        match path.filter(same_file) {
+            Some(path) => Self::from_urdf(py, path, Some(fingers), None, None),
+            None => Self::from_urdf_string(py, text, fingers),
+        }
+    }
+
+    /// Pickles by value, never by pointer: a built-in hand (URDF text and
+    /// finger specs those of `Hand.builtin`) by its name alone, any other by
+    /// its URDF text, finger specs and the file it was read from.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let (hand, ty) = (slf.get(), slf.get_type());
+        if let Some(name) = builtin_name(&hand.inner) {
+            return Ok((ty.getattr("builtin")?, (name,).into_pyobject(py)?));
+        }
+        let args = (
+            hand.inner.urdf_text(),
+            hand.finger_specs(),
+            hand.urdf_path(),
+        );
+        Ok((ty.getattr("_unpickle")?, args.into_pyobject(py)?))
     }
 
     /// The built-in DLR Hand II (4 fingers, 16 joints, 12 DOF).

@@ -4,6 +4,7 @@ use std::time::Duration;
 
 use grasp_core::{Objective, SolveOptions};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::conv::count;
 use crate::errors::{option_error, PyGraspError};
@@ -49,6 +50,32 @@ impl ObjectiveArg {
         Ok(o)
     }
 }
+
+/// Every keyword of `SolveOptions(...)`, in `repr` order: what a pickle
+/// carries (each read back through its getter).
+const FIELDS: [&str; 21] = [
+    "position_tolerance",
+    "orientation_tolerance",
+    "precision_max_axis_dot",
+    "pad_max_dot",
+    "direction_margin",
+    "precheck_reach",
+    "max_restarts",
+    "max_iterations",
+    "abandon_error",
+    "stage_iterations",
+    "max_stages",
+    "penalty_initial",
+    "penalty_growth",
+    "sharpness_initial",
+    "sharpness_growth",
+    "exponent_cap",
+    "lambda_initial",
+    "time_budget",
+    "objective",
+    "refine_iterations",
+    "objective_starts",
+];
 
 /// Settings of the penalty Levenberg-Marquardt solve and its verification.
 ///
@@ -300,6 +327,18 @@ impl PySolveOptions {
     #[getter]
     fn time_budget(&self) -> Option<f64> {
         self.inner.time_budget.map(|d| d.as_secs_f64())
+    }
+
+    /// Pickles by every field: `SolveOptions(**fields)` (through
+    /// `copyreg.__newobj_ex__`) rebuilds it.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let fields = PyDict::new(py);
+        for name in FIELDS {
+            fields.set_item(name, slf.getattr(name)?)?;
+        }
+        let rebuild = py.import("copyreg")?.getattr("__newobj_ex__")?;
+        (rebuild, (slf.get_type(), (), fields)).into_pyobject(py)
     }
 
     fn __repr__(&self) -> String {

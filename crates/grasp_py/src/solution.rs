@@ -384,24 +384,7 @@ impl PySolution {
             let c = c
                 .cast::<PyDict>()
                 .map_err(|_| option_error("solution dict", "each contact must be a dict"))?;
-            let field = |key: &'static str| -> PyResult<Bound<'_, PyAny>> {
-                c.get_item(key)?.ok_or_else(|| {
-                    option_error("solution dict", format!("contact lacks '{key}'")).into()
-                })
-            };
-            let grasp: String = field("grasp")?.extract()?;
-            contacts.push(PyContactReport {
-                finger: field("finger")?.extract()?,
-                grasp: named("grasp", &grasp, &["pinch", "precision"])?,
-                position_error: field("position_error")?.extract()?,
-                axis_dot: field("axis_dot")?.extract()?,
-                pad_dot: field("pad_dot")?.extract()?,
-                slide: field("slide")?.extract()?,
-                position_ok: field("position_ok")?.extract()?,
-                orientation_ok: field("orientation_ok")?.extract()?,
-                pad_ok: field("pad_ok")?.extract()?,
-                ok: field("ok")?.extract()?,
-            });
+            contacts.push(PyContactReport::from_dict(c)?);
         }
         let termination: String = get("termination")?.extract()?;
         let criteria = get("criteria")?;
@@ -451,6 +434,14 @@ impl PySolution {
                 _ => None,
             },
         })
+    }
+
+    /// Pickles losslessly by `to_dict` (`from_dict` rebuilds it).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let rebuild = slf.get_type().getattr("from_dict")?;
+        Ok((rebuild, (slf.get().to_dict(slf.py())?,)))
     }
 
     /// A plain, JSON-serialisable dict of every field.

@@ -1,9 +1,9 @@
 """The Ray engine: one Ray task per work unit, spread over a cluster's workers.
 
-The driver puts the spec (the hand travels by its URDF text, see
-:mod:`pinchgrasp.pickling`) and each object's mesh into the object store once, keeps a
-bounded window of tasks in flight, and writes each unit's rows as soon as its task
-completes (``ray.wait``), in whatever order they complete. Each task asks for
+The driver puts the spec (the hand travels by value, see ``Hand.__reduce__``) and each
+object's mesh into the object store once, keeps a bounded window of tasks in flight, and
+writes each unit's rows as soon as its task completes (``ray.wait``), in whatever order
+they complete. Each task asks for
 ``cpus_per_task`` CPUs and runs the solver on that many threads. A task whose worker dies
 is run again (``max_retries``); a task that raises (bad input) is not, and its error
 stops the run after the finished units are written.
@@ -49,9 +49,7 @@ def _cached_mesh(mesh: Mesh) -> Mesh:
 
 
 def _ray_chunk(spec: DatasetSpec, unit: WorkUnit, mesh: Mesh, threads: int) -> Any:
-    """Run :func:`solve_chunk` as a task, the reducers registered in the worker."""
-    import pinchgrasp.pickling  # noqa: F401  (registers the reducers in the worker)
-
+    """Run :func:`solve_chunk` as a task."""
     return solve_chunk(spec, unit, _cached_mesh(mesh), threads)
 
 
@@ -92,8 +90,6 @@ def run_ray(
         Ray is not installed (``pip install pinchgrasp[ray]``).
     """
     ray = require("ray", "ray", "--engine ray")
-
-    import pinchgrasp.pickling  # noqa: F401  (the spec's hand and options pickle by value)
 
     started = False
     if not ray.is_initialized():
