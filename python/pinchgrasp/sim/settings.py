@@ -82,7 +82,8 @@ class SimSettings:
     force_acceleration : float
         The disturbing force is this times the object's mass, N per kg (m/s^2).
     timestep : float
-        MuJoCo time step, seconds.
+        MuJoCo time step, seconds; 4 ms as DexGraspBench's (its 2 s per
+        direction are 500 steps).
     close_time : float
         Time over which the joint targets ramp from the solved to the squeeze
         configuration, seconds (then as long again to settle).
@@ -101,7 +102,7 @@ class SimSettings:
 
     squeeze_depth: float = 0.003
     force_acceleration: float = 10.0
-    timestep: float = 0.002
+    timestep: float = 0.004
     close_time: float = 0.1
     disturb_time: float = 2.0
     servo_saturation: float = 0.1

@@ -162,8 +162,6 @@ def _trial(
     squeezed = core_squeeze(
         hand, wrist, joints, points, normals, list(fingers), depth=settings.squeeze_depth
     )
-    full = hand.link_poses  # joints not given are at mid range, as link_poses does
-    _ = full
     start_joints = {
         name: float(joints.get(name, squeezed["joints"][name])) for name in hand.joint_names
     }
