@@ -44,6 +44,7 @@ __all__ = [
     "UrdfError",
     "__version__",
     "check_rigid_transform",
+    "first_start",
     "generate_problem",
     "solve_batch",
     "solve",
@@ -1004,6 +1005,47 @@ def ferrari_canny(
     contact_radius: float = 0.005,
 ) -> float:
     """Ferrari-Canny epsilon of one contact set (0 when not force closure)."""
+
+def first_start(
+    hand: Hand,
+    points: ArrayLike,
+    normals: ArrayLike,
+    fingers: Sequence[str],
+    *,
+    grasp: str | Sequence[str] = "pinch",
+) -> dict[str, Any]:
+    """Return the first start :func:`solve` tries when given no start.
+
+    The DOFs at mid range (DOFs with equal limits at their lower limit) and the
+    wrist placed by the rigid fit of the hand at that configuration onto the
+    contacts: the points (pinch: the middle of each distal segment; precision:
+    the tip-sphere centre) and the directions (the pad, or halfway between pad
+    and axis, against the inward normals). Without collision avoidance a solve
+    starts here; with it an open hand goes first. Other solvers started here
+    are compared from the same start as pinchgrasp.
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand.
+    points, normals : array_like, shape (n, 3)
+        Contact points (m) and outward unit normals, world frame.
+    fingers : sequence of str
+        The finger of each contact.
+    grasp : str or sequence of str
+        ``"pinch"`` or ``"precision"``, for all contacts or one per contact.
+
+    Returns
+    -------
+    dict
+        ``"wrist"`` (ndarray (4, 4): ``X_WH``, world <- URDF root link, metres)
+        and ``"joints"`` (joint name -> value, rad or m, mimic joints included).
+
+    Raises
+    ------
+    ShapeError, NonFiniteError, NormalError, UnknownNameError, RepeatedFingerError
+        For contacts the solver would reject.
+    """
 
 def squeeze(
     hand: Hand,

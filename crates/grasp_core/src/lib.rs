@@ -66,3 +66,4 @@ pub use report::criteria::Criteria;
 pub use report::solution::{Solution, Termination};
 pub use report::verify::{verify, verify_into, ContactReport, LimitViolation, Verification};
 pub use solver::solve::{solve, MAX_VARIABLES};
+pub use solver::starts::first_start;

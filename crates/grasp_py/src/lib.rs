@@ -19,6 +19,7 @@ mod contacts;
 mod conv;
 mod errors;
 mod finger;
+mod first_start;
 mod generate;
 mod hand;
 mod hand_shapes;
@@ -55,6 +56,8 @@ mod _core {
     };
     #[pymodule_export]
     use super::finger::PyFingerSpec;
+    #[pymodule_export]
+    use super::first_start::first_start;
     #[pymodule_export]
     use super::generate::generate_problem;
     #[pymodule_export]

@@ -71,6 +71,29 @@ impl StartKind {
     }
 }
 
+/// The first start of a solve given no start: the DOFs at mid range (those
+/// held, or with equal limits, at their held values) and the wrist `X_WH` by
+/// the rigid fit of the hand onto the contacts (points, pads and normals, see
+/// [`crate::problem::initial`]). A solve tries it first unless it avoids
+/// collisions (then an open hand goes first). Exposed so that other solvers
+/// can be compared from the same start.
+/// Returns `(X_WH, DOF values)` (metres, rad or m, `Hand::dofs` order).
+#[must_use]
+pub fn first_start(hand: &Hand, problem: &GraspProblem) -> (Isometry3<f64>, Vec<f64>) {
+    let layout = Layout::new(hand, problem);
+    // A given-kind start without a caller's wrist draws nothing from the stream.
+    let mut unused = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
+    let state = start_state(
+        hand,
+        problem,
+        &Initial::default(),
+        StartKind::Given,
+        &layout,
+        &mut unused,
+    );
+    (state.wrist, state.q)
+}
+
 /// The state of a start of `kind`; the wrist fixed, given (for
 /// [`StartKind::Given`]), or rigidly fitted to the contacts.
 pub(crate) fn start_state(
