@@ -39,6 +39,8 @@ from common import HandCase, Problem, verify
 from numpy.typing import NDArray
 from scipy_paper import Answer, PaperSolver
 
+import pinchgrasp as pg
+
 try:  # Drake is an optional extra: the benchmark runs without it.
     from pydrake.math import RigidTransform, RotationMatrix
     from pydrake.multibody.inverse_kinematics import InverseKinematics
@@ -231,13 +233,29 @@ class DrakeSolver:
         q[s + 4 : s + 7] = X_WH[:3, 3]
         return q
 
+    def shared_start(self, problem: Problem) -> Array:
+        """Return the plant configuration of pinchgrasp's first start (``pg.first_start``)."""
+        fs = pg.first_start(
+            self.hc.hand, problem.points, problem.normals, problem.fingers, grasp=problem.grasp
+        )
+        q = np.zeros(self.plant.num_positions())
+        for n, v in fs["joints"].items():
+            if n in self.index:
+                q[self.index[n]] = v
+        s = self.q_start
+        q[s : s + 4] = RotationMatrix(fs["wrist"][:3, :3]).ToQuaternion().wxyz()
+        q[s + 4 : s + 7] = fs["wrist"][:3, 3]
+        return q
+
     def answer(self, q: Array) -> tuple[Array, dict[str, float]]:
         """Return ``(X_WH, joint values)`` of a plant configuration ``q``."""
         self.plant.SetPositions(self.context, q)
         X_WH = self.plant.EvalBodyPoseInWorld(self.context, self.root).GetAsMatrix4()
         return X_WH, {n: float(q[self.index[n]]) for n in self.movable}
 
-    def solve(self, problem: Problem, restarts: int = 20, seed: int = 0) -> Answer:
+    def solve(
+        self, problem: Problem, restarts: int = 20, seed: int = 0, first: str = "fit"
+    ) -> Answer:
         """Solve one problem: restart (seeded random joints) until the verifier accepts.
 
         Parameters
@@ -248,13 +266,16 @@ class DrakeSolver:
             Extra starts after the first (mid-range) one.
         seed : int
             Seed of the random starts.
+        first : {"fit", "pinchgrasp"}
+            The first start: mid-range joints with the points-only Kabsch wrist fit, or
+            pinchgrasp's own first start (``pinchgrasp.first_start``).
 
         Returns
         -------
         Answer
             The first verified answer, else the last one.
         """
-        return self.solve_program(problem, self._program(problem), restarts, seed)
+        return self.solve_program(problem, self._program(problem), restarts, seed, first)
 
     def solve_program(
         self,
@@ -262,6 +283,7 @@ class DrakeSolver:
         program: tuple[InverseKinematics, Array],
         restarts: int = 20,
         seed: int = 0,
+        first: str = "fit",
     ) -> Answer:
         """:meth:`solve` with the program already built (``_program(problem)``)."""
         ik, c = program
@@ -270,7 +292,11 @@ class DrakeSolver:
         rng = np.random.default_rng(seed)
         ans = Answer(None, None)
         for k in range(restarts + 1):
-            q0 = self._initial(c, start_dofs(kin, k, rng))
+            if k == 0 and first == "pinchgrasp":
+                q0 = self.shared_start(problem)
+                start_dofs(kin, k, rng)  # the same random stream for the restarts
+            else:
+                q0 = self._initial(c, start_dofs(kin, k, rng))
             result = Solve(prog, q0)
             X_WH, joints = self.answer(result.GetSolution(ik.q()))
             ans = Answer(X_WH, joints, restarts=k, info=str(result.get_solver_id().name()))
@@ -280,7 +306,7 @@ class DrakeSolver:
 
 
 def solve_problems(
-    hc: HandCase, problems: Sequence[Problem], restarts: int = 20
+    hc: HandCase, problems: Sequence[Problem], restarts: int = 20, first: str = "fit"
 ) -> list[tuple[Answer, float, float]]:
     """Solve problems one by one; return ``(answer, wall s, CPU s)`` per problem.
 
@@ -296,6 +322,6 @@ def solve_problems(
             solvers[key] = DrakeSolver(hc, pr.fingers, pr.grasp)
         program = solvers[key]._program(pr)
         t0, c0 = time.perf_counter(), time.process_time()
-        ans = solvers[key].solve_program(pr, program, restarts=restarts, seed=pr.seed)
+        ans = solvers[key].solve_program(pr, program, restarts=restarts, seed=pr.seed, first=first)
         out.append((ans, time.perf_counter() - t0, time.process_time() - c0))
     return out

@@ -37,6 +37,8 @@ METHODS = {
     "pg_batchN": "pinchgrasp solve_batch, all threads",
     "scipy": "SciPy paper (LM, finite differences)",
     "drake": "Drake IK (SNOPT)",
+    "scipy_fit": "SciPy paper, first start from the points-only fit (fair run)",
+    "drake_fit": "Drake IK, first start from the points-only fit (fair run)",
 }
 BATCH_METHODS = ("pg_batch1", "pg_batchN")
 
@@ -67,7 +69,7 @@ QUICK = Config(
 # every hand, few problems so that it stays within minutes; medians over the same problems
 # by ``pg_loop_same``.
 FAIR = Config(
-    n_pg=100, n_scipy=0, n_drake=20, scipy_restarts=40, drake_restarts=40,
+    n_pg=100, n_scipy=10, n_drake=20, scipy_restarts=40, drake_restarts=40,
     mem_total=0, mem_batch=1, batch_repeats=1,
     hands=("dlr2", "allegro", "leap", "ability", "shadow", "barrett"),
 )  # fmt: skip
@@ -201,11 +203,17 @@ def batch_record(hc: HandCase, problems: Sequence[Problem], res: Any, wall: floa
     return rec
 
 
-def run_peer(module: Any, hc: HandCase, problems: Sequence[Problem], restarts: int) -> Record:
-    """Run ``module.solve_problems`` (scipy_paper or drake_ik) and verify its answers."""
+def run_peer(
+    module: Any, hc: HandCase, problems: Sequence[Problem], restarts: int, first: str = "fit"
+) -> Record:
+    """Run ``module.solve_problems`` (scipy_paper or drake_ik) and verify its answers.
+
+    `first` is the peer's first start: ``"fit"`` (points-only Kabsch fit at mid range) or
+    ``"pinchgrasp"`` (``pinchgrasp.first_start``, the start pinchgrasp itself tries first).
+    """
     rec = Record()
     t0 = time.perf_counter()
-    out = module.solve_problems(hc, problems, restarts=restarts)
+    out = module.solve_problems(hc, problems, restarts=restarts, first=first)
     rec.wall = sum(dt for _, dt, _ in out)  # solving only (plant / parser set-up excluded)
     rec.note = f"restarts <= {restarts}; set-up {time.perf_counter() - t0 - rec.wall:.2f} s untimed"
     for pr, (ans, dt, cpu) in zip(problems, out):
@@ -349,6 +357,8 @@ def plot(results: dict[str, dict[str, dict[str, Any]]], path: Path) -> None:
         "pg_batchN": "C1",
         "scipy": "C3",
         "drake": "C4",
+        "scipy_fit": "C6",
+        "drake_fit": "C7",
     }
     markers = {
         "dlr2": "o",
@@ -389,8 +399,11 @@ def plot(results: dict[str, dict[str, dict[str, Any]]], path: Path) -> None:
         "pg_batchN": "pinchgrasp batch, all thr",
         "scipy": "SciPy paper (LM, FD)",
         "drake": "Drake IK (SNOPT)",
+        "scipy_fit": "SciPy, points-only first start",
+        "drake_fit": "Drake, points-only first start",
     }
-    h1 = [Line2D([], [], color=colours[m], marker="o", ls="", label=short[m]) for m in colours]
+    present = [m for m in colours if any(m in per for per in results.values())]
+    h1 = [Line2D([], [], color=colours[m], marker="o", ls="", label=short[m]) for m in present]
     h2 = [
         Line2D([], [], color="k", marker=mk, ls="", mfc="none", label=h)
         for h, mk in markers.items()
@@ -478,11 +491,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         n_same = max(cfg.n_drake if use_drake else 0, 0 if args.no_scipy else cfg.n_scipy)
         if n_same:
             recs["pg_loop_same"] = subset(recs["pg_loop"], n_same, wall_per_problem=True)
+        # The fair run starts the peers where pinchgrasp starts, and shows the
+        # points-only fit beside; the other runs keep the points-only fit.
+        first = "pinchgrasp" if args.fair else "fit"
         if not args.no_scipy and cfg.n_scipy:
-            recs["scipy"] = run_peer(scipy_paper, hc, problems[: cfg.n_scipy], cfg.scipy_restarts)
+            sp = problems[: cfg.n_scipy]
+            recs["scipy"] = run_peer(scipy_paper, hc, sp, cfg.scipy_restarts, first)
+            if args.fair:
+                recs["scipy_fit"] = run_peer(scipy_paper, hc, sp, cfg.scipy_restarts)
         if use_drake and cfg.n_drake:
+            dp = problems[: cfg.n_drake]
             try:
-                recs["drake"] = run_peer(drake_ik, hc, problems[: cfg.n_drake], cfg.drake_restarts)
+                recs["drake"] = run_peer(drake_ik, hc, dp, cfg.drake_restarts, first)
+                if args.fair:
+                    recs["drake_fit"] = run_peer(drake_ik, hc, dp, cfg.drake_restarts)
             except RuntimeError as exc:  # parser rejected the URDF: skip this hand for Drake
                 notes.append(f"Drake skipped for {case.label}: {exc}")
         results[case.label] = {m: r.summary() for m, r in recs.items()}

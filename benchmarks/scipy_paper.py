@@ -36,6 +36,8 @@ from common import HandCase, Problem, verify
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
+import pinchgrasp as pg
+
 Array = NDArray[np.float64]
 
 #: Penalty continuation: (p_e, p_b) per stage.
@@ -384,6 +386,19 @@ class PaperSolver:
             x[6 + len(self.dofs) :] = 0.5 * self.length
         return x
 
+    def shared_start(self, problem: Problem) -> Array:
+        """Return the start ``x`` at pinchgrasp's first start (``pinchgrasp.first_start``)."""
+        fs = pg.first_start(
+            self.hc.hand, problem.points, problem.normals, problem.fingers, grasp=problem.grasp
+        )
+        x = np.zeros(6 + len(self.dofs) + self.n_slides)
+        x[:3] = fs["wrist"][:3, 3]
+        x[3:6] = _matrix_rotvec(fs["wrist"][:3, :3])
+        x[6 : 6 + len(self.dofs)] = [fs["joints"][d] for d in self.dofs]
+        if self.n_slides:
+            x[6 + len(self.dofs) :] = 0.5 * self.length
+        return x
+
     def answer(self, x: Array) -> tuple[Array, dict[str, float]]:
         """Return ``(X_WH, all joint values)`` for parameters ``x``."""
         X = np.eye(4)
@@ -392,7 +407,9 @@ class PaperSolver:
         dofs = dict(zip(self.dofs, x[6 : 6 + len(self.dofs)]))
         return X, self.kin.all_joints(dofs)
 
-    def solve(self, problem: Problem, restarts: int = 2, seed: int = 0) -> Answer:
+    def solve(
+        self, problem: Problem, restarts: int = 2, seed: int = 0, first: str = "fit"
+    ) -> Answer:
         """Solve one problem; restart (random joints, seeded) while the verifier rejects.
 
         Parameters
@@ -400,9 +417,13 @@ class PaperSolver:
         problem : Problem
             World-frame points (m) and outward normals.
         restarts : int
-            Extra starts after the first (mid-range) one.
+            Extra starts after the first one.
         seed : int
             Seed of the random restart joints.
+        first : {"fit", "pinchgrasp"}
+            The first start: mid-range joints with the points-only Kabsch wrist fit, or
+            pinchgrasp's own first start (``pinchgrasp.first_start``: mid range, the fit
+            of points, pads and normals).
 
         Returns
         -------
@@ -424,7 +445,7 @@ class PaperSolver:
                 q0 = np.where(
                     fin, rng.uniform(np.where(fin, self.lo, -1), np.where(fin, self.hi, 1)), 0.0
                 )
-            x = self.start(c, q0)
+            x = self.start(c, q0) if k > 0 or first == "fit" else self.shared_start(problem)
             for pe, pb in STAGES:
                 r = least_squares(
                     self.residuals,
@@ -461,9 +482,12 @@ def _matrix_rotvec(R: Array) -> Array:
 
 
 def solve_problems(
-    hc: HandCase, problems: Sequence[Problem], restarts: int = 2
+    hc: HandCase, problems: Sequence[Problem], restarts: int = 2, first: str = "fit"
 ) -> list[tuple[Answer, float, float]]:
-    """Solve problems one by one; return ``(answer, wall s, CPU s)`` per problem."""
+    """Solve problems one by one; return ``(answer, wall s, CPU s)`` per problem.
+
+    `first` is the first start of every problem (see :meth:`PaperSolver.solve`).
+    """
     import time
 
     out: list[tuple[Answer, float, float]] = []
@@ -473,6 +497,6 @@ def solve_problems(
         if key not in solvers:
             solvers[key] = PaperSolver(hc, pr.fingers, pr.grasp)
         t0, c0 = time.perf_counter(), time.process_time()
-        ans = solvers[key].solve(pr, restarts=restarts, seed=pr.seed)
+        ans = solvers[key].solve(pr, restarts=restarts, seed=pr.seed, first=first)
         out.append((ans, time.perf_counter() - t0, time.process_time() - c0))
     return out
