@@ -1,15 +1,21 @@
-"""Simulated grasps per second in process and on two spawned workers, on the YCB dice.
+"""Simulation-validated grasps per second, end to end, on one YCB scan.
 
-Eight thumb-index pinch sets (``candidate_contact_sets``, seed 0) are solved with the
-dice as obstacle (``avoid_collisions=True``, one thread); the verified collision-free
-answers are simulated by ``pinchgrasp.sim.validate`` with ``workers=1`` and ``workers=2``,
-at 0.5 s and at DexGraspBench's 2 s per disturbance direction, one run each.
+Mesh file in, validated grasps out: the mesh is loaded, ``--sets`` thumb-index pinch
+sets are sampled (``candidate_contact_sets``, seed 0) and solved with the object as
+obstacle (``avoid_collisions=True``, every core), and the verified collision-free
+answers are simulated by ``pinchgrasp.sim.validate`` on ``--workers`` spawned processes
+(DexGraspBench's protocol: 2 s per disturbance direction, 4 ms steps). The wall time of
+each stage is printed, then the simulated and the held grasps per second over the whole
+path, for ``--repeats`` runs.
 
-Run: ``nice -n 5 python benchmarks/simulate_rate.py``; prints one line per run.
+Run: ``nice -n 5 python benchmarks/simulate_rate.py [--object 062_dice] [--sets 128]
+[--workers 2] [--repeats 3]``; prints one line per run and the medians.
 """
 
 from __future__ import annotations
 
+import argparse
+import statistics
 import time
 
 import numpy as np
@@ -20,12 +26,14 @@ from pinchgrasp import sim
 from pinchgrasp.planning.contacts import candidate_contact_sets
 
 
-def main() -> None:
-    """Solve the dice pinches, then time ``validate`` per worker count and disturbance time."""
-    hand = pg.Hand.dlr_hand2()
-    mesh = pg.Mesh.load(shared_dir() / "assets/objects/ycb/062_dice/textured.obj")
+def run_once(args: argparse.Namespace) -> tuple[int, int, float]:
+    """One end-to-end run: (simulated, held, seconds)."""
     fingers = ["thumb", "index"]
-    sets = candidate_contact_sets(mesh, 2, 8, seed=0)
+    t0 = time.perf_counter()
+    hand = pg.Hand.dlr_hand2()
+    mesh = pg.Mesh.load(shared_dir() / f"assets/objects/ycb/{args.object}/textured.obj")
+    sets = candidate_contact_sets(mesh, 2, args.sets, seed=0)
+    t1 = time.perf_counter()
     batch = pg.solve_batch(
         hand,
         sets.points,
@@ -33,32 +41,53 @@ def main() -> None:
         fingers=fingers,
         obstacles=[(mesh, np.eye(4))],
         avoid_collisions=True,
-        threads=1,
     )
     keep = [
         (s, (sets.points[i], sets.normals[i], fingers))
         for i, s in enumerate(batch.solutions)
         if s is not None and s.feasible and s.collision_free
     ]
-    for disturb in (0.5, 2.0):
-        for workers in (1, 2):
-            t = time.perf_counter()
-            results = sim.validate(
-                hand,
-                mesh,
-                [s for s, _ in keep],
-                contacts=[c for _, c in keep],  # type: ignore[misc]
-                workers=workers,
-                decompose="hull",
-                settings=sim.SimSettings(disturb_time=disturb),
-            )
-            e = time.perf_counter() - t
-            held = sum(r.held for r in results)
-            print(
-                f"disturb {disturb} s workers {workers}: {len(keep)} grasps in {e:.1f} s "
-                f"= {len(keep) / e:.2f} grasps/s, held {held}",
-                flush=True,
-            )
+    t2 = time.perf_counter()
+    results = sim.validate(
+        hand,
+        mesh,
+        [s for s, _ in keep],
+        contacts=[c for _, c in keep],  # type: ignore[misc]
+        workers=args.workers,
+        decompose=args.decompose,
+    )
+    t3 = time.perf_counter()
+    held = sum(r.held for r in results)
+    print(
+        f"{args.object}: {len(sets)} sets, {len(keep)} collision-free verified, {held} held; "
+        f"load + sample {t1 - t0:.2f} s, solve {t2 - t1:.2f} s, simulate {t3 - t2:.2f} s",
+        flush=True,
+    )
+    return len(results), held, t3 - t0
+
+
+def main() -> None:
+    """Run the path `--repeats` times; print each run and the medians."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--object", default="062_dice")
+    parser.add_argument("--sets", type=int, default=128)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--decompose", default="hull", choices=("hull", "coacd", "auto"))
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    simulated, held = [], []
+    for _ in range(args.repeats):
+        n, h, seconds = run_once(args)
+        simulated.append(n / seconds)
+        held.append(h / seconds)
+        print(
+            f"  {n / seconds:.1f} simulated grasps/s, {h / seconds:.1f} held grasps/s", flush=True
+        )
+    print(
+        f"median over {args.repeats} runs: {statistics.median(simulated):.1f} simulated/s "
+        f"(min {min(simulated):.1f}, max {max(simulated):.1f}), "
+        f"{statistics.median(held):.1f} held/s"
+    )
 
 
 if __name__ == "__main__":
