@@ -53,15 +53,9 @@ pub(crate) enum StartKind {
 impl StartKind {
     /// The kind of start number `start` of a solve: the caller's (or mid
     /// range), then an open hand, then random ones; with `open_first` the
-    /// open hand and mid range swap. A curled mid-range hand often ends
-    /// deep in the object or in itself: with avoidance on, on 32 thumb-index
-    /// pinches per YCB object (`benchmarks/collisions.py`), the open hand
-    /// first kept the collision-free counts (marker 31, mug 20, sponge 27)
-    /// and cut the median time from 0.6 to 0.4 ms (marker) and from 1.6 to
-    /// 1.0 ms (sponge), mug 23 to 22 ms; on 64 other pinches per object the
-    /// counts were again equal, the medians 0.4 to 0.3 ms (marker), 1.1 ms
-    /// both (sponge) and 57 to 59 ms (mug); measured with the earlier LM
-    /// defaults, `lambda_initial` 1e-3 and `sharpness_initial` 20.
+    /// open hand and mid range swap (a solve avoiding collisions: a curled
+    /// mid-range hand often ends deep in the object or in itself; evidence in
+    /// docs/tuning.md, "Open hand first").
     pub(crate) fn of(start: usize, open_first: bool) -> Self {
         match (start, open_first) {
             (0, false) | (1, true) => Self::Given,

@@ -19,24 +19,8 @@
 //! whose deepest link origin is the least deep. `k = 0` (the fit itself) wins
 //! ties.
 //!
-//! Measured with `benchmarks/collisions.py` (DLR Hand II, thumb-index pinches,
-//! one thread), collision-free answers with avoidance, the fit's turn → the
-//! best of 8:
-//!
-//! | sets | marker | mug | sponge |
-//! |---|---|---|---|
-//! | 32, seed 1 | 31 → 31 | 23 → 26 | 30 → 30 |
-//! | 64, seed 7 | 60 → 61 | 33 → 43 | 59 → 61 |
-//! | 64, seed 3 | 61 → 62 | 39 → 50 | 62 → 63 |
-//!
-//! and the mug's median time on the 32 sets fell from 3.2–3.4 to 1.8 ms (two
-//! runs each). Tried and not kept: 6, 10, 12 or 16 turns (within two answers
-//! of 8 on every row); the centroid of the link origins as the score (mug 21
-//! of 32); the sum of the depths clamped at 2 cm, with 12, 16 or 24 turns (mug
-//! 39–40 of 64 on seed 7, within one answer elsewhere); leaving out the
-//! contact fingers' distal links (within two answers); picking each random
-//! start as the least colliding of 4 or 8 drawn, before this turn existed
-//! (mug 21–22 of 32).
+//! The number of turns and the score were chosen on measurements (docs/tuning.md,
+//! "`SIDE_TURNS` = 8").
 
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion};
 
