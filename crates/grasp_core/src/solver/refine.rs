@@ -36,7 +36,13 @@
 //!    constraints alone, to convergence: each correction is the smallest that
 //!    zeroes the linearised constraints, so it moves across the solution
 //!    space, not along it.
-//! 5. **Acceptance**: the projected point must verify and lower `f`.
+//! 5. **Acceptance**: the projected point must verify and lower `f`; when
+//!    collisions are avoided, it must also be collision-free (the check of the
+//!    repairs, [`crate::solver::repair::first_hit`]), as the base is: the
+//!    objective knows nothing of the obstacles, and its steps would otherwise
+//!    walk the hand into them. A step refused for a collision raises the
+//!    damping like any other, so the iteration ends where the solution space
+//!    meets the obstacles.
 //!
 //! Wrist increments are world-frame left rotations; the gradients at the
 //! perturbed points are in the same coordinates, and the asymmetry of the
@@ -45,6 +51,7 @@
 
 use nalgebra::Isometry3;
 
+use crate::collision::{CollisionReport, CollisionScene};
 use crate::model::contact::GraspType;
 use crate::options::{Objective, SolveOptions};
 use crate::report::criteria::criteria;
@@ -56,6 +63,7 @@ use crate::solver::evaluator::EqualityRows;
 use crate::solver::layout::State;
 use crate::solver::lm::{damped_solve, solve_normal_equations, LmWorkspace};
 use crate::solver::normal_equations::{NormalEquations, Weights};
+use crate::solver::repair::first_hit;
 
 /// Weight `ρ` of the linearised constraints in the step (tolerance units).
 const QP_PENALTY: f64 = 1e6;
@@ -124,18 +132,22 @@ struct Gram {
 /// Refines the verified candidate `base`; returns the best verified point found
 /// (`None` when none improved on `base`) and the residual evaluations used.
 /// With the joint-margin objective every joint keeps at least `base`'s
-/// smallest margin of its range from its limits.
+/// smallest margin of its range from its limits. With `free_in` (collisions
+/// avoided, `base` collision-free in that scene) every point accepted is
+/// collision-free too.
 pub(crate) fn refine(
     ctx: &Context<'_>,
     ws: &mut LmWorkspace,
     x: &mut State,
     base: &Candidate,
+    free_in: Option<&CollisionScene>,
 ) -> (Option<Candidate>, usize) {
     start_at(ctx, x, base);
     let mut s = Scratch::new(ctx, kept_margin(ctx, base));
     ws.evaluator.record = Some(s.rows.clone());
     let weights = RefineWeights::of(ctx.options);
     let mut sqp = Sqp::start(ctx, ws, &mut s, x, weights, base.sharpness);
+    sqp.free_in = free_in;
     for _ in 0..ctx.options.refine_iterations {
         if !sqp.iterate(ctx, ws, &mut s, x, weights) {
             break;
@@ -241,7 +253,7 @@ impl RefineWeights {
 
 /// The SQP iteration of one refinement: the merit, damping and best answer so
 /// far, with the trial point and the verification every check is made into.
-struct Sqp {
+struct Sqp<'a> {
     /// `f` at the current point (`∞` while it does not verify).
     merit: f64,
     lambda: f64,
@@ -255,9 +267,13 @@ struct Sqp {
     sharpness: f64,
     /// Residual evaluations so far.
     used: usize,
+    /// The scene every accepted point must be collision-free in (collisions
+    /// avoided), with the link its check tests first (the last one hit).
+    free_in: Option<&'a CollisionScene>,
+    first_link: usize,
 }
 
-impl Sqp {
+impl Sqp<'_> {
     /// Projects `x` (clamped into its box) onto the contact equalities and
     /// takes its merit when it verifies.
     fn start(
@@ -295,6 +311,8 @@ impl Sqp {
             best: None,
             sharpness,
             used,
+            free_in: None,
+            first_link: 0,
         }
     }
 
@@ -330,8 +348,9 @@ impl Sqp {
     }
 
     /// Takes the solved step `ws.step` from `x`, stopped at the first bound
-    /// it meets, and projects it; when the point verifies and lowers `f`, `x`
-    /// moves there, it becomes the best answer, and the decrease is returned.
+    /// it meets, and projects it; when the point verifies, lowers `f` and (with
+    /// `free_in`) is collision-free, `x` moves there, it becomes the best
+    /// answer, and the decrease is returned.
     fn try_step(
         &mut self,
         ctx: &Context<'_>,
@@ -365,17 +384,39 @@ impl Sqp {
         if !(v.feasible() && value < self.merit) {
             return None;
         }
+        let collisions = match self.free_in {
+            Some(scene) => Some(self.collision_free(ctx, scene)?),
+            None => None,
+        };
         let decrease = self.merit - value;
         self.merit = value;
         std::mem::swap(x, &mut self.trial);
-        self.keep(ctx, x.wrist);
+        self.keep(ctx, x.wrist, collisions);
         Some(decrease)
     }
 
-    /// Moves the verification of the accepted point with wrist `wrist` into
-    /// the best answer; the one it replaces becomes the scratch (the first
-    /// answer replaces none: its scratch is the loop's one allocation).
-    fn keep(&mut self, ctx: &Context<'_>, wrist: Isometry3<f64>) {
+    /// The report of the trial point (its verified DOF values) when it is
+    /// collision-free in `scene`; `None` when it collides or the check fails.
+    fn collision_free(
+        &mut self,
+        ctx: &Context<'_>,
+        scene: &CollisionScene,
+    ) -> Option<CollisionReport> {
+        let dofs = &self.scratch.dofs;
+        first_hit(&mut self.first_link, ctx, scene, &self.trial, dofs)
+            .filter(CollisionReport::collision_free)
+    }
+
+    /// Moves the verification of the accepted point with wrist `wrist` (and
+    /// its collision report, when checked) into the best answer; the one it
+    /// replaces becomes the scratch (the first answer replaces none: its
+    /// scratch is the loop's one allocation).
+    fn keep(
+        &mut self,
+        ctx: &Context<'_>,
+        wrist: Isometry3<f64>,
+        collisions: Option<CollisionReport>,
+    ) {
         let violation = self.scratch.violation(ctx.options);
         let verification = match self.best.take() {
             Some(Candidate {
@@ -396,7 +437,7 @@ impl Sqp {
             penalty: QP_PENALTY,
             sharpness: self.sharpness,
             violation,
-            collisions: None,
+            collisions,
         });
     }
 }

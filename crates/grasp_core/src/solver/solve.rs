@@ -9,7 +9,9 @@
 //! start of the solver's own wrist is turned about the contact line away
 //! from the obstacles, see [`crate::solver::turn_away`]).
 //! With a secondary objective each verified start is refined
-//! ([`crate::solver::refine`]) and `objective_starts` of them are compared. With
+//! ([`crate::solver::refine`]) and `objective_starts` of them are compared;
+//! with collision avoidance the answer the collision screen accepts (below) is
+//! the one refined, and every step of its refinement stays collision-free. With
 //! collision avoidance a verified start that collides is repaired at once
 //! with the avoidance rows on (`terms/avoidance.rs`), their weight scaled down
 //! when many probes are in reach (`REPAIR_PROBES` in `repair.rs`); a start deeper than
@@ -50,7 +52,7 @@ use crate::solver::turn_away::turn_away;
 // The figures behind the values of these constants are in docs/tuning.md.
 
 /// Rounding allowed when a later start's smallest margin is compared with the
-/// first verified answer's (normalised).
+/// first refined answer's (normalised).
 const MARGIN_SLACK: f64 = 1e-12;
 /// Seed of the further starts of an objective solve (see [`solve()`]).
 const EXPLORE_SEED: u64 = 0x0b5e_55ed;
@@ -253,7 +255,7 @@ struct Search<'a> {
     /// The solver's own heuristic start was drawn from `explore`.
     tried_heuristic: bool,
     /// With the joint-margin objective: the smallest margin of the first
-    /// verified answer.
+    /// answer refined (verified, and with avoidance collision-free).
     margin_floor: Option<f64>,
 }
 
@@ -336,8 +338,10 @@ impl<'a> Search<'a> {
         let (mut found, used) = run_start(self.ctx, ws, x);
         self.iterations += used;
         let verified = found.verification.feasible();
-        if verified && self.objective() {
-            found = self.refined(ws, x, found);
+        // Without avoidance every verified answer is refined; with it, only
+        // the collision-free answer the screen accepts (below).
+        if verified && self.objective() && self.avoid.is_none() {
+            found = self.refined(ws, x, found, None);
         }
         let accepted = if !verified {
             if self
@@ -354,24 +358,37 @@ impl<'a> Search<'a> {
             Some(found)
         };
         let accepted = match accepted {
-            Some(c) if self.objective() => self.choose_optimum(ws, c),
+            Some(c) if self.objective() => {
+                let c = match self.avoid {
+                    Some(scene) => self.refined(ws, x, c, Some(scene)),
+                    None => c,
+                };
+                self.choose_optimum(ws, c)
+            }
             other => other,
         };
         self.finish_start(start, accepted)
     }
 
     /// A verified answer refined for the objective (itself when the
-    /// refinement finds no better).
-    fn refined(&mut self, ws: &mut LmWorkspace, x: &mut State, found: Candidate) -> Candidate {
+    /// refinement finds no better); with `free_in`, `found` is collision-free
+    /// in that scene and so is every point the refinement accepts.
+    fn refined(
+        &mut self,
+        ws: &mut LmWorkspace,
+        x: &mut State,
+        found: Candidate,
+        free_in: Option<&CollisionScene>,
+    ) -> Candidate {
         let ctx = self.ctx;
         if self.margin_floor.is_none() && ctx.options.objective.joint_margin > 0.0 {
-            // The first verified answer is what the plain solve returns.
+            // The first answer refined is what the plain solve returns.
             let m = criteria(ctx.hand, ctx.problem, &found.wrist, &found.verification);
             self.margin_floor = Some(m.min_joint_margin);
         }
         // Each refinement keeps its own start's smallest margin: the later
         // starts' refinements then do not depend on the caller's start.
-        let (refined, used) = refine(ctx, ws, x, &found);
+        let (refined, used) = refine(ctx, ws, x, &found, free_in);
         self.iterations += used;
         refined.unwrap_or(found)
     }
@@ -431,7 +448,7 @@ impl<'a> Search<'a> {
     fn choose_optimum(&mut self, ws: &mut LmWorkspace, c: Candidate) -> Option<Candidate> {
         let ctx = self.ctx;
         let value = objective_value(ctx, ws, &c);
-        // A later start's answer nearer a limit than the first verified
+        // A later start's answer nearer a limit than the first refined
         // one is not taken (the smallest margin never drops).
         // The first is always taken: its refinement kept its margin.
         let floor = self.margin_floor.unwrap_or(0.0);
