@@ -6,6 +6,9 @@ import numpy as np
 import pytest
 
 import pinchgrasp as pg
+from pinchgrasp.planning.contacts import candidate_contact_sets
+
+from conftest import require_shared, shared_dir
 
 
 def _weakest(sol: pg.Solution) -> float:
@@ -124,3 +127,32 @@ def test_objective_solves_always_return_an_answer(dlr: pg.Hand) -> None:
             options=opts,
         )
         assert sol.feasible, (seed, sol.reason)
+
+
+@pytest.mark.parametrize("objective", ["force", "joint_margin"])
+def test_an_objective_with_avoidance_collides_no_more_than_the_plain_solve(
+    dlr: pg.Hand, objective: str
+) -> None:
+    """A thumb-index pinch of the banana scan with the object as obstacle, avoided: every
+    set whose plain answer verifies collision-free has an objective answer that does too."""
+    ycb = require_shared(shared_dir() / "assets" / "objects" / "ycb", "YCB meshes")
+    mesh = pg.Mesh.load(ycb / "011_banana" / "textured.obj")
+    sets = candidate_contact_sets(mesh, 2, 8, seed=0)
+
+    def answers(objective: str) -> list[pg.Solution]:
+        return pg.solve_batch(
+            dlr,
+            sets.points,
+            sets.normals,
+            fingers=["thumb", "index"],
+            obstacles=[(mesh, np.eye(4))],
+            avoid_collisions=True,
+            options=pg.SolveOptions(objective=objective),
+        )
+
+    plain = answers("none")
+    free = [i for i, s in enumerate(plain) if s.feasible and s.collision_free]
+    assert free, "no plain answer is collision-free: the test checks nothing"
+    refined = answers(objective)
+    colliding = [i for i in free if not (refined[i].feasible and refined[i].collision_free)]
+    assert not colliding, f"sets {colliding} of the free {free} collide with {objective}"
