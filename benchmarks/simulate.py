@@ -1,8 +1,9 @@
 """Share of collision-free verified grasps that hold in MuJoCo, and simulated grasps per second.
 
-For the YCB scans (``$PINCHGRASP_SHARED/assets/objects/ycb/*/textured.obj``) and the DLR
-Hand II, ``candidate_contact_sets`` forms thumb-index pinch sets (and, with
-``--precision``, thumb-index-middle precision sets); ``solve_batch`` solves them with the
+For the YCB scans (``$PINCHGRASP_SHARED/assets/objects/ycb/*/textured.obj``) and a hand
+(``--hand``: the DLR Hand II by default, or a third-party hand with its test sidecar),
+``candidate_contact_sets`` forms thumb-index pinch sets (and, with ``--precision``,
+thumb-index-middle precision sets); ``solve_batch`` solves them with the
 object as obstacle at the identity pose (``avoid_collisions=True``) under each objective
 (``none``, ``force``, ``joint_margin``); the verified, collision-free answers are
 simulated by ``pinchgrasp.sim.validate`` (defaults: DexGraspBench's criteria, 2 s per
@@ -10,7 +11,7 @@ disturbance direction). Reported per object and objective: the grasps simulated,
 share that hold, the first failing directions, and the wall time of the whole path (solve
 + simulate) and of the simulation alone, as grasps per second on ``--workers`` processes.
 
-Run: ``nice -n 5 python benchmarks/simulate.py [--sets 16] [--workers 2]
+Run: ``nice -n 5 python benchmarks/simulate.py [--hand dlr2] [--sets 16] [--workers 2]
 [--decompose hull|coacd|auto] [--objects a,b]``; writes ``benchmarks/out/simulate.md``.
 """
 
@@ -23,7 +24,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from common import REPO, shared_dir
+from common import REPO, load_hands, shared_dir
 
 import pinchgrasp as pg
 from pinchgrasp import sim
@@ -120,6 +121,9 @@ def main() -> int:
     parser.add_argument("--objects", default="")
     parser.add_argument("--precision", action="store_true")
     parser.add_argument(
+        "--hand", default="dlr2", choices=("dlr2", "allegro", "leap", "ability", "shadow")
+    )
+    parser.add_argument(
         "--disturb-time", type=float, default=2.0, help="seconds per direction (DexGraspBench: 2)"
     )
     parser.add_argument("--out", default=str(REPO / "benchmarks" / "out" / "simulate.md"))
@@ -130,10 +134,10 @@ def main() -> int:
         if args.objects
         else sorted(p.parent.name for p in root.glob("*/textured.obj"))
     )
-    hand = pg.Hand.dlr_hand2()
+    hand = load_hands([args.hand])[args.hand].hand
     kinds = ["pinch", "precision"] if args.precision else ["pinch"]
     lines = [
-        "# Simulated grasps (MuJoCo), DLR Hand II on the YCB scans",
+        f"# Simulated grasps (MuJoCo), {hand.name} on the YCB scans",
         "",
         f"Command: `nice -n 5 python benchmarks/simulate.py {' '.join(sys.argv[1:])}`",
         f"(object pieces: `{args.decompose}`; {args.workers} worker processes; "

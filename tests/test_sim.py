@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -13,6 +14,8 @@ import pinchgrasp as pg
 pytest.importorskip("mujoco")
 
 from pinchgrasp import sim  # noqa: E402
+
+from conftest import THIRD_PARTY_KEYS, load_third_party  # noqa: E402
 
 HX, HY, HZ = 0.02, 0.02, 0.04
 
@@ -183,3 +186,27 @@ def test_dataset_simulate_adds_the_verdict_columns(tmp_path: Path) -> None:
         assert isinstance(row["held"], bool)
         assert (row["failed_direction"] is None) == row["held"]
         assert row["displacement"] >= 0.0
+
+
+@pytest.mark.parametrize("key", THIRD_PARTY_KEYS)
+def test_every_third_party_hand_compiles(shared_hands: Path, key: str) -> None:
+    # The Allegro URDF's inertias break the triangle inequality; MuJoCo refused the
+    # model until the scene asked it to balance them.
+    hand = load_third_party(shared_hands, key)
+    model = sim.compile_scene(sim.build_scene(hand, box(), decompose="hull"))
+    assert model.nbody > len(hand.finger_names)
+
+
+def test_a_model_mujoco_rejects_is_the_package_error(
+    hand: pg.Hand, pinch: pg.Solution, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    scene = sim.build_scene(hand, box(), decompose="hull")
+    broken = dataclasses.replace(scene, xml=scene.xml.replace("<worldbody>", "<worldbody><x/>"))
+    with pytest.raises(sim.SimModelError, match="MuJoCo rejected"):
+        sim.compile_scene(broken)
+    # validate fails in the caller's process, before any worker starts.
+    module = sys.modules["pinchgrasp.sim.validate"]  # the name `validate` is the function
+    monkeypatch.setattr(module, "build_scene", lambda *a, **k: broken)
+    for workers in (1, 2):
+        with pytest.raises(sim.SimModelError):
+            sim.validate(hand, box(), [pinch], workers=workers)

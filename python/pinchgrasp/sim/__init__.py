@@ -18,7 +18,7 @@ Examples
 
 from __future__ import annotations
 
-from pinchgrasp.sim._deps import SimDependencyError, require_mujoco
+from pinchgrasp.sim._deps import SimDependencyError, SimModelError, require_mujoco
 
 require_mujoco()
 
@@ -27,7 +27,7 @@ from pinchgrasp.sim.contacts import contacts_of  # noqa: E402
 from pinchgrasp.sim.result import DIRECTIONS, GraspResult  # noqa: E402
 from pinchgrasp.sim.scene import Scene, build_scene  # noqa: E402
 from pinchgrasp.sim.settings import Criteria, ObjectSettings, SimSettings  # noqa: E402
-from pinchgrasp.sim.trial import Simulator, Trial  # noqa: E402
+from pinchgrasp.sim.trial import Simulator, Trial, compile_scene  # noqa: E402
 from pinchgrasp.sim.validate import validate  # noqa: E402
 
 __all__ = [
@@ -37,10 +37,12 @@ __all__ = [
     "ObjectSettings",
     "Scene",
     "SimDependencyError",
+    "SimModelError",
     "SimSettings",
     "Simulator",
     "Trial",
     "build_scene",
+    "compile_scene",
     "contacts_of",
     "squeeze",
     "validate",

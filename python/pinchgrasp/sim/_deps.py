@@ -1,16 +1,20 @@
-"""The optional dependencies of :mod:`pinchgrasp.sim`: MuJoCo, and CoACD for non-convex objects."""
+"""Optional dependencies of :mod:`pinchgrasp.sim` (MuJoCo; CoACD for non-convex objects), errors."""
 
 from __future__ import annotations
 
 from types import ModuleType
 
-from pinchgrasp._core import MissingDependencyError
+from pinchgrasp._core import MissingDependencyError, PinchGraspError
 from pinchgrasp._extras import require
 
-__all__ = ["SimDependencyError", "require_coacd", "require_mujoco"]
+__all__ = ["SimDependencyError", "SimModelError", "require_coacd", "require_mujoco"]
 
 #: The error of a missing simulation package (the package's one class for missing extras).
 SimDependencyError = MissingDependencyError
+
+
+class SimModelError(PinchGraspError):
+    """MuJoCo rejected the simulation model built for a hand and an object."""
 
 
 def require_mujoco() -> ModuleType:

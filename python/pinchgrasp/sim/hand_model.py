@@ -32,10 +32,13 @@ from pinchgrasp._core import Hand
 from pinchgrasp.sim._frames import fmt, mesh_asset, quat_from_matrix, rpy_matrix
 from pinchgrasp.sim.settings import ObjectSettings, SimSettings
 
-__all__ = ["HandModel", "hand_mjcf"]
+__all__ = ["BODY_PREFIX", "HandModel", "body_name", "hand_mjcf"]
+
+#: Prefix of the MJCF body of each URDF link (see :func:`body_name`).
+BODY_PREFIX = "pg_link_"
 
 #: Joint armature (kg m^2 or kg): the rotor inertia a real servo adds; it keeps
-#: the light distal links stable at a 2 ms step.
+#: the light distal links stable at the simulation's time step.
 ARMATURE = 1e-4
 
 #: Collision bits: hand geoms touch object geoms only.
@@ -127,7 +130,7 @@ def hand_mjcf(hand: Hand, settings: SimSettings, obj: ObjectSettings) -> HandMod
         return "".join(out)
 
     def body(link: str, joint: _UrdfJoint | None) -> str:
-        head = f'<body name="{link}"'
+        head = f'<body name="{body_name(link)}"'
         if joint is not None:
             quat = quat_from_matrix(joint.origin[:3, :3])
             head += f' pos="{fmt(joint.origin[:3, 3])}" quat="{fmt(quat)}"'
@@ -150,8 +153,9 @@ def hand_mjcf(hand: Hand, settings: SimSettings, obj: ObjectSettings) -> HandMod
         for j in movable
         if j.mimic is not None
     )
+    root_body = body_name(root_link)
     tree = body(root_link, None).replace(
-        f'<body name="{root_link}">', f'<body name="{root_link}" mocap="true">', 1
+        f'<body name="{root_body}">', f'<body name="{root_body}" mocap="true">', 1
     )
     return HandModel(
         body=tree,
@@ -162,6 +166,15 @@ def hand_mjcf(hand: Hand, settings: SimSettings, obj: ObjectSettings) -> HandMod
         joints=[j.name for j in movable],
         link_of_geom=link_of_geom,
     )
+
+
+def body_name(link: str) -> str:
+    """Return the name of the MJCF body of URDF link `link`.
+
+    It is prefixed: a URDF may name a link ``world`` (the Shadow hand's root), the
+    name of MuJoCo's own world body.
+    """
+    return f"{BODY_PREFIX}{link}"
 
 
 def _parse_joint(e: ET.Element) -> _UrdfJoint:

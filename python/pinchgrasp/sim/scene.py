@@ -110,7 +110,8 @@ def build_scene(
     timeconst = CONTACT_TIMECONST_STEPS * settings.timestep
     xml = (
         '<mujoco model="pinchgrasp_sim">'
-        '<compiler angle="radian" boundmass="0.001" boundinertia="1e-9" inertiafromgeom="auto"/>'
+        '<compiler angle="radian" boundmass="0.001" boundinertia="1e-9" inertiafromgeom="auto" '
+        'balanceinertia="true"/>'
         f'<option timestep="{settings.timestep!r}" gravity="0 0 0" integrator="implicitfast" '
         'cone="elliptic" impratio="10"/>'
         f'<default><geom solref="{fmt([timeconst, 1.0])}"/></default>'

@@ -27,13 +27,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pinchgrasp.sim._deps import require_mujoco
+from pinchgrasp.sim._deps import SimModelError, require_mujoco
 from pinchgrasp.sim._frames import quat_from_matrix
 from pinchgrasp.sim.result import DIRECTIONS, GraspResult
 from pinchgrasp.sim.scene import OBJECT_BODY, Scene
 from pinchgrasp.sim.settings import Criteria, SimSettings
 
-__all__ = ["Simulator", "Trial"]
+__all__ = ["Simulator", "Trial", "compile_scene"]
 
 #: How often the object's pose is checked while a force acts, seconds.
 CHECK_PERIOD = 0.1
@@ -76,6 +76,21 @@ class Trial:
     squeeze_depths: tuple[float, ...] = ()
 
 
+def compile_scene(scene: Scene) -> Any:
+    """Return the compiled ``mujoco.MjModel`` of `scene`.
+
+    Raises
+    ------
+    SimModelError
+        When MuJoCo rejects the model (its message names the element).
+    """
+    mj = require_mujoco()
+    try:
+        return mj.MjModel.from_xml_string(scene.xml)
+    except ValueError as exc:
+        raise SimModelError(f"MuJoCo rejected the simulation model: {exc}") from None
+
+
 class Simulator:
     """A compiled scene and its data: runs :class:`Trial` after :class:`Trial`.
 
@@ -93,7 +108,7 @@ class Simulator:
         mj = require_mujoco()
         self._mj = mj
         self.scene, self.settings, self.criteria = scene, settings, criteria
-        self.model = mj.MjModel.from_xml_string(scene.xml)
+        self.model = compile_scene(scene)
         self.data = mj.MjData(self.model)
         m = self.model
         self._mocap = int(m.body(scene.hand_root).mocapid[0])

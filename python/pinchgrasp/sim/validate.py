@@ -18,7 +18,7 @@ from pinchgrasp.sim.contacts import Contacts, contacts_of
 from pinchgrasp.sim.result import GraspResult
 from pinchgrasp.sim.scene import Scene, build_scene
 from pinchgrasp.sim.settings import Criteria, ObjectSettings, SimSettings
-from pinchgrasp.sim.trial import Simulator, Trial
+from pinchgrasp.sim.trial import Simulator, Trial, compile_scene
 
 __all__ = ["validate"]
 
@@ -102,6 +102,8 @@ def validate(
         For ``workers < 1``, or a (wrist, joints) pair without contacts.
     SimDependencyError
         When MuJoCo (or, for a non-convex object, CoACD) is not installed.
+    SimModelError
+        When MuJoCo rejects the model built for the hand and the object.
     """
     criteria, obj, settings = (
         criteria or Criteria(),
@@ -127,6 +129,7 @@ def validate(
             results.extend(simulator.run(t) for t in chunk)
             _report(progress, len(results), len(trials))
         return results
+    compile_scene(scene)  # a model MuJoCo rejects fails here, not in every worker
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(
         n_workers,
