@@ -470,3 +470,27 @@ def rss_mib() -> float:
             if line.startswith("VmRSS:"):
                 return float(line.split()[1]) / 1024.0
     return float("nan")
+
+
+#: A solved grasp and its contacts (world points (n, 3) m, outward normals, fingers).
+SimGrasp = tuple[pg.Solution, tuple[Any, Any, list[str]]]
+
+
+def collision_free_answers(batch: Any, sets: Any, fingers: Sequence[str]) -> list[SimGrasp]:
+    """Return the verified collision-free answers of `batch` with the contacts of `sets`."""
+    return [
+        (s, (sets.points[i], sets.normals[i], list(fingers)))
+        for i, s in enumerate(batch.solutions)
+        if s is not None and s.feasible and s.collision_free
+    ]
+
+
+def simulate_answers(
+    hand: pg.Hand, mesh: pg.Mesh, grasps: Sequence[SimGrasp], **kwargs: Any
+) -> list[Any]:
+    """Return ``pinchgrasp.sim.validate`` of `grasps` (keyword arguments passed on)."""
+    from pinchgrasp import sim
+
+    return sim.validate(
+        hand, mesh, [s for s, _ in grasps], contacts=[c for _, c in grasps], **kwargs
+    )

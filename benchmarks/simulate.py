@@ -24,7 +24,14 @@ import time
 from pathlib import Path
 
 import numpy as np
-from common import REPO, load_hands, shared_dir
+from common import (
+    REPO,
+    SimGrasp,
+    collision_free_answers,
+    load_hands,
+    shared_dir,
+    simulate_answers,
+)
 
 import pinchgrasp as pg
 from pinchgrasp import sim
@@ -49,7 +56,7 @@ def run_object(
     fingers, grasp = GRASPS[kind]
     t0 = time.perf_counter()
     sets = candidate_contact_sets(mesh, len(fingers), args.sets, seed=0)
-    kept: dict[str, list[tuple[pg.Solution, tuple[object, object, list[str]]]]] = {}
+    kept: dict[str, list[SimGrasp]] = {}
     solve_s: dict[str, float] = {}
     for objective in OBJECTIVES:
         t = time.perf_counter()
@@ -64,20 +71,15 @@ def run_object(
             avoid_collisions=True,
             threads=args.workers,
         )
-        kept[objective] = [
-            (s, (sets.points[i], sets.normals[i], fingers))
-            for i, s in enumerate(batch.solutions)
-            if s is not None and s.feasible and s.collision_free
-        ]
+        kept[objective] = collision_free_answers(batch, sets, fingers)
         solve_s[objective] = time.perf_counter() - t
     sample_s = time.perf_counter() - t0 - sum(solve_s.values())
     grasps = [g for o in OBJECTIVES for g in kept[o]]
     t1 = time.perf_counter()
-    results = sim.validate(
+    results = simulate_answers(
         hand,
         mesh,
-        [s for s, _ in grasps],
-        contacts=[c for _, c in grasps],  # type: ignore[misc]
+        grasps,
         workers=args.workers,
         decompose=args.decompose,
         settings=sim.SimSettings(disturb_time=args.disturb_time),

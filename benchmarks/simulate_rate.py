@@ -19,10 +19,9 @@ import statistics
 import time
 
 import numpy as np
-from common import shared_dir
+from common import collision_free_answers, shared_dir, simulate_answers
 
 import pinchgrasp as pg
-from pinchgrasp import sim
 from pinchgrasp.planning.contacts import candidate_contact_sets
 
 
@@ -42,20 +41,9 @@ def run_once(args: argparse.Namespace) -> tuple[int, int, float]:
         obstacles=[(mesh, np.eye(4))],
         avoid_collisions=True,
     )
-    keep = [
-        (s, (sets.points[i], sets.normals[i], fingers))
-        for i, s in enumerate(batch.solutions)
-        if s is not None and s.feasible and s.collision_free
-    ]
+    keep = collision_free_answers(batch, sets, fingers)
     t2 = time.perf_counter()
-    results = sim.validate(
-        hand,
-        mesh,
-        [s for s, _ in keep],
-        contacts=[c for _, c in keep],  # type: ignore[misc]
-        workers=args.workers,
-        decompose=args.decompose,
-    )
+    results = simulate_answers(hand, mesh, keep, workers=args.workers, decompose=args.decompose)
     t3 = time.perf_counter()
     held = sum(r.held for r in results)
     print(
