@@ -67,11 +67,13 @@ impl StartKind {
 
 /// The first start of a solve given no start: the DOFs at mid range (those
 /// held, or with equal limits, at their held values) and the wrist `X_WH` by
-/// the rigid fit of the hand onto the contacts (points, pads and normals, see
-/// [`crate::problem::initial`]). A solve tries it first unless it avoids
+/// the rigid fit of the hand onto the contacts: its points (pinch: the middle of
+/// the distal segment; precision: the tip-sphere centre) onto the contact
+/// points, its pads onto the inward normals. A solve tries it first unless it avoids
 /// collisions (then an open hand goes first). Exposed so that other solvers
 /// can be compared from the same start.
-/// Returns `(X_WH, DOF values)` (metres, rad or m, `Hand::dofs` order).
+///
+/// Returns `(X_WH, DOF values)` (metres; rad or m, `Hand::dofs` order).
 #[must_use]
 pub fn first_start(hand: &Hand, problem: &GraspProblem) -> (Isometry3<f64>, Vec<f64>) {
     let layout = Layout::new(hand, problem);
