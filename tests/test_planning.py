@@ -186,6 +186,23 @@ def test_contact_sets_are_deterministic_by_seed() -> None:
     assert not np.array_equal(a.points, c.points)
 
 
+def test_a_kept_surface_is_never_used_for_a_changed_mesh() -> None:
+    # The binding keeps the surfaces of the last few meshes; a mesh changed by one
+    # coordinate must get its own, before and after the kept one is evicted.
+    mesh = box_mesh()
+    moved = Mesh(mesh.vertices * np.array([1.0, 1.0, 1.25]), mesh.faces, name="moved")
+    a = candidate_contact_sets(mesh, 2, 8, seed=3, samples=300)
+    b = candidate_contact_sets(moved, 2, 8, seed=3, samples=300)
+    assert not np.array_equal(a.points, b.points)
+    for k in range(6):  # more meshes than are kept
+        candidate_contact_sets(box_mesh((0.03 + 0.01 * k, 0.05, 0.02)), 2, 2, seed=0, samples=50)
+    b_again = candidate_contact_sets(moved, 2, 8, seed=3, samples=300)
+    a_again = candidate_contact_sets(mesh, 2, 8, seed=3, samples=300)
+    np.testing.assert_array_equal(b.points, b_again.points)
+    np.testing.assert_array_equal(a.points, a_again.points)
+    np.testing.assert_array_equal(a.quality, a_again.quality)
+
+
 def test_contact_sets_reject_bad_arguments() -> None:
     mesh = box_mesh()
     with pytest.raises(pg.OptionError, match="n_contacts"):

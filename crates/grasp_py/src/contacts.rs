@@ -1,7 +1,7 @@
 //! Contact-set generation and grasp quality (`grasp_core::planning`) across the boundary.
 
 use grasp_core::planning::{
-    self, ContactModel, ContactSetOptions, Surface, Wrench, DEFAULT_CONTACT_RADIUS, DEFAULT_EDGES,
+    self, ContactModel, ContactSetOptions, Wrench, DEFAULT_CONTACT_RADIUS, DEFAULT_EDGES,
     DEFAULT_MIN_SEPARATION, WRENCH_DIM,
 };
 
@@ -142,7 +142,7 @@ pub(crate) fn contact_sets<'py>(
     };
     let sets = run(py, move || {
         options.validate()?;
-        let surface = Surface::new(&vertices, &triangles)?;
+        let surface = crate::surface_cache::surface(&vertices, &triangles)?;
         planning::contact_sets(&surface, &options)
     })?;
     let (k, n) = (sets.len(), sets.n_contacts);

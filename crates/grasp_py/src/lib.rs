@@ -30,6 +30,7 @@ mod run;
 mod solution;
 mod solve;
 mod squeeze;
+mod surface_cache;
 mod transform;
 
 use pyo3::prelude::*;

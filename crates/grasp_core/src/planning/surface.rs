@@ -135,6 +135,19 @@ impl Surface {
         })
     }
 
+    /// Whether this surface was built from exactly these vertices (bit for bit)
+    /// and triangles, so that a caller may reuse it instead of building again.
+    #[must_use]
+    pub fn is_built_from(&self, vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> bool {
+        self.triangles == triangles
+            && self.vertices.len() == vertices.len()
+            && self.vertices.iter().zip(vertices).all(|(a, b)| {
+                a.iter()
+                    .zip(b.iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+            })
+    }
+
     /// Number of triangles.
     #[must_use]
     pub fn n_triangles(&self) -> usize {
