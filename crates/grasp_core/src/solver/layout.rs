@@ -107,122 +107,22 @@ fn zero_spans(first: &[usize]) -> Vec<std::ops::Range<usize>> {
 const FROZEN_RANGE: f64 = 1e-12;
 
 impl Layout {
-    #[allow(clippy::too_many_lines)] // the variable order is one pass
     pub(crate) fn new(hand: &Hand, problem: &GraspProblem) -> Self {
-        let n_dofs = hand.n_dofs();
-        // How many contact fingers each DOF moves.
-        let mut users = vec![0usize; n_dofs];
-        for c in &problem.contacts {
-            for &d in &hand.fingers[c.finger].dofs {
-                users[d] += 1;
-            }
-        }
-        let mut dof_var = vec![usize::MAX; n_dofs];
-        let mut slide_var = vec![None; problem.contacts.len()];
-        let mut next = 0;
-        for (ci, c) in problem.contacts.iter().enumerate() {
-            for &d in &hand.fingers[c.finger].dofs {
-                if users[d] == 1 {
-                    dof_var[d] = next;
-                    next += 1;
-                }
-            }
-            if c.grasp == GraspType::Pinch {
-                slide_var[ci] = Some(next);
-                next += 1;
-            }
-        }
-        for pass_shared in [false, true] {
-            for d in 0..n_dofs {
-                let take = if pass_shared {
-                    users[d] > 1
-                } else {
-                    users[d] == 0
-                };
-                if take {
-                    dof_var[d] = next;
-                    next += 1;
-                }
-            }
-        }
-        let wrist_var = next;
+        let users = contact_users(hand, problem);
+        let (dof_var, slide_var, wrist_var) = order_variables(hand, problem, &users);
         let n_shared = users.iter().filter(|&&u| u > 1).count();
-        let n_vars = next + WRIST_VARS;
+        let n_vars = wrist_var + WRIST_VARS;
         let wrist_free = problem.fixed_wrist.is_none();
-        let contact_cols: Vec<ContactColumns> = problem
-            .contacts
-            .iter()
-            .enumerate()
-            .map(|(ci, c)| {
-                let finger = &hand.fingers[c.finger];
-                // Sized once: the DOF, the slide and the wrist.
-                let mut vars = Vec::with_capacity(finger.dofs.len() + 1 + WRIST_VARS);
-                vars.extend(finger.dofs.iter().map(|&d| dof_var[d]));
-                vars.extend(slide_var[ci]);
-                if wrist_free {
-                    vars.extend(wrist_var..wrist_var + WRIST_VARS);
-                }
-                vars.sort_unstable();
-                let slot = |v: usize| vars.binary_search(&v).unwrap_or(0);
-                ContactColumns {
-                    dof_slot: finger.dofs.iter().map(|&d| slot(dof_var[d])).collect(),
-                    slide_slot: slide_var[ci].map(slot),
-                    wrist_slot: wrist_free.then(|| slot(wrist_var)),
-                    vars,
-                }
-            })
-            .collect();
-        let mut first: Vec<usize> = (0..n_vars).collect();
-        for cols in &contact_cols {
-            let lowest = cols.vars.first().copied().unwrap_or(0);
-            for &v in &cols.vars {
-                first[v] = first[v].min(lowest);
-            }
-        }
-        let mut frozen = vec![false; n_dofs];
-        // See `frozen_value`: an avoiding solve without a rest posture holds
-        // the fingers no contact moves at their zero pose, out of the way.
-        let idle_at_zero = problem.rest.is_none()
-            && problem
-                .collision
-                .as_deref()
-                .is_some_and(|scene| scene.settings().avoid);
-        let mut frozen_value = problem
-            .rest
-            .clone()
-            .unwrap_or_else(|| hand.mid_configuration());
-        for (d, dof) in hand.dofs.iter().enumerate() {
-            if dof.upper - dof.lower < FROZEN_RANGE {
-                frozen[d] = true;
-                frozen_value[d] = dof.lower;
-            } else if users[d] == 0 {
-                frozen[d] = true;
-                if idle_at_zero {
-                    frozen_value[d] = 0.0_f64.clamp(dof.lower, dof.upper);
-                }
-            }
-        }
-        for &(d, v) in &problem.held {
-            frozen[d] = true;
-            frozen_value[d] = v;
-        }
-        let mut joint_bounds = Vec::with_capacity(hand.joints.len());
-        for j in &hand.joints {
-            let Some(c) = j.coupling else { continue };
-            let finite = j.lower.is_finite() && j.upper.is_finite();
-            if !finite || frozen[c.dof] || c.multiplier == 0.0 {
-                continue;
-            }
-            joint_bounds.push(BoundTerm {
-                dof: c.dof,
-                var: dof_var[c.dof],
-                multiplier: c.multiplier,
-                offset: c.offset,
-                lower: j.lower,
-                upper: j.upper,
-                inv_range: 1.0 / (j.upper - j.lower).max(1e-9),
-            });
-        }
+        let contact_cols = contact_columns(
+            hand,
+            problem,
+            &dof_var,
+            &slide_var,
+            wrist_free.then_some(wrist_var),
+        );
+        let first = envelope_first(n_vars, &contact_cols);
+        let (frozen, frozen_value) = frozen_dofs(hand, problem, &users);
+        let joint_bounds = joint_bounds(hand, &dof_var, &frozen);
         let avoidance = problem
             .collision
             .as_deref()
@@ -253,6 +153,164 @@ impl Layout {
             joint_bounds,
         }
     }
+}
+
+/// How many contacts' fingers each DOF moves.
+fn contact_users(hand: &Hand, problem: &GraspProblem) -> Vec<usize> {
+    let mut users = vec![0usize; hand.n_dofs()];
+    for c in &problem.contacts {
+        for &d in &hand.fingers[c.finger].dofs {
+            users[d] += 1;
+        }
+    }
+    users
+}
+
+/// The arrowhead order of the DOF and slides (see [`Layout`]): per contact the
+/// DOF only its finger moves, then its slide (pinch); then the DOF no contact
+/// moves; then the shared DOF. Returns the variable of each DOF, the slide
+/// variable of each contact, and the number of these variables, which is the
+/// index of the first wrist unknown.
+fn order_variables(
+    hand: &Hand,
+    problem: &GraspProblem,
+    users: &[usize],
+) -> (Vec<usize>, Vec<Option<usize>>, usize) {
+    let n_dofs = hand.n_dofs();
+    let mut dof_var = vec![usize::MAX; n_dofs];
+    let mut slide_var = vec![None; problem.contacts.len()];
+    let mut next = 0;
+    for (ci, c) in problem.contacts.iter().enumerate() {
+        for &d in &hand.fingers[c.finger].dofs {
+            if users[d] == 1 {
+                dof_var[d] = next;
+                next += 1;
+            }
+        }
+        if c.grasp == GraspType::Pinch {
+            slide_var[ci] = Some(next);
+            next += 1;
+        }
+    }
+    for pass_shared in [false, true] {
+        for d in 0..n_dofs {
+            let take = if pass_shared {
+                users[d] > 1
+            } else {
+                users[d] == 0
+            };
+            if take {
+                dof_var[d] = next;
+                next += 1;
+            }
+        }
+    }
+    (dof_var, slide_var, next)
+}
+
+/// The columns each contact's rows touch: its finger's DOF, its slide, and the
+/// six wrist unknowns from `wrist` when the wrist is free.
+fn contact_columns(
+    hand: &Hand,
+    problem: &GraspProblem,
+    dof_var: &[usize],
+    slide_var: &[Option<usize>],
+    wrist: Option<usize>,
+) -> Vec<ContactColumns> {
+    problem
+        .contacts
+        .iter()
+        .enumerate()
+        .map(|(ci, c)| {
+            let finger = &hand.fingers[c.finger];
+            // Sized once: the DOF, the slide and the wrist.
+            let mut vars = Vec::with_capacity(finger.dofs.len() + 1 + WRIST_VARS);
+            vars.extend(finger.dofs.iter().map(|&d| dof_var[d]));
+            vars.extend(slide_var[ci]);
+            if let Some(w) = wrist {
+                vars.extend(w..w + WRIST_VARS);
+            }
+            vars.sort_unstable();
+            let slot = |v: usize| vars.binary_search(&v).unwrap_or(0);
+            ContactColumns {
+                dof_slot: finger.dofs.iter().map(|&d| slot(dof_var[d])).collect(),
+                slide_slot: slide_var[ci].map(slot),
+                wrist_slot: wrist.map(slot),
+                vars,
+            }
+        })
+        .collect()
+}
+
+/// First structurally non-zero column of each of the `n_vars` rows of the
+/// normal matrix: a row reaches down to the lowest column of every contact
+/// whose rows touch it.
+fn envelope_first(n_vars: usize, contact_cols: &[ContactColumns]) -> Vec<usize> {
+    let mut first: Vec<usize> = (0..n_vars).collect();
+    for cols in contact_cols {
+        let lowest = cols.vars.first().copied().unwrap_or(0);
+        for &v in &cols.vars {
+            first[v] = first[v].min(lowest);
+        }
+    }
+    first
+}
+
+/// Which DOF are held, and at what value (see [`Layout::frozen_value`]): DOF
+/// with (nearly) equal limits, DOF no contact moves (`users[d] == 0`), and the
+/// problem's held joints, whose given value wins over the other two.
+fn frozen_dofs(hand: &Hand, problem: &GraspProblem, users: &[usize]) -> (Vec<bool>, Vec<f64>) {
+    let mut frozen = vec![false; hand.n_dofs()];
+    // See `frozen_value`: an avoiding solve without a rest posture holds
+    // the fingers no contact moves at their zero pose, out of the way.
+    let idle_at_zero = problem.rest.is_none()
+        && problem
+            .collision
+            .as_deref()
+            .is_some_and(|scene| scene.settings().avoid);
+    let mut frozen_value = problem
+        .rest
+        .clone()
+        .unwrap_or_else(|| hand.mid_configuration());
+    for (d, dof) in hand.dofs.iter().enumerate() {
+        if dof.upper - dof.lower < FROZEN_RANGE {
+            frozen[d] = true;
+            frozen_value[d] = dof.lower;
+        } else if users[d] == 0 {
+            frozen[d] = true;
+            if idle_at_zero {
+                frozen_value[d] = 0.0_f64.clamp(dof.lower, dof.upper);
+            }
+        }
+    }
+    for &(d, v) in &problem.held {
+        frozen[d] = true;
+        frozen_value[d] = v;
+    }
+    (frozen, frozen_value)
+}
+
+/// The limit of every joint with finite limits driven by a free DOF with a
+/// non-zero multiplier, as a bound on that DOF's variable.
+fn joint_bounds(hand: &Hand, dof_var: &[usize], frozen: &[bool]) -> Vec<BoundTerm> {
+    let mut joint_bounds = Vec::with_capacity(hand.joints.len());
+    for j in &hand.joints {
+        let Some(c) = j.coupling else { continue };
+        let finite = j.lower.is_finite() && j.upper.is_finite();
+        if !finite || frozen[c.dof] || c.multiplier == 0.0 {
+            continue;
+        }
+        joint_bounds.push(BoundTerm {
+            dof: c.dof,
+            var: dof_var[c.dof],
+            multiplier: c.multiplier,
+            offset: c.offset,
+            lower: j.lower,
+            upper: j.upper,
+            inv_range: 1.0 / (j.upper - j.lower).max(1e-9),
+        });
+    }
+    joint_bounds
 }
 
 impl Layout {
