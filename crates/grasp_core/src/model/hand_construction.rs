@@ -92,8 +92,44 @@ fn tree_error(message: String) -> Error {
     Error::InvalidTree { message }
 }
 
-#[allow(clippy::too_many_lines)] // the checks of a hand are one pass over its tree
 fn build(robot: &UrdfRobot, urdf_text: String, specs: Vec<FingerSpec>) -> Result<Hand> {
+    check_size(robot)?;
+    let tree = Tree::new(robot)?;
+    let root = tree.root(robot)?;
+    let order = tree.joint_order(robot, root)?;
+    let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(n, &o)| (o, n)).collect();
+    let (mut joints, dofs) = build_joints(robot, &order, &tree.link_index)?;
+    resolve_mimics(robot, &order, &new_index, &tree.joint_index, &mut joints)?;
+    let links: Vec<Link> = robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| Link {
+            name: l.name.clone(),
+            parent_joint: tree.parent_of[i].map(|o| new_index[&o]),
+            collisions: l.collisions.clone(),
+        })
+        .collect();
+
+    let mut hand = Hand {
+        name: robot.name.clone(),
+        links,
+        joints,
+        root,
+        dofs,
+        fingers: Vec::new(),
+        urdf_text,
+        urdf_path: None,
+        scale: 0.0,
+        id: crate::model::hand::HandId::new(),
+    };
+    hand.fingers = build_fingers(&hand, &tree.link_index, specs)?;
+    hand.scale = characteristic_scale(&hand);
+    Ok(hand)
+}
+
+/// Fails on more than [`MAX_LINKS`] links or joints, and on no link at all.
+fn check_size(robot: &UrdfRobot) -> Result<()> {
     if robot.links.len() > MAX_LINKS || robot.joints.len() > MAX_LINKS {
         return Err(tree_error(format!(
             "{} links and {} joints exceed the limit of {MAX_LINKS}",
@@ -104,91 +140,124 @@ fn build(robot: &UrdfRobot, urdf_text: String, specs: Vec<FingerSpec>) -> Result
     if robot.links.is_empty() {
         return Err(tree_error("the URDF has no links".to_owned()));
     }
-    let mut link_index = HashMap::with_capacity(robot.links.len());
-    for (i, l) in robot.links.iter().enumerate() {
-        if link_index.insert(l.name.as_str(), i).is_some() {
-            return Err(tree_error(format!("link '{}' is defined twice", l.name)));
-        }
-    }
-    let mut joint_index = HashMap::with_capacity(robot.joints.len());
-    let mut parent_of = vec![None; robot.links.len()];
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
-    for (i, j) in robot.joints.iter().enumerate() {
-        if joint_index.insert(j.name.as_str(), i).is_some() {
-            return Err(tree_error(format!("joint '{}' is defined twice", j.name)));
-        }
-        let find = |name: &str, role: &str| {
-            link_index.get(name).copied().ok_or_else(|| {
-                tree_error(format!(
-                    "joint '{}' names a missing {role} link '{name}'",
-                    j.name
-                ))
-            })
-        };
-        let parent = find(&j.parent, "parent")?;
-        let child = find(&j.child, "child")?;
-        if let Some(other) = parent_of[child].replace(i) {
-            return Err(tree_error(format!(
-                "link '{}' is the child of both '{}' and '{}'",
-                j.child, robot.joints[other].name, j.name
-            )));
-        }
-        children[parent].push(i);
-    }
-    let roots: Vec<usize> = (0..robot.links.len())
-        .filter(|&l| parent_of[l].is_none())
-        .collect();
-    let root = match roots.as_slice() {
-        [r] => *r,
-        [] => {
-            return Err(tree_error(
-                "every link has a parent: the joints form a cycle".to_owned(),
-            ))
-        }
-        many => {
-            let names: Vec<&str> = many
-                .iter()
-                .take(5)
-                .map(|&l| robot.links[l].name.as_str())
-                .collect();
-            return Err(tree_error(format!(
-                "{} links have no parent joint (several roots): {}",
-                many.len(),
-                names.join(", ")
-            )));
-        }
-    };
-    // Depth-first pre-order from the root, children in file order: every joint
-    // after its parent's, each finger's chain together, fingers as in the file.
-    let mut order = Vec::with_capacity(robot.joints.len());
-    let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
-    while let Some(j) = stack.pop() {
-        order.push(j);
-        let child = link_index[robot.joints[j].child.as_str()];
-        stack.extend(children[child].iter().rev());
-    }
-    if order.len() != robot.joints.len() {
-        return Err(tree_error(
-            "some links are not reachable from the root: the joints form a cycle".to_owned(),
-        ));
-    }
-    let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(n, &o)| (o, n)).collect();
+    Ok(())
+}
 
+/// The links and joints of a URDF as a tree, indices as in the file.
+struct Tree<'a> {
+    /// Index of each link by name.
+    link_index: HashMap<&'a str, usize>,
+    /// Index of each joint by name.
+    joint_index: HashMap<&'a str, usize>,
+    /// The joint whose child each link is, if any.
+    parent_of: Vec<Option<usize>>,
+    /// The joints whose parent each link is, in file order.
+    children: Vec<Vec<usize>>,
+}
+
+impl<'a> Tree<'a> {
+    /// Indexes the links and joints, checking unique names, joints naming
+    /// existing links, and one parent per link (in that order, link by link
+    /// then joint by joint).
+    fn new(robot: &'a UrdfRobot) -> Result<Self> {
+        let mut link_index = HashMap::with_capacity(robot.links.len());
+        for (i, l) in robot.links.iter().enumerate() {
+            if link_index.insert(l.name.as_str(), i).is_some() {
+                return Err(tree_error(format!("link '{}' is defined twice", l.name)));
+            }
+        }
+        let mut joint_index = HashMap::with_capacity(robot.joints.len());
+        let mut parent_of = vec![None; robot.links.len()];
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+        for (i, j) in robot.joints.iter().enumerate() {
+            if joint_index.insert(j.name.as_str(), i).is_some() {
+                return Err(tree_error(format!("joint '{}' is defined twice", j.name)));
+            }
+            let find = |name: &str, role: &str| {
+                link_index.get(name).copied().ok_or_else(|| {
+                    tree_error(format!(
+                        "joint '{}' names a missing {role} link '{name}'",
+                        j.name
+                    ))
+                })
+            };
+            let parent = find(&j.parent, "parent")?;
+            let child = find(&j.child, "child")?;
+            if let Some(other) = parent_of[child].replace(i) {
+                return Err(tree_error(format!(
+                    "link '{}' is the child of both '{}' and '{}'",
+                    j.child, robot.joints[other].name, j.name
+                )));
+            }
+            children[parent].push(i);
+        }
+        Ok(Self {
+            link_index,
+            joint_index,
+            parent_of,
+            children,
+        })
+    }
+
+    /// The one link without a parent joint.
+    fn root(&self, robot: &UrdfRobot) -> Result<usize> {
+        let roots: Vec<usize> = (0..robot.links.len())
+            .filter(|&l| self.parent_of[l].is_none())
+            .collect();
+        match roots.as_slice() {
+            [r] => Ok(*r),
+            [] => Err(tree_error(
+                "every link has a parent: the joints form a cycle".to_owned(),
+            )),
+            many => {
+                let names: Vec<&str> = many
+                    .iter()
+                    .take(5)
+                    .map(|&l| robot.links[l].name.as_str())
+                    .collect();
+                Err(tree_error(format!(
+                    "{} links have no parent joint (several roots): {}",
+                    many.len(),
+                    names.join(", ")
+                )))
+            }
+        }
+    }
+
+    /// The joints in depth-first pre-order from the root, children in file
+    /// order: every joint after its parent's, each finger's chain together,
+    /// fingers as in the file. Fails when a joint is not reached (a cycle).
+    fn joint_order(&self, robot: &UrdfRobot, root: usize) -> Result<Vec<usize>> {
+        let mut order = Vec::with_capacity(robot.joints.len());
+        let mut stack: Vec<usize> = self.children[root].iter().rev().copied().collect();
+        while let Some(j) = stack.pop() {
+            order.push(j);
+            let child = self.link_index[robot.joints[j].child.as_str()];
+            stack.extend(self.children[child].iter().rev());
+        }
+        if order.len() != robot.joints.len() {
+            return Err(tree_error(
+                "some links are not reachable from the root: the joints form a cycle".to_owned(),
+            ));
+        }
+        Ok(order)
+    }
+}
+
+/// The joints in `order`, and a DOF for each movable joint that mimics none
+/// (couplings of mimic joints are left to [`resolve_mimics`]). Checks each
+/// joint's limits, then its axis, joint by joint.
+fn build_joints(
+    robot: &UrdfRobot,
+    order: &[usize],
+    link_index: &HashMap<&str, usize>,
+) -> Result<(Vec<Joint>, Vec<Dof>)> {
     let mut joints = Vec::with_capacity(order.len());
     let mut dofs = Vec::new();
-    for &o in &order {
+    for &o in order {
         let j = &robot.joints[o];
         let (lower, upper) = limits_of(j)?;
-        let norm = j.axis.norm();
-        let axis = if j.kind == JointKind::Fixed || norm > 1e-12 {
-            Unit::new_normalize(if norm > 1e-12 {
-                j.axis
-            } else {
-                nalgebra::Vector3::x()
-            })
-        } else {
-            return Err(tree_error(format!("joint '{}' has a zero axis", j.name)));
-        };
+        let axis = axis_of(j)?;
         let coupling = if j.kind == JointKind::Fixed || j.mimic.is_some() {
             None
         } else {
@@ -217,34 +286,22 @@ fn build(robot: &UrdfRobot, urdf_text: String, specs: Vec<FingerSpec>) -> Result
             is_mimic: j.mimic.is_some(),
         });
     }
-    resolve_mimics(robot, &order, &new_index, &joint_index, &mut joints)?;
+    Ok((joints, dofs))
+}
 
-    let links: Vec<Link> = robot
-        .links
-        .iter()
-        .enumerate()
-        .map(|(i, l)| Link {
-            name: l.name.clone(),
-            parent_joint: parent_of[i].map(|o| new_index[&o]),
-            collisions: l.collisions.clone(),
-        })
-        .collect();
-
-    let mut hand = Hand {
-        name: robot.name.clone(),
-        links,
-        joints,
-        root,
-        dofs,
-        fingers: Vec::new(),
-        urdf_text,
-        urdf_path: None,
-        scale: 0.0,
-        id: crate::model::hand::HandId::new(),
-    };
-    hand.fingers = build_fingers(&hand, &link_index, specs)?;
-    hand.scale = characteristic_scale(&hand);
-    Ok(hand)
+/// The joint's unit axis; a fixed joint with a zero axis gets `x`, a movable
+/// one fails.
+fn axis_of(j: &UrdfJoint) -> Result<Unit<nalgebra::Vector3<f64>>> {
+    let norm = j.axis.norm();
+    if j.kind == JointKind::Fixed || norm > 1e-12 {
+        Ok(Unit::new_normalize(if norm > 1e-12 {
+            j.axis
+        } else {
+            nalgebra::Vector3::x()
+        }))
+    } else {
+        Err(tree_error(format!("joint '{}' has a zero axis", j.name)))
+    }
 }
 
 fn limits_of(j: &UrdfJoint) -> Result<(f64, f64)> {
