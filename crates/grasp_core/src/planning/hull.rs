@@ -78,6 +78,12 @@ pub(crate) fn epsilon_unchecked(wrenches: &[Wrench]) -> f64 {
         .iter()
         .map(|f| f.distance)
         .fold(f64::INFINITY, f64::min);
+    if nearest <= EPSILON_FLOOR {
+        // The origin is outside the joggled hull or on its boundary: not force
+        // closure. (Refitting would only find the far facets, which support the
+        // wrenches too and would give a small positive distance.)
+        return 0.0;
+    }
     let refitted = joggled
         .iter()
         .filter(|f| f.distance <= nearest + REFIT_WINDOW * scale)

@@ -480,3 +480,21 @@ fn joggled_epsilon_equals_facet_enumeration_on_degenerate_contact_wrenches() {
         "only {checked} force-closure sets were compared"
     );
 }
+
+#[test]
+fn an_origin_just_outside_a_ridge_is_not_force_closure() {
+    // The cross-polytope conv(+-e_k) moved so that the origin lies 4e-10 outside the
+    // facet x1 + ... + x6 <= 1 and 4e-10 inside its neighbour across the ridge: both
+    // within the refit window of the nearest facet.
+    let t = 1e-9;
+    let origin = [0.2, 0.2, 0.2, 0.2, 0.2, t];
+    let mut w = Vec::new();
+    for k in 0..WRENCH_DIM {
+        for sign in [1.0, -1.0] {
+            let mut e = [0.0; WRENCH_DIM];
+            e[k] = sign;
+            w.push(std::array::from_fn(|i| e[i] - origin[i]));
+        }
+    }
+    assert_eq!(hull_epsilon(&w).unwrap(), 0.0);
+}
