@@ -335,14 +335,9 @@ impl<'a> Search<'a> {
     /// Runs start `start` from `x`: the solve's answer when the search ends
     /// with it.
     fn run(&mut self, start: usize, ws: &mut LmWorkspace, x: &mut State) -> Option<Solution> {
-        let (mut found, used) = run_start(self.ctx, ws, x);
+        let (found, used) = run_start(self.ctx, ws, x);
         self.iterations += used;
         let verified = found.verification.feasible();
-        // Without avoidance every verified answer is refined; with it, only
-        // the collision-free answer the screen accepts (below).
-        if verified && self.objective() && self.avoid.is_none() {
-            found = self.refined(ws, x, found, None);
-        }
         let accepted = if !verified {
             if self
                 .best
@@ -357,12 +352,11 @@ impl<'a> Search<'a> {
         } else {
             Some(found)
         };
+        // With an objective the accepted answer is refined: with avoidance it
+        // is the collision-free answer the screen accepted, and it stays so.
         let accepted = match accepted {
             Some(c) if self.objective() => {
-                let c = match self.avoid {
-                    Some(scene) => self.refined(ws, x, c, Some(scene)),
-                    None => c,
-                };
+                let c = self.refined(ws, x, c, self.avoid);
                 self.choose_optimum(ws, c)
             }
             other => other,
