@@ -146,8 +146,7 @@ pub(crate) fn refine(
     let mut s = Scratch::new(ctx, kept_margin(ctx, base));
     ws.evaluator.record = Some(s.rows.clone());
     let weights = RefineWeights::of(ctx.options);
-    let mut sqp = Sqp::start(ctx, ws, &mut s, x, weights, base.sharpness);
-    sqp.free_in = free_in;
+    let mut sqp = Sqp::start(ctx, ws, &mut s, x, weights, base.sharpness, free_in);
     for _ in 0..ctx.options.refine_iterations {
         if !sqp.iterate(ctx, ws, &mut s, x, weights) {
             break;
@@ -273,9 +272,10 @@ struct Sqp<'a> {
     first_link: usize,
 }
 
-impl Sqp<'_> {
+impl<'a> Sqp<'a> {
     /// Projects `x` (clamped into its box) onto the contact equalities and
-    /// takes its merit when it verifies.
+    /// takes its merit when it verifies; with `free_in` every point it accepts
+    /// must be collision-free in that scene.
     fn start(
         ctx: &Context<'_>,
         ws: &mut LmWorkspace,
@@ -283,6 +283,7 @@ impl Sqp<'_> {
         x: &mut State,
         weights: RefineWeights,
         sharpness: f64,
+        free_in: Option<&'a CollisionScene>,
     ) -> Self {
         s.boxes.clamp(x);
         let mut used = project(ctx, ws, s, x, weights.projection);
@@ -311,7 +312,7 @@ impl Sqp<'_> {
             best: None,
             sharpness,
             used,
-            free_in: None,
+            free_in,
             first_link: 0,
         }
     }
