@@ -22,7 +22,7 @@
 //! Qhull's joggle is seeded, so the result is deterministic.
 
 use nalgebra::{DMatrix, SMatrix, SVector, Vector3};
-use qhull::Qh;
+use qhull::{Facet, Qh};
 
 use super::wrench::{dot, unit_normals, wrenches_unchecked, ContactModel, Wrench, WRENCH_DIM};
 use crate::error::{Error, Result};
@@ -67,27 +67,30 @@ pub(crate) fn epsilon_unchecked(wrenches: &[Wrench]) -> f64 {
     if wrenches.len() <= WRENCH_DIM || !spans_wrench_space(wrenches) {
         return 0.0;
     }
-    let Some(joggled) = joggled_facets(wrenches) else {
+    let mut coords: Vec<f64> = wrenches.iter().flatten().copied().collect();
+    let Some(qh) = joggled_hull(&mut coords) else {
         return 0.0;
     };
-    let scale = wrenches
-        .iter()
-        .map(|w| dot(w, w).sqrt())
-        .fold(0.0, f64::max);
-    let nearest = joggled
-        .iter()
-        .map(|f| f.distance)
-        .fold(f64::INFINITY, f64::min);
+    // Facets: unit normal . x + offset <= 0 inside; the origin's distance to a
+    // facet's hyperplane is -offset.
+    let facets = || qh.facets().filter(|f| f.normal().is_some());
+    let nearest = facets().map(|f| -f.offset()).fold(f64::INFINITY, f64::min);
     if nearest <= EPSILON_FLOOR {
         // The origin is outside the joggled hull or on its boundary: not force
         // closure. (Refitting would only find the far facets, which support the
         // wrenches too and would give a small positive distance.)
         return 0.0;
     }
-    let refitted = joggled
+    let scale = wrenches
         .iter()
-        .filter(|f| f.distance <= nearest + REFIT_WINDOW * scale)
-        .filter_map(|f| exact_distance(wrenches, &f.vertices, scale))
+        .map(|w| dot(w, w).sqrt())
+        .fold(0.0, f64::max);
+    let refitted = facets()
+        .filter(|f| -f.offset() <= nearest + REFIT_WINDOW * scale)
+        .filter_map(|f| {
+            let vertices = facet_vertices(&qh, &f, wrenches.len())?;
+            exact_distance(wrenches, &vertices, scale)
+        })
         .fold(f64::INFINITY, f64::min);
     let epsilon = if refitted.is_finite() {
         refitted
@@ -101,44 +104,25 @@ pub(crate) fn epsilon_unchecked(wrenches: &[Wrench]) -> f64 {
     }
 }
 
-/// A facet of the joggled hull: the origin's signed distance to its hyperplane
-/// (> 0 when the origin is on the inner side) and its vertices (indices into
-/// the wrenches).
-struct JoggledFacet {
-    distance: f64,
-    vertices: [usize; WRENCH_DIM],
-}
-
-/// The facets of the hull of the joggled wrenches; None when Qhull fails.
-fn joggled_facets(wrenches: &[Wrench]) -> Option<Vec<JoggledFacet>> {
-    let mut coords: Vec<f64> = wrenches.iter().flatten().copied().collect();
-    let qh = Qh::builder()
+/// Qhull's hull of the joggled points `coords` (6 per point); None when it fails.
+fn joggled_hull(coords: &mut [f64]) -> Option<Qh<'_>> {
+    Qh::builder()
         .qhull_args(QHULL_OPTIONS)
         .ok()?
-        .build(WRENCH_DIM, &mut coords)
-        .ok()?;
-    // Facets: unit normal . x + offset <= 0 inside; the origin's distance to a
-    // facet's hyperplane is -offset.
-    let facets = qh
-        .facets()
-        .filter(|f| f.normal().is_some())
-        .map(|f| {
-            let mut vertices = [0; WRENCH_DIM];
-            let mut n = 0;
-            for v in f.vertices()?.iter() {
-                let id = usize::try_from(v.point_id(&qh).ok()?).ok()?;
-                *vertices.get_mut(n)? = id;
-                n += 1;
-            }
-            (n == WRENCH_DIM && vertices.iter().all(|&i| i < wrenches.len())).then_some(
-                JoggledFacet {
-                    distance: -f.offset(),
-                    vertices,
-                },
-            )
-        })
-        .collect::<Option<Vec<_>>>()?;
-    Some(facets)
+        .build(WRENCH_DIM, coords)
+        .ok()
+}
+
+/// The indices (into the `n` input points) of a simplicial facet's six vertices.
+fn facet_vertices(qh: &Qh<'_>, facet: &Facet<'_>, n: usize) -> Option<[usize; WRENCH_DIM]> {
+    let mut vertices = [0; WRENCH_DIM];
+    let mut count = 0;
+    for v in facet.vertices()?.iter() {
+        let id = usize::try_from(v.point_id(qh).ok()?).ok()?;
+        *vertices.get_mut(count)? = id;
+        count += 1;
+    }
+    (count == WRENCH_DIM && vertices.iter().all(|&i| i < n)).then_some(vertices)
 }
 
 /// The origin's distance to the hyperplane through the original wrenches at
