@@ -176,7 +176,7 @@ impl ContactSets {
 }
 
 /// One candidate set: its contacts, anchor first.
-type RawSet = Vec<SurfacePoint>;
+pub(super) type RawSet = Vec<SurfacePoint>;
 
 /// Samples contact sets on `surface` and ranks them by grasp quality.
 ///
@@ -221,9 +221,10 @@ pub fn contact_sets(surface: &Surface, options: &ContactSetOptions) -> Result<Co
     Ok(out)
 }
 
-/// Sets scored per thread between two looks at the pruning threshold: small
-/// enough that scoring stops soon after the threshold passes the next bound.
-const SCORE_BATCH_PER_THREAD: usize = 16;
+/// Sets scored per thread between two looks at the pruning threshold, once the
+/// best `count` by bound are scored: small enough that scoring stops soon after
+/// the threshold passes the next bound.
+const SCORE_BATCH_PER_THREAD: usize = 2;
 
 /// The epsilon of every set that can rank among the best `count`; the others get
 /// `-inf` (their epsilon is below the `count`-th best, so they are never returned).
@@ -233,7 +234,7 @@ const SCORE_BATCH_PER_THREAD: usize = 16;
 /// found, no later set can enter the best `count`. A set whose bound is at most the
 /// epsilon floor is not force closure: its epsilon is 0 without a hull. The best
 /// `count` and their order are those of scoring every set.
-fn best_qualities(sets: &[RawSet], model: &ContactModel, count: usize) -> Vec<f64> {
+pub(super) fn best_qualities(sets: &[RawSet], model: &ContactModel, count: usize) -> Vec<f64> {
     let wrenches: Vec<Vec<Wrench>> = sets
         .par_iter()
         .map(|set| {
@@ -250,7 +251,7 @@ fn best_qualities(sets: &[RawSet], model: &ContactModel, count: usize) -> Vec<f6
     by_bound.sort_by(|&a, &b| bounds[b].total_cmp(&bounds[a]));
     let mut quality = vec![f64::NEG_INFINITY; sets.len()];
     let mut found: Vec<f64> = Vec::new();
-    let batch = SCORE_BATCH_PER_THREAD * rayon::current_num_threads().max(1);
+    let threads = rayon::current_num_threads().max(1);
     let mut next = 0;
     while next < by_bound.len() {
         if found.len() >= count {
@@ -259,6 +260,14 @@ fn best_qualities(sets: &[RawSet], model: &ContactModel, count: usize) -> Vec<f6
                 break;
             }
         }
+        // The best `count` by bound all need their hull (each bound is at least the
+        // `count`-th best epsilon); after them, small batches stop soon after the
+        // threshold passes the next bound.
+        let batch = if next == 0 {
+            count.max(threads)
+        } else {
+            SCORE_BATCH_PER_THREAD * threads
+        };
         let chunk = &by_bound[next..(next + batch).min(by_bound.len())];
         let scored: Vec<f64> = chunk
             .par_iter()
@@ -273,8 +282,10 @@ fn best_qualities(sets: &[RawSet], model: &ContactModel, count: usize) -> Vec<f6
         for (&k, &q) in chunk.iter().zip(&scored) {
             quality[k] = q;
         }
+        // Only the best `count` found set the threshold.
         found.extend(scored);
         found.sort_by(|a, b| b.total_cmp(a));
+        found.truncate(count);
         next += chunk.len();
     }
     quality

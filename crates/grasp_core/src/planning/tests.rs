@@ -498,3 +498,63 @@ fn an_origin_just_outside_a_ridge_is_not_force_closure() {
     }
     assert_eq!(hull_epsilon(&w).unwrap(), 0.0);
 }
+
+/// The sets' epsilons, each from its own hull (no pruning).
+fn every_epsilon(sets: &[sets::RawSet], model: &ContactModel) -> Vec<f64> {
+    sets.iter()
+        .map(|set| {
+            let points: Vec<_> = set.iter().map(|c| c.point).collect();
+            let normals: Vec<_> = set.iter().map(|c| c.normal).collect();
+            ferrari_canny(&points, &normals, model).unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn pruned_scoring_returns_the_best_sets_of_scoring_every_set() {
+    let s = box_surface(HALF, false);
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let pool = sample_surface(&s, 400, &mut rng);
+    // Each anchor with the point across the box nearest its normal's line (force
+    // closure mostly), and with a random point (mostly not).
+    let across = |a: &SurfacePoint| {
+        let off_line = |b: &SurfacePoint| (b.point - a.point).cross(&a.normal).norm();
+        *pool
+            .iter()
+            .filter(|b| b.normal.dot(&a.normal) < -0.99)
+            .min_by(|b, c| off_line(b).total_cmp(&off_line(c)))
+            .unwrap()
+    };
+    let sets: Vec<sets::RawSet> = (0..60)
+        .flat_map(|k| {
+            let a = pool[k];
+            [
+                vec![a, across(&a)],
+                vec![a, pool[(k * 131 + 17) % pool.len()]],
+            ]
+        })
+        .collect();
+    let model = model(0.5, DEFAULT_CONTACT_RADIUS);
+    let every = every_epsilon(&sets, &model);
+    assert!(every.iter().filter(|&&e| e > 0.0).count() > 20);
+    let best = |q: &[f64], count: usize| {
+        let mut order: Vec<usize> = (0..q.len()).collect();
+        order.sort_by(|&a, &b| q[b].total_cmp(&q[a]));
+        order.truncate(count);
+        order.iter().map(|&k| (k, q[k])).collect::<Vec<_>>()
+    };
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for count in [1, 5, 17, 64, 120] {
+            let pruned = pool.install(|| sets::best_qualities(&sets, &model, count));
+            assert_eq!(
+                best(&pruned, count),
+                best(&every, count),
+                "{threads} {count}"
+            );
+        }
+    }
+}
