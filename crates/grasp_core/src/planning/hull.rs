@@ -105,8 +105,13 @@ pub(crate) fn epsilon_unchecked(wrenches: &[Wrench]) -> f64 {
 }
 
 /// Qhull's hull of the joggled points `coords` (6 per point); None when it fails.
+///
+/// Qhull's messages are not captured: capturing them opens a temporary file per
+/// hull (a few system calls each time, and a panic where no temporary file can be
+/// made), while the rank test before the hull leaves Qhull nothing to report.
 fn joggled_hull(coords: &mut [f64]) -> Option<Qh<'_>> {
     Qh::builder()
+        .capture_stderr(false)
         .qhull_args(QHULL_OPTIONS)
         .ok()?
         .build(WRENCH_DIM, coords)
