@@ -183,7 +183,7 @@ pub(crate) fn penetration_beyond(
 ) -> Option<(f64, Vector3<f64>)> {
     let grid = object.grid();
     let at = Placed::new(shape, x_wl, x_wo, exclude);
-    if bounding_sphere_clear(shape, &at.x_os, object, 0.0) {
+    if bounding_sphere_clear(shape, &at.x_os, object, 0.0) || at.inside_exclusion(shape) {
         return None;
     }
     let first = reported == CollisionDepth::First;
@@ -286,6 +286,16 @@ impl Placed {
             t_ol: x_ol.translation.vector,
             exclude_o: exclusion_in(&x_ow, exclude),
         }
+    }
+
+    /// True when the shape's bounding sphere lies inside the exclusion ball: its
+    /// samples, and every triangle that can meet it (a point of it within the
+    /// sphere, so within the ball of the contact), are the intended contact.
+    fn inside_exclusion(&self, shape: &LinkShape) -> bool {
+        let sphere = &shape.local_sphere;
+        let centre_o = (self.x_os * Point3::from(from_vector(sphere.center()))).coords;
+        self.exclude_o
+            .is_some_and(|(c, r)| (centre_o - c).norm() + sphere.radius() < r)
     }
 
     /// True when the object-frame point `local` is inside the exclusion ball.

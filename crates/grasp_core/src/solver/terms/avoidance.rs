@@ -254,7 +254,11 @@ fn add_obstacle_rows(
     for &s in model.link_shapes(link.link) {
         let shape = &model.shapes()[s];
         let (centre, radius) = shape.ball;
-        if grid.lower_exceeds(&(r_ol * centre + t_ol), radius + margin) {
+        let centre_o = r_ol * centre + t_ol;
+        // Clear of the object, or wholly in the contact region (every probe left out).
+        if grid.lower_exceeds(&centre_o, radius + margin)
+            || exclude_o.is_some_and(|(c, r2)| (centre_o - c).norm() + radius < r2.sqrt())
+        {
             continue;
         }
         let probes = &shape.probes;
