@@ -135,13 +135,22 @@ def test_quality_rejects_bad_input() -> None:
 # Contact sets -----------------------------------------------------------------------------------
 
 
-def test_box_normals_point_outwards() -> None:
-    tris = triangles(box_mesh())
-    centres = tris.corners.mean(axis=1)
-    assert (np.einsum("ij,ij->i", tris.normals, centres) > 0).all()
-    inside_out = box_mesh()
-    flipped = Mesh(inside_out.vertices, inside_out.faces[:, ::-1])
-    np.testing.assert_allclose(triangles(flipped).normals, tris.normals)
+def test_the_quality_reference_is_the_area_weighted_centroid_and_the_farthest_vertex() -> None:
+    # An irregular tetrahedron off the origin (faces of unequal areas, so that the
+    # area-weighted centroid is not the vertices' mean), computed here by NumPy.
+    vertices = np.array([[0, 0, 0], [0.1, 0, 0], [0, 0.05, 0], [0, 0, 0.02]]) + [0.3, -0.2, 0.1]
+    outward = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    corners = vertices[outward]
+    areas = 0.5 * np.linalg.norm(
+        np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1
+    )
+    centroid = (corners.mean(axis=1) * areas[:, None]).sum(axis=0) / areas.sum()
+    radius = np.linalg.norm(vertices - centroid, axis=1).max()
+    assert np.linalg.norm(centroid - vertices.mean(axis=0)) > 1e-3
+    for faces in (outward, outward[:, ::-1]):  # either winding
+        tris = triangles(Mesh(vertices, faces))
+        np.testing.assert_allclose(tris.centroid, centroid, rtol=0, atol=1e-15)
+        assert tris.radius == pytest.approx(radius, rel=1e-14)
 
 
 @pytest.mark.parametrize("n_contacts", [2, 3, 4, 5])
@@ -209,8 +218,8 @@ def test_contact_sets_reject_bad_arguments() -> None:
         candidate_contact_sets(mesh, 6, 10)
     with pytest.raises(pg.OptionError, match="count"):
         candidate_contact_sets(mesh, 2, 0)
-    with pytest.raises(pg.ShapeError):
-        candidate_contact_sets(Mesh(np.zeros((3, 3)), [[0, 1, 2]]), 2, 10)  # zero area
+    with pytest.raises(pg.MeshError, match="positive area"):
+        candidate_contact_sets(Mesh(np.zeros((3, 3)), [[0, 1, 2]]), 2, 10)
 
 
 # The planner ------------------------------------------------------------------------------------

@@ -43,6 +43,14 @@ __all__ = [
     "UnknownNameError",
     "UrdfError",
     "__version__",
+    "DEFAULT_CONTACT_RADIUS",
+    "DEFAULT_EDGES",
+    "DEFAULT_MIN_SEPARATION",
+    "MAX_CONTACTS",
+    "MIN_CONTACTS",
+    "OPPOSITION_ANGLE",
+    "OVERSAMPLE",
+    "WRENCH_DIM",
     "check_rigid_transform",
     "first_start",
     "generate_problem",
@@ -50,6 +58,7 @@ __all__ = [
     "solve",
     "squeeze",
     "contact_sets",
+    "surface_reference",
     "contact_wrenches",
     "ferrari_canny",
     "hull_epsilon",
@@ -57,6 +66,16 @@ __all__ = [
 ]
 
 __version__: Final[str]
+
+# The constants of ``grasp_core::planning`` (metres and radians).
+MIN_CONTACTS: Final[int]
+MAX_CONTACTS: Final[int]
+OVERSAMPLE: Final[int]
+DEFAULT_MIN_SEPARATION: Final[float]
+OPPOSITION_ANGLE: Final[float]
+DEFAULT_EDGES: Final[int]
+DEFAULT_CONTACT_RADIUS: Final[float]
+WRENCH_DIM: Final[int]
 
 _Vec3 = tuple[float, float, float]
 _StrPath: TypeAlias = str | os.PathLike[str]
@@ -956,6 +975,14 @@ def check_rigid_transform(x: ArrayLike, name: str = "transform") -> None:
     """
 
 # Contact-set generation and grasp quality (grasp_core::planning) -----------------------
+
+def surface_reference(vertices: ArrayLike, faces: ArrayLike) -> tuple[NDArray[np.float64], float]:
+    """Check a mesh as :func:`contact_sets` does; return the quality's torque reference.
+
+    Returns ``(centroid, radius)``: the area-weighted centroid (3,), object frame,
+    metres, and the largest distance from it to a vertex, metres. The surface is kept
+    for the calls that follow on the same mesh.
+    """
 
 def contact_sets(
     vertices: ArrayLike,

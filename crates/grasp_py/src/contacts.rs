@@ -69,6 +69,39 @@ fn model(
     })
 }
 
+/// Checks a triangle mesh as contact-set generation does and returns the
+/// torque reference and length of its grasp quality.
+///
+/// The surface is built (and kept for the calls that follow on the same mesh).
+///
+/// Parameters
+/// ----------
+/// vertices : array_like, shape (V, 3)
+///     Mesh vertices, object frame, metres.
+/// faces : array_like of int, shape (F, 3)
+///     Triangles as vertex indices.
+///
+/// Returns
+/// -------
+/// centroid : ndarray, shape (3,)
+///     Area-weighted centroid of the surface, object frame, metres.
+/// radius : float
+///     Largest distance from the centroid to a vertex, metres.
+#[pyfunction]
+pub(crate) fn surface_reference<'py>(
+    py: Python<'py>,
+    vertices: &Bound<'py, PyAny>,
+    faces: &Bound<'py, PyAny>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+    let vertices = vectors(rows3(vertices, "vertices")?);
+    let triangles = self::faces(faces)?;
+    let surface = run(py, move || {
+        crate::surface_cache::surface(&vertices, &triangles)
+    })?;
+    let centroid = surface.centroid();
+    Ok((vec_to_py(py, centroid.as_slice()), surface.radius()))
+}
+
 /// Candidate contact sets on a triangle mesh, ranked by Ferrari-Canny epsilon.
 ///
 /// Parameters

@@ -26,6 +26,7 @@ mod hand_shapes;
 mod joint_names;
 mod mesh_file;
 mod options;
+mod planning_constants;
 mod run;
 mod solution;
 mod solve;
@@ -47,7 +48,9 @@ mod _core {
     #[pymodule_export]
     use super::contact_report::PyContactReport;
     #[pymodule_export]
-    use super::contacts::{contact_sets, contact_wrenches, ferrari_canny, hull_epsilon};
+    use super::contacts::{
+        contact_sets, contact_wrenches, ferrari_canny, hull_epsilon, surface_reference,
+    };
     #[pymodule_export]
     use super::errors::{
         CancelledError, FingerSpecError, HandFileError, HandTreeError, InternalError,
@@ -80,6 +83,7 @@ mod _core {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
-        m.add("__version__", env!("CARGO_PKG_VERSION"))
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        super::planning_constants::add(m)
     }
 }

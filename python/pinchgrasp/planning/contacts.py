@@ -24,6 +24,7 @@ kept. The answer depends on the seed only, not on the number of threads.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,19 +33,20 @@ from pinchgrasp import _core
 from pinchgrasp.planning._mesh import SurfaceMesh, Triangles, triangles
 from pinchgrasp.planning.quality import DEFAULT_CONTACT_RADIUS, DEFAULT_EDGES
 
-#: Fewest and most contacts per set.
-MIN_CONTACTS, MAX_CONTACTS = 2, 5
+#: Fewest and most contacts per set (the core's).
+MIN_CONTACTS: Final[int] = _core.MIN_CONTACTS
+MAX_CONTACTS: Final[int] = _core.MAX_CONTACTS
 
 #: Raw sets formed per requested set; the best `count` of them are returned.
-OVERSAMPLE = 4
+OVERSAMPLE: Final[int] = _core.OVERSAMPLE
 
 #: Default smallest distance between two contacts of a set, metres (two fingers
 #: cannot touch the same spot).
-DEFAULT_MIN_SEPARATION = 0.01
+DEFAULT_MIN_SEPARATION: Final[float] = _core.DEFAULT_MIN_SEPARATION
 
 #: Largest angle (rad) between a non-anchor contact's inward normal and the
-#: direction back to the anchor (three or more contacts).
-OPPOSITION_ANGLE = float(np.radians(60.0))
+#: direction back to the anchor (three or more contacts): 60 degrees.
+OPPOSITION_ANGLE: Final[float] = _core.OPPOSITION_ANGLE
 
 
 @dataclass(frozen=True)
@@ -111,8 +113,9 @@ def candidate_contact_sets(
     OptionError
         `n_contacts` outside 2..5, `count` or `samples` < 1, negative or NaN
         friction.
-    ShapeError, NonFiniteError
-        A malformed mesh.
+    ShapeError, MeshError, NonFiniteError
+        A malformed mesh (wrong shapes; indices out of range or no face of positive
+        area; NaN coordinates).
     """
     return contact_sets_on(
         triangles(mesh), n_contacts, count, seed=seed, friction=friction, samples=samples

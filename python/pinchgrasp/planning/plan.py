@@ -275,7 +275,7 @@ def plan(
         friction or sample count.
     UnknownNameError, RepeatedFingerError
         Bad finger names or grasp types.
-    ShapeError, NonFiniteError, TransformError
+    ShapeError, MeshError, NonFiniteError, TransformError
         A malformed mesh or object pose.
     """
     t0 = time.perf_counter()

@@ -28,21 +28,23 @@ its C sources by the ``qhull`` crate); these functions check and convert.
 
 from __future__ import annotations
 
+from typing import Final
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pinchgrasp import _core
 
-#: Default number of friction-cone edges; 8 keeps the inner approximation of the
-#: circular cone within cos(pi / 8) = 92 % of its radius.
-DEFAULT_EDGES = 8
+#: Default number of friction-cone edges (the core's); 8 keeps the inner
+#: approximation of the circular cone within cos(pi / 8) = 92 % of its radius.
+DEFAULT_EDGES: Final[int] = _core.DEFAULT_EDGES
 
 #: Default soft-contact patch radius, metres (torsional friction = mu * radius per
 #: unit normal force); a few millimetres, as for a finger pad pressed on an object.
-DEFAULT_CONTACT_RADIUS = 0.005
+DEFAULT_CONTACT_RADIUS: Final[float] = _core.DEFAULT_CONTACT_RADIUS
 
 #: Dimension of the wrench space (force, torque).
-WRENCH_DIM = 6
+WRENCH_DIM: Final[int] = _core.WRENCH_DIM
 
 
 def contact_wrenches(
