@@ -1,7 +1,7 @@
 """Contact-set generation: the Rust core against the former NumPy/SciPy sampler.
 
 Both run on the same YCB mesh with the same arguments (sets, samples, friction,
-seed). The former sampler (``python/pinchgrasp/planning/{surface,quality,contacts}.py``
+seed). The former sampler (``python/pinchgrasp/planning/{_mesh,surface,quality,contacts}.py``
 at commit ``e68f510``, before the move to ``grasp_core::planning``) is read from git into a
 temporary module, so the comparison needs no copy of it in the package. Each
 method runs ``--repeats`` times after one warm-up, alternating; the ratio is
@@ -27,14 +27,17 @@ import numpy as np
 
 from pinchgrasp.mesh import Mesh
 from pinchgrasp.planning._mesh import triangles
-from pinchgrasp.planning.contacts import contact_sets_on
+from pinchgrasp.planning.contacts import OVERSAMPLE, contact_sets_on
 
 REPO = Path(__file__).resolve().parent.parent
-OLD_MODULES = ("quality", "surface", "contacts")
+OLD_MODULES = ("_mesh", "quality", "surface", "contacts")
 
 
-def old_sampler(ref: str) -> types.ModuleType:
-    """Import the former `contacts` module at git `ref`, with its `surface` and `quality`."""
+def old_sampler(ref: str) -> tuple[types.ModuleType, types.ModuleType]:
+    """Import the former sampler at git `ref`: its `contacts` module and its `_mesh`.
+
+    `_mesh` gives the NumPy triangles the sampler reads; `surface` and `quality` come along.
+    """
     folder = Path(tempfile.mkdtemp(prefix="old_contacts_"))
     for name in OLD_MODULES:
         text = subprocess.run(
@@ -47,9 +50,10 @@ def old_sampler(ref: str) -> types.ModuleType:
             text = text.replace(f"pinchgrasp.planning.{other} import", f"old_{other} import")
         (folder / f"old_{name}.py").write_text(text)
     sys.path.insert(0, str(folder))
+    import old__mesh  # type: ignore[import-not-found]
     import old_contacts  # type: ignore[import-not-found]
 
-    return old_contacts
+    return old_contacts, old__mesh
 
 
 def shared_dir() -> Path:
@@ -75,7 +79,8 @@ def main() -> None:
     path = shared_dir() / "assets" / "objects" / "ycb" / args.object / "textured.obj"
     mesh = Mesh.load(path)
     tris = triangles(mesh)
-    old = old_sampler(args.ref)
+    old, old_mesh = old_sampler(args.ref)
+    old_tris = old_mesh.triangles(mesh)
     kw = {"seed": 3, "friction": 0.5, "samples": args.samples}
 
     def run_new() -> tuple[float, int, float]:
@@ -85,7 +90,7 @@ def main() -> None:
 
     def run_old() -> tuple[float, int, float]:
         t = time.perf_counter()
-        sets = old.contact_sets_on(tris, args.fingers, args.count, **kw)
+        sets = old.contact_sets_on(old_tris, args.fingers, args.count, **kw)
         return time.perf_counter() - t, len(sets), float((sets.quality > 0).mean())
 
     run_new(), run_old()  # warm-up
@@ -104,7 +109,8 @@ def main() -> None:
         f"--ref {args.ref}`",
         "",
         f"Mesh: YCB {args.object} ({len(tris.faces)} triangles); {args.fingers} contacts, "
-        f"{args.count} sets asked ({4 * args.count} formed and scored), {args.samples} samples, "
+        f"{args.count} sets asked ({OVERSAMPLE * args.count} formed and bounded; the former "
+        f"sampler scores them all), {args.samples} samples, "
         "friction 0.5, seed 3; all cores of this machine for the Rust core.",
         "",
         "| method | median s | min s | max s | sets | force-closure share |",

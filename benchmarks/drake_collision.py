@@ -9,23 +9,37 @@ convex shapes). Each finger's distal link is filtered against the object: its co
 intended (pinchgrasp excludes only a 15 mm region around the contact: Drake's filter is the
 more lenient). The hand's links are filtered against each other: the URDF's joint spheres
 overlap the boxes of non-adjacent links at every configuration, and pinchgrasp's own rule
-for that differs; so Drake solves and judges hand against object only, while pinchgrasp
-also keeps its links apart (a harder problem for it). Restarts (seeded random joints)
-until an answer passes the judge or the budget is spent; the budget is the same for both.
+for that differs; so Drake solves and judges hand against object only. pinchgrasp solves
+each set twice: on Drake's problem (``DRAKES_PROBLEM``: no self collision, the fingertip
+bodies free against the object), which is the comparison, and on its own defaults (links
+kept apart, fingertips checked beyond 15 mm of the contacts: a harder problem), reported
+beside. Drake restarts (seeded random joints) until an answer passes the pieces judge or
+the budget is spent; pinchgrasp restarts within its solve until its own check passes one;
+the budget is the same for both.
 
-The judge, for both methods alike, is independent of pinchgrasp's collision code: the
-contact model of ``common.verify`` and Drake's own signed distances on the same plant
-(collision free when no unfiltered pair is deeper than ``TOLERANCE``). The convex pieces
-fill the scan's concavities, so an answer free against the true mesh can be judged
-colliding here; pinchgrasp's own verdict is reported beside.
+Two judges, for both methods alike, both independent of pinchgrasp's collision code; each
+also requires the contact model of ``common.verify``:
+
+* the pieces judge: Drake's own signed distances on the same plant (collision free when no
+  unfiltered pair is deeper than ``TOLERANCE``). It judges against the very pieces Drake
+  optimises against, which bulge out of the scan by up to a few millimetres and fill its
+  concavities: an answer free against the true mesh can be judged colliding here;
+* the scan judge: the true scan, by trimesh's signed distance of samples on the hand's
+  collision shapes placed by the independent forward kinematics (``tests/recheck.py``), the
+  same links left out as in Drake's filter (the fingertip bodies of the contact fingers).
+  The object is the scan, so this is the judge of the collision-free share; neither method
+  optimises against its geometry code.
+
+pinchgrasp's own verdict is reported beside.
 
 Timing, single thread for both: pinchgrasp's ``solve`` per set (avoidance on); Drake's
 solves per set (its program is built before, untimed, as in ``drake_ik.solve_problems``).
 Neither includes the judge; the plant and the decomposition are built once per object,
 untimed, and pinchgrasp's per-mesh distance structures by one untimed solve.
 
-Run: ``python benchmarks/drake_collision.py [--objects 025_mug 026_sponge ...] [--sets N]
-[--restarts K] [--out FILE]``.
+Run: ``python benchmarks/drake_collision.py [--objects 026_sponge ...] [--sets N]
+[--restarts K] [--out FILE]`` (the defaults: the five scans and 24 sets of
+``benchmarks/out/drake_collision.md``).
 """
 
 from __future__ import annotations
@@ -41,6 +55,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import trimesh
 from common import REPO, HandCase, Problem, load_hands, shared_dir, verify
 from drake_ik import DrakeSolver, start_dofs
 from numpy.typing import NDArray
@@ -48,6 +63,8 @@ from numpy.typing import NDArray
 import pinchgrasp as pg
 from pinchgrasp.planning._mesh import triangles
 from pinchgrasp.planning.pipeline import PIPELINE_RESTARTS, pipeline_options, sample_candidates
+
+from recheck import contact_bodies, deepest
 
 Array = NDArray[np.float64]
 
@@ -189,8 +206,13 @@ class DrakeCollisionSolver(DrakeSolver):
             return False
         return self.deepest(wrist, joints) <= TOLERANCE
 
-    def solve_avoiding(self, problem: Problem, restarts: int, seed: int) -> tuple[bool, float]:
-        """Restart until judged collision free; return (success, seconds without the judge)."""
+    def solve_avoiding(
+        self, problem: Problem, restarts: int, seed: int
+    ) -> tuple[bool, float, tuple[Array | None, dict[str, float] | None]]:
+        """Restart until the pieces judge passes an answer.
+
+        Returns (success, seconds without the judge, the last answer's wrist and joints).
+        """
         from pydrake.solvers import Solve
 
         kin = self.paper.kin
@@ -205,17 +227,40 @@ class DrakeCollisionSolver(DrakeSolver):
             wrist, joints = self.answer(result.GetSolution(ik.q()))
             seconds += time.perf_counter() - t0
             if self.judge(problem, wrist, joints):
-                return True, seconds
-        return False, seconds
+                return True, seconds, (wrist, joints)
+        return False, seconds, (wrist, joints)
+
+
+class ScanJudge:
+    """The scan judge of one object (trimesh, the independent kinematics).
+
+    An answer passes when its contacts verify and no link but the contact fingers'
+    fingertip bodies is deeper than ``TOLERANCE`` in the true scan.
+    """
+
+    def __init__(self, hc: HandCase, fingers: list[str], mesh: pg.Mesh) -> None:
+        self.hc = hc
+        self.scan = trimesh.Trimesh(np.asarray(mesh.vertices), np.asarray(mesh.faces))
+        self.skip = contact_bodies(hc.hand, fingers)
+
+    def __call__(
+        self, problem: Problem, wrist: Array | None, joints: dict[str, float] | None
+    ) -> bool:
+        """Return whether the answer is collision free against the scan."""
+        if wrist is None or joints is None or not verify(self.hc, problem, wrist, joints).ok:
+            return False
+        depth, _ = deepest(self.scan, np.eye(4), self.hc.hand, wrist, joints, skip=self.skip)
+        return depth <= TOLERANCE
 
 
 @dataclass(frozen=True)
 class Outcome:
-    """One method on one object: successes (judged collision free) and seconds per set."""
+    """One method on one object: answers judged collision free, and seconds per set."""
 
     free: int
     sets: int
     seconds: list[float]
+    scan_free: int
     own_verdict_free: int = 0
 
     @property
@@ -225,11 +270,30 @@ class Outcome:
 
     @property
     def per_free_ms(self) -> float:
-        """Total seconds per judged collision-free answer, in ms."""
-        return 1e3 * sum(self.seconds) / max(self.free, 1)
+        """Total seconds per answer the scan judge finds collision free, in ms."""
+        return 1e3 * sum(self.seconds) / max(self.scan_free, 1)
 
 
-def compare(obj: str, sets_count: int, restarts: int, seed: int) -> tuple[Outcome, Outcome]:
+#: pinchgrasp's collision settings for Drake's problem: the hand against the object only (no
+#: self collision), and the contact fingers' fingertip bodies never against the object (a
+#: contact region larger than the hand), as Drake's filter has it.
+DRAKES_PROBLEM: dict[str, Any] = {"self_collision": False, "contact_region": 1.0}
+
+#: pinchgrasp's own problem, its defaults: the links kept apart too, and the fingertips
+#: checked against the object beyond 15 mm of their contacts.
+OWN_PROBLEM: dict[str, Any] = {}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One object: pinchgrasp on Drake's problem and on its own, and Drake."""
+
+    same: Outcome
+    own: Outcome
+    drake: Outcome
+
+
+def compare(obj: str, sets_count: int, restarts: int, seed: int) -> Comparison:
     """Solve the same sets of one YCB object with both methods."""
     hc = load_hands(["dlr2"])["dlr2"]
     fingers = ["thumb", "index"]
@@ -243,29 +307,50 @@ def compare(obj: str, sets_count: int, restarts: int, seed: int) -> tuple[Outcom
         avoid_collisions=True,
     )  # fmt: skip
     options = pipeline_options(pg.SolveOptions(max_restarts=restarts))
-    ours_s, ours_free, own_free, drake_s, drake_free = [], 0, 0, [], 0
-    for i in range(len(sets)):
-        problem = Problem(sets.points[i], sets.normals[i], fingers, "pinch", seed + i)
-        t0 = time.perf_counter()
-        sol = pg.solve(
-            hc.hand, problem.points, problem.normals, fingers=fingers, grasp="pinch",
-            seed=seed + i, options=options, obstacles=[mesh], avoid_collisions=True,
-        )  # fmt: skip
-        ours_s.append(time.perf_counter() - t0)
-        own_free += bool(sol.feasible and sol.collision_free)
-        ours_free += drake.judge(problem, sol.wrist, sol.joints) if sol.feasible else 0
-        ok, seconds = drake.solve_avoiding(problem, restarts, seed + i)
+    scan_judge = ScanJudge(hc, fingers, mesh)
+    problems = [
+        Problem(sets.points[i], sets.normals[i], fingers, "pinch", seed + i)
+        for i in range(len(sets))
+    ]
+
+    def ours(settings: dict[str, Any]) -> Outcome:
+        seconds, free, scan_free, own_free = [], 0, 0, 0
+        for problem in problems:
+            t0 = time.perf_counter()
+            sol = pg.solve(
+                hc.hand, problem.points, problem.normals, fingers=fingers, grasp="pinch",
+                seed=problem.seed, options=options, obstacles=[mesh], avoid_collisions=True,
+                **settings,
+            )  # fmt: skip
+            seconds.append(time.perf_counter() - t0)
+            own_free += bool(sol.feasible and sol.collision_free)
+            free += drake.judge(problem, sol.wrist, sol.joints) if sol.feasible else 0
+            scan_free += scan_judge(problem, sol.wrist, sol.joints) if sol.feasible else 0
+        return Outcome(free, len(problems), seconds, scan_free, own_free)
+
+    same, own = ours(DRAKES_PROBLEM), ours(OWN_PROBLEM)
+    drake_s, drake_free, drake_mesh = [], 0, 0
+    for problem in problems:
+        ok, seconds, answer = drake.solve_avoiding(problem, restarts, problem.seed)
         drake_s.append(seconds)
         drake_free += ok
-    n = len(sets)
-    return Outcome(ours_free, n, ours_s, own_free), Outcome(drake_free, n, drake_s)
+        drake_mesh += scan_judge(problem, *answer)
+    return Comparison(same, own, Outcome(drake_free, len(problems), drake_s, drake_mesh))
 
 
 def main() -> None:
     """Run the comparison and write the report."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--objects", nargs="+", default=["025_mug", "026_sponge", "011_banana"])
-    parser.add_argument("--sets", type=int, default=8, help="contact sets per object")
+    # The mug is left out by default: CoACD takes over 10 minutes on it (65 pieces).
+    parser.add_argument(
+        "--objects",
+        nargs="+",
+        default=[
+            "026_sponge", "040_large_marker", "011_banana", "005_tomato_soup_can",
+            "009_gelatin_box",
+        ],
+    )  # fmt: skip
+    parser.add_argument("--sets", type=int, default=24, help="contact sets per object")
     parser.add_argument("--restarts", type=int, default=PIPELINE_RESTARTS)
     parser.add_argument("--seed", type=int, default=5)
     parser.add_argument("--out", type=Path, default=REPO / "benchmarks/out/drake_collision.md")
@@ -276,24 +361,44 @@ def main() -> None:
         f"`python benchmarks/drake_collision.py --objects {' '.join(args.objects)} "
         f"--sets {args.sets} --restarts {args.restarts} --seed {args.seed}`; DLR Hand II, "
         "thumb-index pinch, the same contact sets, one thread each, the same restart budget "
-        "and the same judge (common.verify and Drake's signed distances against CoACD pieces, "
-        f"{TOLERANCE * 1e3:.0f} mm tolerance).",
+        "and the same two judges (common.verify, and no link but the contact fingertips deeper "
+        f"than {TOLERANCE * 1e3:.0f} mm: in the CoACD pieces by Drake's signed distances, in "
+        "the true scan by trimesh). The share is the scan judge's; the ratio per free answer "
+        "counts its answers.",
         "",
-        "| object | sets | pinchgrasp free (judge) | pinchgrasp free (own check) "
-        "| Drake free (judge) | pinchgrasp median ms | Drake median ms | ratio of medians "
-        "| ratio per free answer |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
+    head = (
+        "| object | sets | pinchgrasp free: scan judge | pieces judge | own check "
+        "| Drake free: scan judge | pieces judge | pinchgrasp median ms | Drake median ms "
+        "| ratio of medians | ratio per free answer |\n"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    )
+    same_rows, own_rows = [], []
     for obj in args.objects:
-        ours, drake = compare(obj, args.sets, args.restarts, args.seed)
-        row = (
-            f"| {obj} | {ours.sets} | {ours.free} | {ours.own_verdict_free} | {drake.free} "
-            f"| {ours.median_ms:.2f} | {drake.median_ms:.0f} "
-            f"| {drake.median_ms / ours.median_ms:.0f}x "
-            f"| {drake.per_free_ms / ours.per_free_ms:.0f}x |"
-        )
-        print(row, flush=True)
-        lines.append(row)
+        c = compare(obj, args.sets, args.restarts, args.seed)
+        for ours, rows in ((c.same, same_rows), (c.own, own_rows)):
+            rows.append(
+                f"| {obj} | {ours.sets} | {ours.scan_free} | {ours.free} "
+                f"| {ours.own_verdict_free} | {c.drake.scan_free} | {c.drake.free} "
+                f"| {ours.median_ms:.2f} | {c.drake.median_ms:.0f} "
+                f"| {c.drake.median_ms / ours.median_ms:.0f}x "
+                f"| {c.drake.per_free_ms / ours.per_free_ms:.0f}x |"
+            )
+        print(same_rows[-1], own_rows[-1], sep="\n", flush=True)
+    lines += [
+        "## Drake's problem: the hand against the object only, the contact fingertips free",
+        "",
+        f"pinchgrasp with `{DRAKES_PROBLEM}`.",
+        "",
+        head,
+        *same_rows,
+        "",
+        "## pinchgrasp's own problem, its defaults (links kept apart, fingertips checked beyond "
+        "15 mm of the contacts), against the same Drake runs",
+        "",
+        head,
+        *own_rows,
+    ]
     args.out.write_text("\n".join([*lines, ""]))
     print(f"wrote {args.out}")
 

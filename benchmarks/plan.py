@@ -1,8 +1,8 @@
 """Time from an object mesh to ranked grasps (``pinchgrasp.planning.plan``) on YCB scans.
 
 For the marker, the mug and the sponge (paper figures 11-13 stand-ins) with the
-DLR Hand II, thumb-index pinch, top 5: load the mesh, plan (sample contact sets,
-score, solve in a batch, check collisions, rank). Median of ``--runs`` runs per
+DLR Hand II, thumb-index pinch, top 5: load the mesh, plan with the defaults (sample
+contact sets, score, solve in a batch avoiding collisions, rank). Median of ``--runs`` runs per
 object; target under 2 s each. Writes ``benchmarks/out/plan.md``.
 
     python benchmarks/plan.py [--runs 5] [--candidates 48] [--out benchmarks/out]
@@ -72,8 +72,8 @@ def main() -> int:
             "",
             f"DLR Hand II, thumb-index pinch, top 5, {args.candidates} candidate contact sets, "
             f"median of {args.runs} runs (seeds 0..{args.runs - 1}), {os.cpu_count()} cores. "
-            "Total = mesh load + contact sampling and quality + batch solve with the "
-            "collision check + ranking. Last two counts: from the last run.",
+            "Total = mesh load + contact sampling and quality + batch solve (the defaults: "
+            "collisions avoided) + ranking. Last two counts: from the last run.",
             "",
             "| object | median total (s) | max (s) | load (s) | contacts (s) | solve (s) "
             "| verified | collision free | < 2 s |",
