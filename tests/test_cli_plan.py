@@ -160,6 +160,28 @@ def test_bad_input_is_named_without_a_traceback(
     assert needle in err and "Traceback" not in err
 
 
+def test_a_malformed_mesh_file_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.ply"
+    bad.write_text("garbage\n")
+    assert main(["plan", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("pinchgrasp plan: error: ") and "malformed PLY" in err
+    assert err.count("\n") == 1, err
+
+
+def test_a_message_of_several_lines_is_printed_on_one(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    def fail(args: object) -> int:
+        raise pg.MeshError("first line\n\tsecond line\n")
+
+    monkeypatch.setattr("pinchgrasp.commands.plan.run", fail)
+    assert main(["plan", "pen"]) == 2
+    assert capsys.readouterr().err == "pinchgrasp plan: error: first line; second line\n"
+
+
 def _problem(tmp_path: Path, doc: dict[str, object]) -> Path:
     path = tmp_path / "problem.json"
     path.write_text(json.dumps(doc))

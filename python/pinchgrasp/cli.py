@@ -113,6 +113,11 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(message: str) -> str:
+    """``message`` on one line: its non-blank lines, stripped, joined by ``"; "``."""
+    return "; ".join(line.strip() for line in message.splitlines() if line.strip())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line.
 
@@ -131,7 +136,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         status: int = args.func(args)
     except (PinchGraspError, OSError) as exc:
-        print(f"pinchgrasp {args.command}: error: {exc}", file=sys.stderr)
+        print(f"pinchgrasp {args.command}: error: {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     return status
 

@@ -64,10 +64,14 @@ fn malformed_or_empty_ply_is_an_invalid_mesh() {
         "ply\nformat ascii 1.0\nelement vertex 1\nend_head",
         "not a ply",
     ] {
-        assert!(matches!(
-            parse_mesh(text.as_bytes(), MeshFormat::Ply, &Vector3::repeat(1.0)),
-            Err(Error::InvalidMesh { .. })
-        ));
+        match parse_mesh(text.as_bytes(), MeshFormat::Ply, &Vector3::repeat(1.0)) {
+            Err(e @ Error::InvalidMesh { .. }) => {
+                let message = e.to_string();
+                assert!(message.contains("malformed PLY"), "{message}");
+                assert!(!message.contains('\n'), "one line: {message:?}");
+            }
+            other => panic!("{text:?}: {other:?}"),
+        }
     }
     let no_faces = ASCII_SQUARE
         .replace("element face 1", "element face 0")

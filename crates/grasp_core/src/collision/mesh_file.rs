@@ -86,6 +86,12 @@ pub fn parse_mesh(bytes: &[u8], format: MeshFormat, scale: &Vector3<f64>) -> Res
     Ok((vertices, triangles))
 }
 
+/// The first line of a parser's message: ply-rs appends the offending text and
+/// its parser's state on further lines, which an error shown on one line leaves out.
+fn first_line(message: &str) -> &str {
+    message.lines().next().unwrap_or(message).trim_end()
+}
+
 fn read_stl<R: std::io::Read + std::io::Seek>(reader: &mut R) -> Result<MeshData, String> {
     let mesh = stl_io::read_stl(reader).map_err(|e| format!("malformed STL: {e}"))?;
     let vertices = mesh
@@ -137,7 +143,7 @@ fn read_ply<R: std::io::BufRead>(reader: &mut R) -> Result<MeshData, String> {
     let parser = ply_rs_bw::parser::Parser::<DefaultElement>::new();
     let ply = parser
         .read_ply(reader)
-        .map_err(|e| format!("malformed PLY: {e}"))?;
+        .map_err(|e| format!("malformed PLY: {}", first_line(&e.to_string())))?;
     let scalar = |p: Option<&Property>| -> Option<f64> {
         Some(match p? {
             Property::Float(x) => f64::from(*x),
