@@ -160,6 +160,15 @@ def test_bad_input_is_named_without_a_traceback(
     assert needle in err and "Traceback" not in err
 
 
+def test_solve_names_only_the_missing_key(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = _problem(tmp_path, {"hand": "dlr2", "points": [[0, 0, 0.1]]})
+    assert main(["solve", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "missing 'normals'" in err and "'points'" not in err, err
+
+
 def test_a_malformed_mesh_file_is_one_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

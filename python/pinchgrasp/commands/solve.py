@@ -119,8 +119,10 @@ def read_problem(path: Path) -> dict[str, Any]:
         if not isinstance(items, list) or not items:
             raise _fail(path, "'problems' must be a non-empty list")
     else:
-        if "points" not in doc or "normals" not in doc:
-            raise _fail(path, "missing 'points' and 'normals' (or a 'problems' list)")
+        missing = [key for key in ("points", "normals") if key not in doc]
+        if missing:
+            names = " and ".join(f"'{key}'" for key in missing)
+            raise _fail(path, f"missing {names} (or a 'problems' list)")
         items = [{k: doc[k] for k in ("points", "normals", "fingers") if k in doc}]
     problems = []
     for i, item in enumerate(items):
