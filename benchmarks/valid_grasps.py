@@ -59,11 +59,18 @@ class Run:
     verified: int
     rows: int
     seconds: float
+    cpu_seconds: float
+    load: float
 
     @property
     def rate(self) -> float:
         """Collision-free verified rows per second of wall time."""
         return self.rows / self.seconds
+
+    @property
+    def cpu_rate(self) -> float:
+        """Rows per CPU second of this process (all its threads): the rate on one idle core."""
+        return self.rows / self.cpu_seconds
 
     def share(self, count: int) -> str:
         """`count` as a percentage of the candidates."""
@@ -76,7 +83,8 @@ def run_case(
     """Build one dataset into a temporary folder and time it, start to end."""
     hand = load_hands([hand_name])[hand_name].hand
     with tempfile.TemporaryDirectory() as tmp:
-        start = time.perf_counter()
+        load = os.getloadavg()[0]
+        start, cpu_start = time.perf_counter(), time.process_time()
         report = build_dataset(
             objects,
             hand,
@@ -87,6 +95,7 @@ def run_case(
             progress=False,
         )
         seconds = time.perf_counter() - start
+        cpu_seconds = time.process_time() - cpu_start
     return Run(
         hand=hand_name,
         grasp=grasp,
@@ -97,6 +106,8 @@ def run_case(
         verified=report.feasible,
         rows=report.grasps,
         seconds=seconds,
+        cpu_seconds=cpu_seconds,
+        load=load,
     )
 
 
@@ -104,14 +115,14 @@ def table(runs: list[Run]) -> list[str]:
     """Markdown rows of the runs."""
     lines = [
         "| hand | grasp | fingers | sets | force closure | verified | collision free (rows) "
-        "| s | rows/s |",
-        "|---|---|---|---:|---:|---:|---:|---:|---:|",
+        "| s | rows/s | rows per CPU s | load at start |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in runs:
         lines.append(
             f"| {r.hand} | {r.grasp} | {','.join(r.fingers)} | {r.candidates} "
             f"| {r.share(r.force_closure)} | {r.share(r.verified)} | {r.share(r.rows)} "
-            f"| {r.seconds:.1f} | {r.rate:.0f} |"
+            f"| {r.seconds:.1f} | {r.rate:.0f} | {r.cpu_rate:.0f} | {r.load:.1f} |"
         )
     return lines
 
@@ -144,6 +155,7 @@ def main() -> None:
             matrix.append(run)
 
     rates = [r.rate for r in headline]
+    cpu_rates = [r.cpu_rate for r in headline]
     lines = [
         "# Collision-free verified grasps per second, end to end",
         "",
@@ -152,11 +164,16 @@ def main() -> None:
         f"--matrix-per-object {args.matrix_per_object} --repeats {args.repeats}`.",
         "Mesh files in (the YCB scans), Parquet rows out, local engine on every core, the",
         "dataset defaults: collisions avoided, only collision-free verified grasps written.",
+        "Rows per CPU second count the CPU time of the process's threads: the rate on one",
+        "core that nothing else uses, whatever else the shared machine runs (load: its",
+        "1-minute load average as a run starts).",
         "",
         f"## Headline: DLR Hand II, thumb-index pinch, {args.per_object} sets per object",
         "",
         f"Rows per second over {len(rates)} runs: median {statistics.median(rates):.0f}, "
-        f"min {min(rates):.0f}, max {max(rates):.0f}.",
+        f"min {min(rates):.0f}, max {max(rates):.0f}; per CPU second: median "
+        f"{statistics.median(cpu_rates):.0f}, min {min(cpu_rates):.0f}, "
+        f"max {max(cpu_rates):.0f}.",
         "",
         *table(headline),
         "",
