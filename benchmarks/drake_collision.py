@@ -32,8 +32,12 @@ also requires the contact model of ``common.verify``:
 
 pinchgrasp's own verdict is reported beside.
 
-Timing, single thread for both: pinchgrasp's ``solve`` per set (avoidance on); Drake's
-solves per set (its program is built before, untimed, as in ``drake_ik.solve_problems``).
+Timing, single thread for both: pinchgrasp's ``solve`` per set (avoidance on), the sets
+solved back to back and judged afterwards (a judge's mesh queries between two sub-millisecond
+solves leave the next one's caches cold); Drake's solves per set (its program is built
+before, untimed, as in ``drake_ik.solve_problems``; its stopping rule judges between its
+restarts, untimed; the cold caches that leaves cost a fraction of a millisecond, against
+its tens of milliseconds per solve).
 Neither includes the judge; the plant and the decomposition are built once per object,
 untimed, and pinchgrasp's per-mesh distance structures by one untimed solve.
 
@@ -314,7 +318,7 @@ def compare(obj: str, sets_count: int, restarts: int, seed: int) -> Comparison:
     ]
 
     def ours(settings: dict[str, Any]) -> Outcome:
-        seconds, free, scan_free, own_free = [], 0, 0, 0
+        seconds, solutions = [], []
         for problem in problems:
             t0 = time.perf_counter()
             sol = pg.solve(
@@ -323,6 +327,11 @@ def compare(obj: str, sets_count: int, restarts: int, seed: int) -> Comparison:
                 **settings,
             )  # fmt: skip
             seconds.append(time.perf_counter() - t0)
+            solutions.append(sol)
+        # Judged once every solve is timed: the judges' mesh queries between two solves
+        # would leave the next one's caches cold.
+        free, scan_free, own_free = 0, 0, 0
+        for problem, sol in zip(problems, solutions):
             own_free += bool(sol.feasible and sol.collision_free)
             free += drake.judge(problem, sol.wrist, sol.joints) if sol.feasible else 0
             scan_free += scan_judge(problem, sol.wrist, sol.joints) if sol.feasible else 0
@@ -363,8 +372,9 @@ def main() -> None:
         "thumb-index pinch, the same contact sets, one thread each, the same restart budget "
         "and the same two judges (common.verify, and no link but the contact fingertips deeper "
         f"than {TOLERANCE * 1e3:.0f} mm: in the CoACD pieces by Drake's signed distances, in "
-        "the true scan by trimesh). The share is the scan judge's; the ratio per free answer "
-        "counts its answers.",
+        "the true scan by trimesh). pinchgrasp's solves are timed back to back and judged "
+        "afterwards. The share is the scan judge's; the ratio per free answer counts its "
+        "answers.",
         "",
     ]
     head = (
