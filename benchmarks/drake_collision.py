@@ -68,12 +68,9 @@ import pinchgrasp as pg
 from pinchgrasp.planning._mesh import triangles
 from pinchgrasp.planning.pipeline import PIPELINE_RESTARTS, pipeline_options, sample_candidates
 
-from recheck import contact_bodies, deepest
+from recheck import TOLERANCE, contact_bodies, deepest
 
 Array = NDArray[np.float64]
-
-#: Allowed penetration (m), as pinchgrasp's collision tolerance.
-TOLERANCE = 1e-3
 
 #: Drake's distance constraint looks this far beyond the bound (m).
 INFLUENCE = 0.01
